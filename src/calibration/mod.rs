@@ -1,0 +1,1 @@
+//! Calibration: finding the missing effect (issue 7). Pure: no IO.

@@ -1,0 +1,1 @@
+//! Configuration from flags and CORRUGATION_* environment variables.

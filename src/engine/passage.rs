@@ -1,0 +1,1 @@
+//! (module owned by the growth-loop issue)

@@ -1,0 +1,1 @@
+//! Curve-radius guidance (issue 6). Pure: computes on the engine, no IO.

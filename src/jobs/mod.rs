@@ -1,0 +1,1 @@
+//! Run lifecycle: queue claim with lease and heartbeat, worker threads.

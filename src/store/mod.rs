@@ -1,0 +1,1 @@
+//! Storage: the only module that writes SQL (sqlx, SQLite in WAL mode).
