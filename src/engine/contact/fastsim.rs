@@ -1,0 +1,220 @@
+//! FASTSIM: Kalker's simplified theory of rolling contact on an elliptic patch.
+//!
+//! Owns the strip-by-strip march of tractions from the leading edge with a traction bound.
+//! Must not: do IO or panic; allocates its per-element output once per call.
+//!
+//! Source: J.J. Kalker, "A fast algorithm for the simplified theory of rolling contact",
+//! *Vehicle System Dynamics* 11 (1982) 1–13. Flexibilities (the textbook, weighted-average
+//! form, Kalker 1982 eq. 12; *not* CONTACT's creepage-dependent blend `simpflex`, see
+//! published-tables.md §2.3(d)):
+//! `L1 = 8a/(3 C11 G)`, `L2 = 8a/(3 C22 G)`, `L3 = π a sqrt(a/b)/(4 G C23)`.
+//!
+//! Discretisation: `ny` strips of equal width over [−b, b]; in each strip at y the patch
+//! spans |x| ≤ a(y) = a·sqrt(1 − y²/b²), cut into `nx` equal elements (Kalker 1982). The
+//! traction is marched from the leading edge x = +a(y) (the wheel rolls towards +x):
+//! `p(x − dx) = p(x) − w(x − dx/2)·dx/L` with rigid slip `w = (ξ/L1 − φy/L3, η/L2 + φx/L3)`
+//! (flexibilities folded in), then clipped to the bound `µ·p_n(x,y)`.
+//!
+//! Traction bound: `Elliptic` (Hertz pressure, `p_n = 3N/(2πab)·sqrt(1−x²/a²−y²/b²)`) or
+//! `Parabolic` (`p_n = 2N/(πab)·(1−x²/a²−y²/b²)`, Kalker's original choice, 4/3 higher peak).
+
+use super::hertz::HertzContact;
+use super::kalker::creep_coefficients;
+use super::{
+    ContactError, CreepForces, Creepage, Friction, Material, SPEED_RANGE_M_S, check_range,
+};
+
+/// Shape of the traction bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TractionBound {
+    /// µ times the Hertz (elliptical) pressure.
+    Elliptic,
+    /// µ times a parabolic pressure with the same resultant (Kalker 1982).
+    Parabolic,
+}
+
+/// Grid and bound options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FastsimOptions {
+    /// Elements per strip in the rolling direction, [1, 2000].
+    pub nx: usize,
+    /// Number of strips across, [1, 2000].
+    pub ny: usize,
+    /// Traction bound.
+    pub bound: TractionBound,
+}
+
+impl Default for FastsimOptions {
+    /// 40×40 with the elliptic bound: CONTACT's `fastsim.inp` grid.
+    fn default() -> Self {
+        FastsimOptions {
+            nx: 40,
+            ny: 40,
+            bound: TractionBound::Elliptic,
+        }
+    }
+}
+
+/// Largest nx or ny accepted.
+pub const MAX_ELEMENTS_PER_SIDE: usize = 2000;
+
+/// One FASTSIM result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastsimSolution {
+    /// Forces on the wheel.
+    pub forces: CreepForces,
+    /// Area fraction of the patch in slip.
+    pub slip_fraction: f64,
+    /// Flexibilities L1, L2, L3 [m/Pa].
+    pub flexibility_m_per_pa: [f64; 3],
+    /// Per element (strip-major: `j*nx + i`, i from the leading edge): centre x [m].
+    pub x_m: Vec<f64>,
+    /// Centre y [m].
+    pub y_m: Vec<f64>,
+    /// Element area [m²].
+    pub area_m2: Vec<f64>,
+    /// Normal pressure used for the bound [Pa].
+    pub pressure_pa: Vec<f64>,
+    /// Tangential traction on the wheel (x, y) [Pa].
+    pub traction_pa: Vec<[f64; 2]>,
+    /// Local slip (dimensionless, per unit rolling distance; zero in stick).
+    pub slip: Vec<[f64; 2]>,
+}
+
+/// Solves FASTSIM on the Hertz ellipse `contact` (its a, b, N are used).
+pub fn solve(
+    contact: &HertzContact,
+    material: &Material,
+    creepage: &Creepage,
+    friction: &Friction,
+    speed_m_s: f64,
+    options: &FastsimOptions,
+) -> Result<FastsimSolution, ContactError> {
+    material.validate()?;
+    creepage.validate()?;
+    friction.validate()?;
+    check_range("speed_m_s", speed_m_s, SPEED_RANGE_M_S.0, SPEED_RANGE_M_S.1)?;
+    for (field, v) in [("grid.nx", options.nx), ("grid.ny", options.ny)] {
+        if v == 0 || v > MAX_ELEMENTS_PER_SIDE {
+            return Err(ContactError::GridSize {
+                field,
+                value: v,
+                min: 1,
+                max: MAX_ELEMENTS_PER_SIDE,
+            });
+        }
+    }
+    let (a, b, n) = (contact.a_m, contact.b_m, contact.normal_force_n);
+    check_range("a_m", a, 1e-7, 1.0)?;
+    check_range("b_m", b, 1e-7, 1.0)?;
+    check_range("normal_force_n", n, 1e-9, 1e7)?;
+
+    let k = creep_coefficients(a / b, material.poisson)?;
+    let g = material.shear_modulus_pa;
+    let l1 = 8.0 * a / (3.0 * k.c11 * g);
+    let l2 = 8.0 * a / (3.0 * k.c22 * g);
+    let l3 = std::f64::consts::PI * a * (a / b).sqrt() / (4.0 * g * k.c23);
+    let (xi, eta, phi) = (creepage.longitudinal, creepage.lateral, creepage.spin_per_m);
+    let p_scale = match options.bound {
+        TractionBound::Elliptic => 3.0 * n / (2.0 * std::f64::consts::PI * a * b),
+        TractionBound::Parabolic => 2.0 * n / (std::f64::consts::PI * a * b),
+    };
+    let (nx, ny) = (options.nx, options.ny);
+    let total = nx * ny;
+    let mut sol = FastsimSolution {
+        forces: CreepForces::default(),
+        slip_fraction: 0.0,
+        flexibility_m_per_pa: [l1, l2, l3],
+        x_m: Vec::with_capacity(total),
+        y_m: Vec::with_capacity(total),
+        area_m2: Vec::with_capacity(total),
+        pressure_pa: Vec::with_capacity(total),
+        traction_pa: Vec::with_capacity(total),
+        slip: Vec::with_capacity(total),
+    };
+    let dy = 2.0 * b / ny as f64;
+    let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+    let (mut area_total, mut area_slip) = (0.0, 0.0);
+    for j in 0..ny {
+        let y = -b + (j as f64 + 0.5) * dy;
+        let ay = a * (1.0 - (y / b).powi(2)).max(0.0).sqrt();
+        let dx = 2.0 * ay / nx as f64;
+        let (mut px, mut py) = (0.0_f64, 0.0_f64);
+        let mut x_prev = ay; // position where (px, py) is known
+        for i in 0..nx {
+            let x = ay - (i as f64 + 0.5) * dx;
+            let step = x_prev - x;
+            let x_mid = 0.5 * (x_prev + x);
+            // Rigid slip over flexibility, evaluated mid-step (exact for linear w).
+            let wx = xi / l1 - phi * y / l3;
+            let wy = eta / l2 + phi * x_mid / l3;
+            let tx = px - wx * step;
+            let ty = py - wy * step;
+            let q = 1.0 - (x / a).powi(2) - (y / b).powi(2);
+            let pn = match options.bound {
+                TractionBound::Elliptic => p_scale * q.max(0.0).sqrt(),
+                TractionBound::Parabolic => p_scale * q.max(0.0),
+            };
+            let t_abs = tx.hypot(ty);
+            let bound_static = friction.mu_static() * pn;
+            let (mut sx, mut sy) = (0.0, 0.0);
+            if t_abs > bound_static {
+                let mu = if friction.is_constant() {
+                    friction.mu_static()
+                } else {
+                    local_mu(friction, t_abs, pn, l1, dx.max(1e-300), speed_m_s)
+                };
+                let scale = mu * pn / t_abs;
+                let (nxv, nyv) = (tx * scale, ty * scale);
+                // s = (L/dx)(p − t): slip opposite to the traction.
+                sx = l1 * (nxv - tx) / step;
+                sy = l2 * (nyv - ty) / step;
+                px = nxv;
+                py = nyv;
+                area_slip += dx * dy;
+            } else {
+                px = tx;
+                py = ty;
+            }
+            let da = dx * dy;
+            fx += px * da;
+            fy += py * da;
+            mz += (x * py - y * px) * da;
+            area_total += da;
+            sol.x_m.push(x);
+            sol.y_m.push(y);
+            sol.area_m2.push(da);
+            sol.pressure_pa.push(pn);
+            sol.traction_pa.push([px, py]);
+            sol.slip.push([sx, sy]);
+            x_prev = x;
+        }
+    }
+    sol.forces = CreepForces {
+        fx_n: fx,
+        fy_n: fy,
+        mz_nm: mz,
+    };
+    sol.slip_fraction = if area_total > 0.0 {
+        area_slip / area_total
+    } else {
+        0.0
+    };
+    Ok(sol)
+}
+
+/// Local µ for a sliding element with falling friction: solves `µ = µ(V·|s|)` with
+/// `|s| = L1 (|t| − µ p_n)/dx` by bisection on µ ∈ [µ_min, µ_static] (60 halvings).
+fn local_mu(friction: &Friction, t_abs: f64, pn: f64, l1: f64, dx: f64, speed: f64) -> f64 {
+    let (mut lo, mut hi) = (friction.mu_min(), friction.mu_static());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let slip = (l1 * (t_abs - mid * pn) / dx).max(0.0);
+        if friction.mu_at(speed * slip) > mid {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
