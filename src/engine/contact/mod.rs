@@ -13,8 +13,11 @@
 //! linear limit `fx = −G·a·b·C11·ξ`.
 
 pub mod fastsim;
+pub mod grid;
 pub mod hertz;
+pub mod influence;
 pub mod kalker;
+pub mod normal;
 pub mod polach;
 
 /// Elastic constants of the wheel–rail pair, combined: both bodies are the same steel, so the
