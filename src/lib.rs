@@ -15,5 +15,6 @@ pub mod config;
 pub mod engine;
 pub mod guidance;
 pub mod jobs;
+pub mod plot;
 pub mod store;
 pub mod telemetry;

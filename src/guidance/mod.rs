@@ -1,1 +1,15 @@
-//! Curve-radius guidance (issue 6). Pure: computes on the engine, no IO.
+//! Curve-radius guidance for maintenance planners (DESIGN.md §4, issue 6).
+//!
+//! Owns: the sweep definition (radius × speed × friction × suspension variants), the per-case
+//! summary of one engine passage (growth rate in the corrugation band, dominant wavelengths and
+//! the modes behind them, risk class, days to an intervention level), interpolation of a stored
+//! sweep at a queried radius, the "safe radius", ranked mitigations, and the table/SVG views.
+//!
+//! Must not: do IO, read clocks, or know about HTTP/SQL. The engine is reached through a
+//! caller-supplied evaluator ([`CaseEvaluator`]) so the sweep logic is testable on its own and
+//! the service decides where the CPU work runs.
+
+pub mod plot;
+pub mod sweep;
+
+pub use sweep::*;

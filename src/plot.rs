@@ -1,0 +1,322 @@
+//! Hand-written SVG line charts (pure: builds a string, writes nothing).
+//!
+//! One chart type serves the project's plots: several named series of (x, y) points on linear
+//! or logarithmic axes, with gridlines, tick labels, a legend and optional shaded bands.
+
+/// Axis scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scale {
+    Linear,
+    Log10,
+}
+
+/// One line of a chart.
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+    /// Dashed line (e.g. a reference curve).
+    pub dashed: bool,
+}
+
+/// A shaded horizontal band (e.g. a risk zone) between two y values.
+#[derive(Debug, Clone)]
+pub struct Band {
+    pub y_from: f64,
+    pub y_to: f64,
+    pub label: String,
+    pub colour: &'static str,
+}
+
+/// A chart definition.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    pub title: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub x_scale: Scale,
+    pub y_scale: Scale,
+    pub series: Vec<Series>,
+    pub bands: Vec<Band>,
+    pub width: f64,
+    pub height: f64,
+}
+
+/// Colour-blind-safe palette (Okabe–Ito).
+const PALETTE: [&str; 8] = [
+    "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000",
+];
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn nice_step(range: f64) -> f64 {
+    let raw = range / 6.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let r = raw / mag;
+    let m = if r < 1.5 {
+        1.0
+    } else if r < 3.5 {
+        2.0
+    } else if r < 7.5 {
+        5.0
+    } else {
+        10.0
+    };
+    m * mag
+}
+
+fn fmt_tick(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.abs() >= 1e4 || v.abs() < 1e-3 {
+        format!("{v:.0e}")
+    } else {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    }
+}
+
+impl Chart {
+    pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            x_scale: Scale::Linear,
+            y_scale: Scale::Linear,
+            series: Vec::new(),
+            bands: Vec::new(),
+            width: 760.0,
+            height: 440.0,
+        }
+    }
+
+    fn tf(scale: Scale, v: f64) -> f64 {
+        match scale {
+            Scale::Linear => v,
+            Scale::Log10 => v.max(1e-300).log10(),
+        }
+    }
+
+    fn ticks(scale: Scale, lo: f64, hi: f64) -> Vec<f64> {
+        match scale {
+            Scale::Linear => {
+                let step = nice_step(hi - lo);
+                let mut t = (lo / step).ceil() * step;
+                let mut out = Vec::new();
+                while t <= hi + step * 1e-9 && out.len() < 50 {
+                    out.push(if t.abs() < step * 1e-9 { 0.0 } else { t });
+                    t += step;
+                }
+                out
+            }
+            Scale::Log10 => {
+                let mut out = Vec::new();
+                let (a, b) = (lo.floor() as i32, hi.ceil() as i32);
+                for e in a..=b {
+                    for m in [1.0, 2.0, 5.0] {
+                        let v = m * 10f64.powi(e);
+                        let l = v.log10();
+                        if l >= lo - 1e-9 && l <= hi + 1e-9 {
+                            out.push(v);
+                        }
+                    }
+                }
+                out
+            }
+        }
+    }
+
+    /// Render the chart as a standalone SVG document.
+    pub fn to_svg(&self) -> String {
+        let (w, h) = (self.width, self.height);
+        let (ml, mr, mt, mb) = (72.0, 170.0, 44.0, 56.0);
+        let pw = w - ml - mr;
+        let ph = h - mt - mb;
+        let pts: Vec<(f64, f64)> = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().copied())
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .filter(|(x, y)| {
+                (self.x_scale == Scale::Linear || *x > 0.0)
+                    && (self.y_scale == Scale::Linear || *y > 0.0)
+            })
+            .map(|(x, y)| (Self::tf(self.x_scale, x), Self::tf(self.y_scale, y)))
+            .collect();
+        let (mut x0, mut x1, mut y0, mut y1) = pts.iter().fold(
+            (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            ),
+            |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
+        );
+        for b in &self.bands {
+            for y in [b.y_from, b.y_to] {
+                if y.is_finite() {
+                    let t = Self::tf(self.y_scale, y);
+                    y0 = y0.min(t);
+                    y1 = y1.max(t);
+                }
+            }
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if x1 - x0 < 1e-12 {
+            x0 -= 0.5;
+            x1 += 0.5;
+        }
+        if y1 - y0 < 1e-12 {
+            y0 -= 0.5;
+            y1 += 0.5;
+        }
+        let pad = 0.05 * (y1 - y0);
+        y0 -= pad;
+        y1 += pad;
+        let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
+        let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
+        let mut s = format!(
+            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="Helvetica, Arial, sans-serif" font-size="12">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{}" y="24" font-size="15" font-weight="bold" fill="#222">{}</text>
+"##,
+            ml,
+            esc(&self.title)
+        );
+        for b in &self.bands {
+            let (ya, yb) = (
+                sy(Self::tf(self.y_scale, b.y_from).clamp(y0, y1)),
+                sy(Self::tf(self.y_scale, b.y_to).clamp(y0, y1)),
+            );
+            s.push_str(&format!(
+                r#"<rect x="{ml:.1}" y="{:.1}" width="{pw:.1}" height="{:.1}" fill="{}" fill-opacity="0.12"/><text x="{:.1}" y="{:.1}" fill="{}" font-size="11" text-anchor="end">{}</text>
+"#,
+                ya.min(yb),
+                (ya - yb).abs(),
+                b.colour,
+                ml + pw - 4.0,
+                ya.min(yb) + 13.0,
+                b.colour,
+                esc(&b.label)
+            ));
+        }
+        for t in Self::ticks(self.x_scale, x0, x1) {
+            let x = sx(Self::tf(self.x_scale, t));
+            s.push_str(&format!(
+                r##"<line x1="{x:.1}" y1="{mt}" x2="{x:.1}" y2="{:.1}" stroke="#e4e4e4"/><text x="{x:.1}" y="{:.1}" text-anchor="middle" fill="#444">{}</text>
+"##,
+                mt + ph,
+                mt + ph + 16.0,
+                fmt_tick(t)
+            ));
+        }
+        for t in Self::ticks(self.y_scale, y0, y1) {
+            let y = sy(Self::tf(self.y_scale, t));
+            s.push_str(&format!(
+                r##"<line x1="{ml}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#e4e4e4"/><text x="{:.1}" y="{:.1}" text-anchor="end" fill="#444">{}</text>
+"##,
+                ml + pw,
+                ml - 6.0,
+                y + 4.0,
+                fmt_tick(t)
+            ));
+        }
+        s.push_str(&format!(
+            r##"<rect x="{ml}" y="{mt}" width="{pw:.1}" height="{ph:.1}" fill="none" stroke="#888"/>
+<text x="{:.1}" y="{:.1}" text-anchor="middle" fill="#222">{}</text>
+<text transform="translate(18,{:.1}) rotate(-90)" text-anchor="middle" fill="#222">{}</text>
+"##,
+            ml + pw / 2.0,
+            h - 14.0,
+            esc(&self.x_label),
+            mt + ph / 2.0,
+            esc(&self.y_label)
+        ));
+        for (i, se) in self.series.iter().enumerate() {
+            let c = PALETTE[i % PALETTE.len()];
+            let mut d = String::new();
+            let mut pen_up = true;
+            for &(x, y) in &se.points {
+                let ok = x.is_finite()
+                    && y.is_finite()
+                    && (self.x_scale == Scale::Linear || x > 0.0)
+                    && (self.y_scale == Scale::Linear || y > 0.0);
+                if !ok {
+                    pen_up = true;
+                    continue;
+                }
+                let (px, py) = (sx(Self::tf(self.x_scale, x)), sy(Self::tf(self.y_scale, y)));
+                d.push_str(&format!(
+                    "{}{px:.1},{py:.1} ",
+                    if pen_up { "M" } else { "L" }
+                ));
+                pen_up = false;
+            }
+            let dash = if se.dashed {
+                r#" stroke-dasharray="6,4""#
+            } else {
+                ""
+            };
+            s.push_str(&format!(
+                r#"<path d="{d}" fill="none" stroke="{c}" stroke-width="2"{dash}/>
+"#
+            ));
+            if se.points.len() <= 40 {
+                for &(x, y) in &se.points {
+                    if x.is_finite()
+                        && y.is_finite()
+                        && (self.x_scale == Scale::Linear || x > 0.0)
+                        && (self.y_scale == Scale::Linear || y > 0.0)
+                    {
+                        s.push_str(&format!(
+                            r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
+                            sx(Self::tf(self.x_scale, x)),
+                            sy(Self::tf(self.y_scale, y))
+                        ));
+                    }
+                }
+                s.push('\n');
+            }
+            let ly = mt + 10.0 + 18.0 * i as f64;
+            let lx = ml + pw + 14.0;
+            s.push_str(&format!(
+                r##"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{c}" stroke-width="2"{dash}/><text x="{:.1}" y="{:.1}" fill="#222">{}</text>
+"##,
+                lx + 22.0,
+                lx + 28.0,
+                ly + 4.0,
+                esc(&se.name)
+            ));
+        }
+        s.push_str("</svg>\n");
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn renders_series_and_escapes_text() {
+        let mut c = Chart::new("a < b", "x", "y");
+        c.series.push(Series {
+            name: "s&1".into(),
+            points: vec![(1.0, 2.0), (2.0, 3.0), (3.0, f64::NAN), (4.0, 1.0)],
+            dashed: false,
+        });
+        let svg = c.to_svg();
+        assert!(svg.starts_with("<svg"));
+        assert!(svg.contains("a &lt; b") && svg.contains("s&amp;1"));
+        // NaN breaks the line: two move-to commands.
+        assert_eq!(svg.matches('M').count() - svg.matches("M ").count(), 2);
+    }
+}
