@@ -1,1 +1,9 @@
-//! (module owned by its issue; see ARCHITECTURE.md)
+//! Bogie models (issue 3): a rigid frame on two wheelsets through the primary suspension.
+//!
+//! Owns [`curving`], the quasi-static (steady-state) curving equilibrium. The time-domain
+//! dynamics of the passage may add `dynamics` here. Must not do IO or own contact mechanics
+//! (that is [`crate::engine::contact`]) or profile geometry ([`crate::engine::geometry`]).
+
+pub mod curving;
+
+pub use curving::{Bogie, CurvingCase, CurvingError, CurvingSolution, FrictionZones, solve};

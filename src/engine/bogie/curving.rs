@@ -1,0 +1,1016 @@
+//! Steady-state curving of a two-axle bogie (issue 3, DESIGN.md §3.5).
+//!
+//! Owns the quasi-static equilibrium of two wheelsets and a rigid bogie frame on a curve of
+//! constant radius with cant, at constant speed, with friction per rail zone and an optional
+//! traction moment; and the report per wheelset and per contact (curving diagrams). Must not
+//! evaluate creep or Hertz laws itself (it calls [`crate::engine::contact`]) nor search
+//! contact points (it calls [`crate::engine::geometry`]).
+//!
+//! # Model
+//! - The curve turns **right**: its centre is on the −y side, so the **high (outer) rail is
+//!   the left one** (+y) and the unbalanced lateral acceleration points to +y.
+//! - Unknowns (12): per wheelset i (leading at x = +a, trailing at x = −a) the lateral shift
+//!   y_i and yaw ψ_i relative to the local track centreline and tangent, roll φ_i, height z_i,
+//!   and the spin ω_i = V(1 + ε_i)/r0; for the frame, y_f and ψ_f relative to the track at the
+//!   bogie centre.
+//! - Equations (12): per wheelset lateral force, yaw moment, vertical force, roll moment and
+//!   moment about the axle; for the frame lateral force and yaw moment. The sprung load
+//!   (car-body share plus frame) acts on the axleboxes as given vertical forces, including
+//!   the quasi-static load transfer of its lateral inertia.
+//! - Contact: elastic multi-point. Every local minimum of the wheel–rail separation that
+//!   overlaps carries N = C_h δ^1.5 (Hertz, curvatures from the geometry) and the creep forces
+//!   of Polach's saturating law ([`crate::engine::contact::polach`]) at creepages from the
+//!   rigid-body slip of the wheel over the resting rail. So two-point contact and flange
+//!   contact need no special case.
+//! - Primary suspension per axlebox: longitudinal kx and lateral ky springs at lateral
+//!   semi-spacing b_p; the yaw stiffness between wheelset and frame is 2 kx b_p². Relative
+//!   yaw is ψ_i − x_i/R − ψ_f (the local tangent at x_i is turned by −x_i/R), relative lateral
+//!   shift y_i − (y_f + x_i ψ_f + x_i²/(2R)).
+//! - Solved by damped Newton (forward-difference Jacobian, step limits, backtracking), capped
+//!   at [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual.
+//!
+//! Sign of the angle of attack: positive when the wheelset's forward direction points toward
+//! the high rail (a leading wheelset pressing its flange against the high rail has a positive
+//! angle of attack).
+
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+use crate::engine::contact::fastsim::{self, FastsimOptions, TractionBound};
+use crate::engine::contact::hertz::{HertzContact, HertzSpring};
+use crate::engine::contact::{
+    ContactError, CreepForces, Creepage, Friction, Material, kalker::linear_forces, polach,
+};
+use crate::engine::geometry::{ContactGeometry, ContactPoint, GeometryError, Side, WheelsetPose};
+
+/// Standard gravity (m/s²).
+const G_M_S2: f64 = 9.81;
+/// Smallest transverse gap curvature B passed to Hertz (1/m): B → 0 is a conformal contact
+/// outside Hertz theory; 0.5 /m (a 1 m effective radius) keeps the ellipse finite there.
+const MIN_B_PER_M: f64 = 0.5;
+/// A contact carrying less than this (N) is treated as open (the creep law needs N > 0);
+/// tiny, so that a contact switching on or off makes no visible jump in the residuals.
+const MIN_NORMAL_FORCE_N: f64 = 1e-6;
+/// Cap on the Newton iterations of a whole solve, all continuation steps together.
+pub const MAX_NEWTON_ITERATIONS: usize = 600;
+/// Cap per continuation step (a step that needs more is retried with half the increment).
+const STEP_NEWTON_ITERATIONS: usize = 80;
+/// Smallest continuation increment before the solve gives up.
+const MIN_CONTINUATION_STEP: f64 = 1.0 / 512.0;
+/// Convergence: every force residual below 0.5 N and moment residual below 0.5 N·m
+/// (1e-5 of the wheel load, far below what any reported quantity resolves).
+const RESIDUAL_TOL: f64 = 0.5;
+
+/// Errors of the curving solve.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CurvingError {
+    #[error("{field} = {value} outside the allowed range {range}")]
+    OutOfRange {
+        field: &'static str,
+        value: f64,
+        range: &'static str,
+    },
+    #[error("contact geometry: {0}")]
+    Geometry(#[from] GeometryError),
+    #[error("contact mechanics: {0}")]
+    Contact(#[from] ContactError),
+    #[error(
+        "curving equilibrium did not converge in {iterations} iterations: largest residual {residual:.3e} (N or N·m) in `{equation}`"
+    )]
+    NotConverged {
+        iterations: usize,
+        residual: f64,
+        equation: &'static str,
+    },
+}
+
+/// A two-axle bogie with rigid frame and primary suspension, plus the sprung load it carries.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Bogie {
+    pub name: String,
+    /// Static axle load (kg): the mass each wheelset carries on the rails.
+    pub axle_load_kg: f64,
+    /// Unsprung mass per wheelset (kg).
+    pub wheelset_mass_kg: f64,
+    /// Bogie frame mass (kg) (part of the sprung load; reported, not a separate unknown load).
+    pub frame_mass_kg: f64,
+    /// Half the wheelbase a (m).
+    pub semi_wheelbase_m: f64,
+    /// Primary longitudinal stiffness per axlebox kx (N/m).
+    pub primary_kx_n_per_m: f64,
+    /// Primary lateral stiffness per axlebox ky (N/m).
+    pub primary_ky_n_per_m: f64,
+    /// Primary vertical stiffness per axlebox kz (N/m). Without track twist the steady state
+    /// does not depend on it (the axlebox loads are statically determinate); it is kept for
+    /// the dynamic model.
+    pub primary_kz_n_per_m: f64,
+    /// Lateral semi-spacing of the axleboxes / primary springs b_p (m).
+    pub primary_semi_spacing_m: f64,
+    /// Height of the sprung mass's centre of gravity above the rails (m), for the load
+    /// transfer between high and low rail.
+    pub sprung_cg_height_m: f64,
+}
+
+impl Bogie {
+    /// A "C20-like" metro motor bogie (Stockholm C20, reference vehicle of Torstensson 2012).
+    /// Sources, ../shared/reference/presets.md:
+    /// - axle load 10 t (§7: midway between tare 8.4 t and crush 12.3 t, §1);
+    /// - unsprung mass per wheelset 1400 kg (§7, consistent with P2 ≈ 50 Hz, §1);
+    /// - frame 2000 kg (§7);
+    /// - wheelbase 2.2 m, so a = 1.1 m (§7, [U]: the C20 value was not found; metro 2.0–2.5 m);
+    /// - primary vertical 1.0 MN/m per axlebox (§7);
+    /// - primary longitudinal 12 MN/m and lateral 6 MN/m per axlebox: **assumed** — the C20
+    ///   values were not found (§1, primary "not found", rubber springs likely). Rubber chevron
+    ///   or conical primary springs of metro bogies are roughly 10× stiffer longitudinally and
+    ///   5× laterally than vertically, giving the stiff, poorly steering bogie the thesis
+    ///   describes (large leading angle of attack, trailing wheelset near radial);
+    /// - axlebox semi-spacing 1.0 m: typical outside-frame standard-gauge bogie [U];
+    /// - sprung centre of gravity 1.5 m above the rails: floor height 1.15 m (§1) plus half
+    ///   the standing passengers / body structure [U].
+    pub fn c20_like() -> Self {
+        Self {
+            name: "c20".into(),
+            axle_load_kg: 10_000.0,
+            wheelset_mass_kg: 1_400.0,
+            frame_mass_kg: 2_000.0,
+            semi_wheelbase_m: 1.1,
+            primary_kx_n_per_m: 12.0e6,
+            primary_ky_n_per_m: 6.0e6,
+            primary_kz_n_per_m: 1.0e6,
+            primary_semi_spacing_m: 1.0,
+            sprung_cg_height_m: 1.5,
+        }
+    }
+
+    /// A named preset: `c20` (alias `c20-like`).
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "c20" | "c20-like" => Some(Self::c20_like()),
+            _ => None,
+        }
+    }
+
+    /// The same bogie with the primary longitudinal stiffness scaled by `scale` (0.001–100);
+    /// the thesis's "soft bogie" is 0.01 (thesis-facts.md).
+    pub fn with_primary_long_scale(mut self, scale: f64) -> Result<Self, CurvingError> {
+        check(scale, 1e-3, 100.0, "primary_long_scale", "0.001..=100")?;
+        self.primary_kx_n_per_m *= scale;
+        Ok(self)
+    }
+
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), CurvingError> {
+        check(
+            self.axle_load_kg,
+            1e3,
+            4e4,
+            "axle_load_kg",
+            "1000..=40000 kg",
+        )?;
+        check(
+            self.wheelset_mass_kg,
+            100.0,
+            5e3,
+            "wheelset_mass_kg",
+            "100..=5000 kg",
+        )?;
+        if !(self.wheelset_mass_kg < self.axle_load_kg) {
+            return Err(CurvingError::OutOfRange {
+                field: "wheelset_mass_kg",
+                value: self.wheelset_mass_kg,
+                range: "below axle_load_kg",
+            });
+        }
+        check(
+            self.frame_mass_kg,
+            0.0,
+            2e4,
+            "frame_mass_kg",
+            "0..=20000 kg",
+        )?;
+        check(
+            self.semi_wheelbase_m,
+            0.5,
+            2.0,
+            "semi_wheelbase_m",
+            "0.5..=2.0 m",
+        )?;
+        check(
+            self.primary_kx_n_per_m,
+            1e3,
+            1e9,
+            "primary_kx_n_per_m",
+            "1e3..=1e9 N/m",
+        )?;
+        check(
+            self.primary_ky_n_per_m,
+            1e3,
+            1e9,
+            "primary_ky_n_per_m",
+            "1e3..=1e9 N/m",
+        )?;
+        check(
+            self.primary_kz_n_per_m,
+            1e3,
+            1e9,
+            "primary_kz_n_per_m",
+            "1e3..=1e9 N/m",
+        )?;
+        check(
+            self.primary_semi_spacing_m,
+            0.3,
+            1.5,
+            "primary_semi_spacing_m",
+            "0.3..=1.5 m",
+        )?;
+        check(
+            self.sprung_cg_height_m,
+            0.5,
+            3.0,
+            "sprung_cg_height_m",
+            "0.5..=3.0 m",
+        )?;
+        Ok(())
+    }
+}
+
+/// Coefficient of friction per rail zone.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FrictionZones {
+    /// Low rail (default 0.6, dry; thesis-facts.md).
+    pub low_rail: f64,
+    /// High-rail crown (default 0.6, dry).
+    pub high_rail_crown: f64,
+    /// High-rail gauge face (default 0.1, lubricated).
+    pub high_rail_gauge_face: f64,
+    /// Contact angle (rad) above which a high-rail contact is on the gauge face. Default
+    /// 0.5 rad (29°): tread and crown contacts have δ < 0.3 rad, S1002 flange contacts
+    /// 0.8–1.23 rad (70° flank) on 60E1/BV50 (see `tests/curving_geometry.rs`).
+    pub gauge_face_min_contact_angle_rad: f64,
+}
+
+impl Default for FrictionZones {
+    fn default() -> Self {
+        Self {
+            low_rail: 0.6,
+            high_rail_crown: 0.6,
+            high_rail_gauge_face: 0.1,
+            gauge_face_min_contact_angle_rad: 0.5,
+        }
+    }
+}
+
+impl FrictionZones {
+    /// All dry zones at µ and the lubricated gauge face at 0.1 (the CLI's `--friction MU`).
+    pub fn dry(mu: f64) -> Self {
+        Self {
+            low_rail: mu,
+            high_rail_crown: mu,
+            ..Self::default()
+        }
+    }
+}
+
+/// One steady curving case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurvingCase {
+    /// Curve radius (m), 50–5000.
+    pub radius_m: f64,
+    /// Cant (superelevation) of the high rail (m), 0–0.2.
+    pub cant_m: f64,
+    /// Vehicle speed (m/s), 0.5–40.
+    pub speed_m_s: f64,
+    pub friction: FrictionZones,
+    /// Driving (+) or braking (−) moment on **each** wheelset (N·m), |M| ≤ 50 kN·m.
+    pub traction_moment_nm: f64,
+    /// Lateral distance between the nominal rolling circles used for cant angle (m).
+    /// Default 1.5 m (standard gauge, taping lines 1500 mm apart).
+    pub rolling_circle_spacing_m: f64,
+    pub material: MaterialParams,
+    pub creep_law: CreepLaw,
+}
+
+/// Tangential contact law used in the equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CreepLaw {
+    /// Kalker's FASTSIM (elliptic traction bound) on an `n`×`n` grid. Default, n = 16: the
+    /// force changes continuously with the creepages (the solve needs that), it saturates at
+    /// µN, and its slip fraction says when the contact slides fully.
+    Fastsim { n: usize },
+    /// Polach's closed form. Fast, but its spin correction of η (Polach 1999 eq. 14) switches
+    /// discontinuously at η = −φa/2, which can stall Newton near that line.
+    Polach,
+}
+
+/// Elastic constants for Hertz and the creep law (steel; CONTACT's defaults).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MaterialParams {
+    pub shear_modulus_pa: f64,
+    pub poisson: f64,
+}
+
+impl Default for MaterialParams {
+    fn default() -> Self {
+        Self {
+            shear_modulus_pa: Material::STEEL.shear_modulus_pa,
+            poisson: Material::STEEL.poisson,
+        }
+    }
+}
+
+/// Cant (m) of the thesis's reference curve: equilibrium speed 31 km/h at R = 125 m
+/// (thesis-facts.md, "Curving of the C20 bogie") with 1.5 m between rolling circles:
+/// h = 2b0 v²/(g R) = 1.5 · 8.61² / (9.81 · 125) = 0.091 m. The sweep's radius/speed pairs
+/// (100 m/30 km/h … 300 m/50 km/h) all run near this balance (0.62–0.69 m/s² vs 0.60 m/s²).
+pub const DEFAULT_CANT_M: f64 = 0.091;
+
+impl CurvingCase {
+    /// A case with default friction zones, cant [`DEFAULT_CANT_M`], no traction.
+    pub fn new(radius_m: f64, speed_m_s: f64) -> Self {
+        Self {
+            radius_m,
+            cant_m: DEFAULT_CANT_M,
+            speed_m_s,
+            friction: FrictionZones::default(),
+            traction_moment_nm: 0.0,
+            rolling_circle_spacing_m: 1.5,
+            material: MaterialParams::default(),
+            creep_law: CreepLaw::Fastsim { n: 16 },
+        }
+    }
+
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), CurvingError> {
+        check(self.radius_m, 50.0, 5000.0, "radius_m", "50..=5000 m")?;
+        check(self.cant_m, 0.0, 0.2, "cant_m", "0..=0.2 m")?;
+        check(self.speed_m_s, 0.5, 40.0, "speed_m_s", "0.5..=40 m/s")?;
+        check(
+            self.traction_moment_nm,
+            -5e4,
+            5e4,
+            "traction_moment_nm",
+            "-5e4..=5e4 N·m",
+        )?;
+        check(
+            self.rolling_circle_spacing_m,
+            1.0,
+            1.8,
+            "rolling_circle_spacing_m",
+            "1.0..=1.8 m",
+        )?;
+        let f = &self.friction;
+        for (v, name) in [
+            (f.low_rail, "friction.low_rail"),
+            (f.high_rail_crown, "friction.high_rail_crown"),
+            (f.high_rail_gauge_face, "friction.high_rail_gauge_face"),
+        ] {
+            check(v, 0.01, 1.0, name, "0.01..=1.0")?;
+        }
+        check(
+            f.gauge_face_min_contact_angle_rad,
+            0.1,
+            1.4,
+            "friction.gauge_face_min_contact_angle_rad",
+            "0.1..=1.4 rad",
+        )?;
+        Material::new(self.material.shear_modulus_pa, self.material.poisson)?;
+        if let CreepLaw::Fastsim { n } = self.creep_law {
+            check(n as f64, 4.0, 100.0, "creep_law.n", "4..=100")?;
+        }
+        Ok(())
+    }
+
+    fn cant_angle_rad(&self) -> f64 {
+        (self.cant_m / self.rolling_circle_spacing_m).asin()
+    }
+
+    /// Lateral acceleration in the track plane (m/s², + toward the high rail):
+    /// V²/R cos θ − g sin θ.
+    pub fn unbalanced_lateral_acceleration_m_s2(&self) -> f64 {
+        let th = self.cant_angle_rad();
+        self.speed_m_s.powi(2) / self.radius_m * th.cos() - G_M_S2 * th.sin()
+    }
+
+    /// Speed (m/s) at which the cant balances the centrifugal acceleration.
+    pub fn equilibrium_speed_m_s(&self) -> f64 {
+        (G_M_S2 * self.radius_m * self.cant_angle_rad().tan()).sqrt()
+    }
+}
+
+/// Which rail a contact is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RailSide {
+    High,
+    Low,
+}
+
+/// Friction zone of a contact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Zone {
+    Crown,
+    GaugeFace,
+}
+
+/// One loaded wheel–rail contact of the solution.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ContactResult {
+    pub rail: RailSide,
+    pub zone: Zone,
+    /// Wheel profile coordinate s (m from the taping line, + toward the field side).
+    pub wheel_s_m: f64,
+    /// Rail profile coordinate t (m from the head centreline, + toward the field side).
+    pub rail_t_m: f64,
+    /// Contact point, track frame relative to the wheelset centre (m): x ahead, y, z up.
+    pub position_m: [f64; 3],
+    /// Contact angle (rad), + when the normal force pushes the wheel toward the track centre.
+    pub contact_angle_rad: f64,
+    pub rolling_radius_m: f64,
+    /// Elastic approach δ (m).
+    pub approach_m: f64,
+    pub normal_force_n: f64,
+    /// Hertz semi-axes: a along the rolling direction, b transverse (m).
+    pub semi_axis_a_m: f64,
+    pub semi_axis_b_m: f64,
+    pub p_max_pa: f64,
+    /// Longitudinal creepage ξ (−), wheel relative to rail.
+    pub creepage_longitudinal: f64,
+    /// Lateral creepage η (−), along e_η = n × e_x (≈ +y on the tread).
+    pub creepage_lateral: f64,
+    /// Spin creepage (1/m) about the contact normal n (into the wheel).
+    pub creepage_spin_per_m: f64,
+    /// Creep forces on the wheel along e_ξ = x and e_η (N), spin moment about n (N·m).
+    pub force_longitudinal_n: f64,
+    pub force_lateral_n: f64,
+    pub spin_moment_nm: f64,
+    pub friction: f64,
+    /// F_T / F_N with F_T = √(F_ξ² + F_η²).
+    pub traction_ratio: f64,
+    /// θ = atan2(F_η, F_ξ) (rad), the direction of the resultant creep force.
+    pub phase_rad: f64,
+    /// Full sliding (no adhesion zone): Kalker's linear force reaches 3µN, the full-slip
+    /// creepage of the Vermeulen–Johnson / Shen–Hedrick–Elkins theory.
+    pub sliding: bool,
+    /// Estimated stick fraction 1 − |F_linear|/(3µN) of that theory, clamped to [0, 1].
+    pub adhesion_fraction: f64,
+    /// Area fraction in slip from FASTSIM (NaN with the Polach law).
+    pub slip_fraction: f64,
+    /// Force on the wheel in the track frame (N): lateral (+y) and vertical (+z).
+    pub force_track_y_n: f64,
+    pub force_track_z_n: f64,
+}
+
+/// Leading or trailing wheelset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Position {
+    Leading,
+    Trailing,
+}
+
+/// State and contacts of one wheelset.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WheelsetResult {
+    pub position: Position,
+    /// Lateral displacement relative to the local track centreline (m), + toward the high rail.
+    pub lateral_m: f64,
+    /// Angle of attack = yaw relative to the local tangent (rad), + toward the high rail.
+    pub angle_of_attack_rad: f64,
+    pub roll_rad: f64,
+    pub vertical_m: f64,
+    /// ε in ω = V(1 + ε)/r0.
+    pub spin_ratio: f64,
+    /// Loaded contacts, high rail first.
+    pub contacts: Vec<ContactResult>,
+    /// Sum of lateral contact forces on the high / low wheel, track frame (N).
+    pub lateral_force_high_n: f64,
+    pub lateral_force_low_n: f64,
+    /// Sum of vertical contact forces on the high / low wheel (N).
+    pub vertical_force_high_n: f64,
+    pub vertical_force_low_n: f64,
+}
+
+/// The converged equilibrium with diagnostics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CurvingSolution {
+    pub case: CurvingCase,
+    pub bogie: Bogie,
+    /// Leading, then trailing.
+    pub wheelsets: [WheelsetResult; 2],
+    pub frame_lateral_m: f64,
+    pub frame_yaw_rad: f64,
+    pub unbalanced_lateral_acceleration_m_s2: f64,
+    pub equilibrium_speed_m_s: f64,
+    pub iterations: usize,
+    /// Largest absolute residual at the solution (N or N·m).
+    pub residual: f64,
+}
+
+const EQUATIONS: [&str; 12] = [
+    "leading.lateral_force",
+    "leading.yaw_moment",
+    "leading.vertical_force",
+    "leading.roll_moment",
+    "leading.axle_moment",
+    "trailing.lateral_force",
+    "trailing.yaw_moment",
+    "trailing.vertical_force",
+    "trailing.roll_moment",
+    "trailing.axle_moment",
+    "frame.lateral_force",
+    "frame.yaw_moment",
+];
+
+/// Steady curving equilibrium of `bogie` on the track described by `geometry` for `case`.
+pub fn solve(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+) -> Result<CurvingSolution, CurvingError> {
+    bogie.validate()?;
+    case.validate()?;
+    // Continuation from straight track (λ = 0: trivially centred) to the case (λ = 1),
+    // scaling curvature, cant and traction moment together; each step is a damped Newton
+    // solve started from the previous solution, and a failed step is retried shorter.
+    let mut model = Model::new(bogie, geometry, case, 0.0)?;
+    let mut q = model.initial_guess()?;
+    let mut lambda: f64 = 0.0;
+    let mut dl: f64 = 0.25;
+    let mut iterations = 0;
+    loop {
+        let target = (lambda + dl).min(1.0);
+        let trial = Model::new(bogie, geometry, case, target)?;
+        let budget = MAX_NEWTON_ITERATIONS
+            .saturating_sub(iterations)
+            .min(STEP_NEWTON_ITERATIONS);
+        match newton(&trial, q, budget) {
+            Ok((qn, it)) => {
+                iterations += it;
+                q = qn;
+                lambda = target;
+                model = trial;
+                if lambda >= 1.0 {
+                    break;
+                }
+                dl = (dl * 2.0).min(0.5);
+            }
+            Err((it, worst, idx)) => {
+                iterations += it;
+                dl *= 0.5;
+                if dl < MIN_CONTINUATION_STEP || iterations >= MAX_NEWTON_ITERATIONS {
+                    return Err(CurvingError::NotConverged {
+                        iterations,
+                        residual: worst,
+                        equation: EQUATIONS[idx],
+                    });
+                }
+            }
+        }
+    }
+    let mut details = Vec::new();
+    let f = model.residual(&q, Some(&mut details))?;
+    let (residual, _) = max_abs(&f);
+    let build = |i: usize, position: Position| {
+        let contacts: Vec<ContactResult> = details
+            .iter()
+            .filter(|d| d.0 == i)
+            .map(|d| d.1.clone())
+            .collect();
+        let sum = |rail: RailSide, f: &dyn Fn(&ContactResult) -> f64| {
+            contacts
+                .iter()
+                .filter(|c| c.rail == rail)
+                .map(f)
+                .sum::<f64>()
+        };
+        WheelsetResult {
+            position,
+            lateral_m: q[5 * i],
+            angle_of_attack_rad: q[5 * i + 1],
+            vertical_m: q[5 * i + 2],
+            roll_rad: q[5 * i + 3],
+            spin_ratio: q[5 * i + 4],
+            lateral_force_high_n: sum(RailSide::High, &|c| c.force_track_y_n),
+            lateral_force_low_n: sum(RailSide::Low, &|c| c.force_track_y_n),
+            vertical_force_high_n: sum(RailSide::High, &|c| c.force_track_z_n),
+            vertical_force_low_n: sum(RailSide::Low, &|c| c.force_track_z_n),
+            contacts,
+        }
+    };
+    Ok(CurvingSolution {
+        case: case.clone(),
+        bogie: bogie.clone(),
+        wheelsets: [build(0, Position::Leading), build(1, Position::Trailing)],
+        frame_lateral_m: q[10],
+        frame_yaw_rad: q[11],
+        unbalanced_lateral_acceleration_m_s2: case.unbalanced_lateral_acceleration_m_s2(),
+        equilibrium_speed_m_s: case.equilibrium_speed_m_s(),
+        iterations,
+        residual,
+    })
+}
+
+/// Pseudo-transient continuation (Kelley & Keyes 1998, "Convergence analysis of
+/// pseudo-transient continuation", SIAM J. Numer. Anal. 35) on `model` from `q0`: steps solve
+/// (J + D/Δt) Δq = −F with D = |diag J|, and Δt grows by switched evolution relaxation
+/// (Δt ← Δt·‖F_old‖/‖F_new‖), so the iteration behaves like a damped relaxation far from the
+/// solution (saturated creep forces, contact switching) and like Newton near it.
+/// Ok(solution, iterations) or Err(iterations, largest residual, its equation index).
+fn newton(
+    model: &Model<'_>,
+    q0: [f64; 12],
+    budget: usize,
+) -> Result<([f64; 12], usize), (usize, f64, usize)> {
+    let steps = [1e-7, 1e-7, 1e-9, 1e-8, 1e-8];
+    let mut q = q0;
+    let Ok(mut f) = model.residual(&q, None) else {
+        return Err((0, f64::INFINITY, 0));
+    };
+    let mut dt: f64 = 1.0;
+    let mut iterations = 0;
+    loop {
+        let (worst, idx) = max_abs(&f);
+        if worst < RESIDUAL_TOL {
+            return Ok((q, iterations));
+        }
+        if iterations >= budget {
+            return Err((iterations, worst, idx));
+        }
+        iterations += 1;
+        // Forward-difference Jacobian.
+        let mut jac = DMatrix::<f64>::zeros(12, 12);
+        for k in 0..12 {
+            let h = if k < 10 { steps[k % 5] } else { 1e-7 };
+            let mut qk = q;
+            qk[k] += h;
+            let Ok(fk) = model.residual(&qk, None) else {
+                return Err((iterations, worst, idx));
+            };
+            for r in 0..12 {
+                jac[(r, k)] = (fk[r] - f[r]) / h;
+            }
+        }
+        for k in 0..12 {
+            let d = jac[(k, k)].abs().max(1.0);
+            jac[(k, k)] += jac[(k, k)].signum() * d / dt;
+        }
+        let rhs = DVector::from_iterator(12, f.iter().map(|v| -v));
+        let Some(mut dq) = jac.lu().solve(&rhs) else {
+            return Err((iterations, worst, idx));
+        };
+        // Step limits (m, rad, m, rad, −) keep each step inside the region where the contact
+        // set does not change abruptly.
+        let limits = [1e-3, 2e-3, 2e-5, 5e-4, 2e-3];
+        let mut scale: f64 = 1.0;
+        for k in 0..12 {
+            let lim = if k < 10 {
+                limits[k % 5]
+            } else {
+                [1e-3, 2e-3][k - 10]
+            };
+            if dq[k].abs() > lim {
+                scale = scale.min(lim / dq[k].abs());
+            }
+        }
+        dq *= scale;
+        let mut qt = q;
+        for k in 0..12 {
+            qt[k] += dq[k];
+        }
+        let old = norm2(&f).sqrt();
+        match model.residual(&qt, None) {
+            Ok(ft) if norm2(&ft).is_finite() && norm2(&ft).sqrt() < 10.0 * old => {
+                let new = norm2(&ft).sqrt();
+                dt = (dt * (old / new.max(1e-300)).clamp(0.2, 10.0)).clamp(1e-6, 1e12);
+                q = qt;
+                f = ft;
+            }
+            _ => dt = (dt * 0.25).max(1e-6),
+        }
+    }
+}
+
+/// Everything fixed during one solve.
+struct Model<'a> {
+    bogie: &'a Bogie,
+    geometry: &'a ContactGeometry,
+    case: &'a CurvingCase,
+    material: Material,
+    /// Continuation parameter: curvature, cant and traction are scaled by it.
+    curvature_per_m: f64,
+    traction_moment_nm: f64,
+    a_y: f64,
+    a_z: f64,
+    /// Sprung load per axlebox pair (N) on the high (left) and low (right) box.
+    box_load_high_n: f64,
+    box_load_low_n: f64,
+    cant_rad: f64,
+}
+
+impl<'a> Model<'a> {
+    fn new(
+        bogie: &'a Bogie,
+        geometry: &'a ContactGeometry,
+        case: &'a CurvingCase,
+        lambda: f64,
+    ) -> Result<Self, CurvingError> {
+        let material = Material::new(case.material.shear_modulus_pa, case.material.poisson)?;
+        let curvature_per_m = lambda / case.radius_m;
+        let cant_rad = (lambda * case.cant_m / case.rolling_circle_spacing_m).asin();
+        let v2k = case.speed_m_s.powi(2) * curvature_per_m;
+        let a_y = v2k * cant_rad.cos() - G_M_S2 * cant_rad.sin();
+        let a_z = G_M_S2 * cant_rad.cos() + v2k * cant_rad.sin();
+        let sprung_per_axle = bogie.axle_load_kg - bogie.wheelset_mass_kg;
+        let total = sprung_per_axle * a_z;
+        // Roll moment of the sprung lateral inertia about axle height, shared by the two
+        // wheelsets, balanced by the axlebox load difference: ΔQ b_p = m_s a_y (h − r0).
+        let r0 = geometry.wheel.nominal_radius_m;
+        let dq =
+            sprung_per_axle * a_y * (bogie.sprung_cg_height_m - r0) / bogie.primary_semi_spacing_m;
+        Ok(Self {
+            bogie,
+            geometry,
+            case,
+            material,
+            a_y,
+            a_z,
+            box_load_high_n: 0.5 * (total + dq),
+            box_load_low_n: 0.5 * (total - dq),
+            cant_rad,
+            curvature_per_m,
+            traction_moment_nm: lambda * case.traction_moment_nm,
+        })
+    }
+
+    fn x_of(&self, i: usize) -> f64 {
+        if i == 0 {
+            self.bogie.semi_wheelbase_m
+        } else {
+            -self.bogie.semi_wheelbase_m
+        }
+    }
+
+    /// Start: wheelsets centred and aligned with the frame, pressed in by the static load.
+    fn initial_guess(&self) -> Result<[f64; 12], CurvingError> {
+        let rc = self.geometry.rigid_contact(0.0, 0.0)?;
+        let cp = rc.primary(Side::Left);
+        let spring = HertzSpring::new(
+            cp.hertz_a_per_m(),
+            cp.hertz_b_per_m().max(MIN_B_PER_M),
+            &self.material,
+        )?;
+        let wheel_load = 0.5 * self.bogie.axle_load_kg * self.a_z;
+        let delta = spring.approach_m(wheel_load) / cp.normal[2].max(0.5);
+        let mut q = [0.0; 12];
+        for i in 0..2 {
+            q[5 * i + 2] = rc.pose.vertical_m - delta;
+        }
+        Ok(q)
+    }
+
+    /// Residuals of the 12 equations; with `details`, the loaded contacts are reported.
+    fn residual(
+        &self,
+        q: &[f64; 12],
+        mut details: Option<&mut Vec<(usize, ContactResult)>>,
+    ) -> Result<[f64; 12], CurvingError> {
+        let b = self.bogie;
+        let kappa = self.curvature_per_m;
+        let (y_f, psi_f) = (q[10], q[11]);
+        let ky2 = 2.0 * b.primary_ky_n_per_m;
+        let k_psi = 2.0 * b.primary_kx_n_per_m * b.primary_semi_spacing_m.powi(2);
+        let mut out = [0.0; 12];
+        let mut frame_fy = self.a_y * 2.0 * (b.axle_load_kg - b.wheelset_mass_kg);
+        let mut frame_mz = 0.0;
+        for i in 0..2 {
+            let x_i = self.x_of(i);
+            let pose = WheelsetPose {
+                lateral_m: q[5 * i],
+                yaw_rad: q[5 * i + 1],
+                vertical_m: q[5 * i + 2],
+                roll_rad: q[5 * i + 3],
+            };
+            let eps = q[5 * i + 4];
+            let dy = pose.lateral_m - (y_f + x_i * psi_f + 0.5 * x_i * x_i * kappa);
+            let dpsi = pose.yaw_rad - x_i * kappa - psi_f;
+            let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
+            let det = details.as_deref_mut();
+            let axle = self.contact_loads(i, &pose, eps, &mut force, &mut moment, det)?;
+            let m_w = b.wheelset_mass_kg;
+            force[1] += m_w * self.a_y - ky2 * dy;
+            force[2] += -m_w * self.a_z - self.box_load_high_n - self.box_load_low_n;
+            let bp = b.primary_semi_spacing_m;
+            moment[0] += -bp * self.box_load_high_n + bp * self.box_load_low_n;
+            moment[2] += -k_psi * dpsi;
+            out[5 * i] = force[1];
+            out[5 * i + 1] = moment[2];
+            out[5 * i + 2] = force[2];
+            out[5 * i + 3] = moment[0];
+            out[5 * i + 4] = axle + self.traction_moment_nm;
+            frame_fy += ky2 * dy;
+            frame_mz += x_i * ky2 * dy + k_psi * dpsi;
+        }
+        out[10] = frame_fy;
+        out[11] = frame_mz;
+        Ok(out)
+    }
+
+    /// Adds the contact forces and moments (about the wheelset centre) of both wheels of
+    /// wheelset `i`; returns their moment about the axle.
+    fn contact_loads(
+        &self,
+        i: usize,
+        pose: &WheelsetPose,
+        eps: f64,
+        force: &mut [f64; 3],
+        moment: &mut [f64; 3],
+        mut details: Option<&mut Vec<(usize, ContactResult)>>,
+    ) -> Result<f64, CurvingError> {
+        let v = self.case.speed_m_s;
+        let r0 = self.geometry.wheel.nominal_radius_m;
+        let (sp, cp) = pose.yaw_rad.sin_cos();
+        let (sr, cr) = pose.roll_rad.sin_cos();
+        let e_a = [-sp * cr, cp * cr, sr];
+        let omega_s = v * (1.0 + eps) / r0;
+        // Yaw rate of the track-following frame about the true vertical (right-hand curve).
+        let omega_c = -v * self.curvature_per_m;
+        let (sc, cc) = self.cant_rad.sin_cos();
+        let omega = [
+            omega_s * e_a[0],
+            omega_s * e_a[1] + omega_c * sc,
+            omega_s * e_a[2] + omega_c * cc,
+        ];
+        let v_centre = [v * (1.0 + pose.lateral_m * self.curvature_per_m), 0.0, 0.0];
+        let centre = [0.0, pose.lateral_m, pose.vertical_m];
+        let mut axle_moment = 0.0;
+        for side in [Side::Left, Side::Right] {
+            for cpnt in self.geometry.contacts(pose, side)? {
+                let delta = -cpnt.normal_gap_m;
+                if !(delta > 0.0) {
+                    continue;
+                }
+                let a1 = cpnt.hertz_a_per_m();
+                let b1 = cpnt.hertz_b_per_m().max(MIN_B_PER_M);
+                let spring = HertzSpring::new(a1, b1, &self.material)?;
+                let n_force = spring.force_n(delta);
+                if n_force < MIN_NORMAL_FORCE_N {
+                    continue;
+                }
+                let hz = HertzContact::from_curvatures(a1, b1, n_force, &self.material)?;
+                let n = cpnt.normal;
+                let e_x = [1.0, 0.0, 0.0];
+                let e_y = [0.0, n[2], -n[1]];
+                let p = mid(&cpnt);
+                let r_c = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+                let w_r = cross(&omega, &r_c);
+                let slip = [
+                    v_centre[0] + w_r[0],
+                    v_centre[1] + w_r[1],
+                    v_centre[2] + w_r[2],
+                ];
+                let creep = Creepage {
+                    longitudinal: (dot(&slip, &e_x) / v).clamp(-1.0, 1.0),
+                    lateral: (dot(&slip, &e_y) / v).clamp(-1.0, 1.0),
+                    spin_per_m: (dot(&omega, &n) / v).clamp(-1e4, 1e4),
+                };
+                let (rail, zone, mu) = self.zone(side, &cpnt);
+                let fric = Friction::Constant(mu);
+                let (fr, slip_fraction) = match self.case.creep_law {
+                    CreepLaw::Fastsim { n } => {
+                        let opt = FastsimOptions {
+                            nx: n,
+                            ny: n,
+                            bound: TractionBound::Elliptic,
+                        };
+                        let sol = fastsim::solve(&hz, &self.material, &creep, &fric, v, &opt)?;
+                        (sol.forces, sol.slip_fraction)
+                    }
+                    CreepLaw::Polach => {
+                        let fr: CreepForces =
+                            polach::creep_forces(&hz, &self.material, &creep, &fric, v)?;
+                        (fr, f64::NAN)
+                    }
+                };
+                let mut f = [0.0; 3];
+                for k in 0..3 {
+                    f[k] = n_force * n[k] + fr.fx_n * e_x[k] + fr.fy_n * e_y[k];
+                }
+                let m = cross(&r_c, &f);
+                for k in 0..3 {
+                    force[k] += f[k];
+                    moment[k] += m[k] + fr.mz_nm * n[k];
+                }
+                axle_moment += dot(&m, &e_a) + fr.mz_nm * dot(&n, &e_a);
+                if let Some(d) = details.as_deref_mut() {
+                    let lin = linear_forces(hz.a_m, hz.b_m, &self.material, &creep)?;
+                    let f_lin = lin.fx_n.hypot(lin.fy_n);
+                    let ft = fr.fx_n.hypot(fr.fy_n);
+                    let stick = (1.0 - f_lin / (3.0 * mu * n_force)).clamp(0.0, 1.0);
+                    d.push((
+                        i,
+                        ContactResult {
+                            rail,
+                            zone,
+                            wheel_s_m: cpnt.wheel_s_m,
+                            rail_t_m: cpnt.rail_t_m,
+                            position_m: r_c,
+                            contact_angle_rad: cpnt.contact_angle_rad,
+                            rolling_radius_m: cpnt.rolling_radius_m,
+                            approach_m: delta,
+                            normal_force_n: n_force,
+                            semi_axis_a_m: hz.a_m,
+                            semi_axis_b_m: hz.b_m,
+                            p_max_pa: hz.p_max_pa,
+                            creepage_longitudinal: creep.longitudinal,
+                            creepage_lateral: creep.lateral,
+                            creepage_spin_per_m: creep.spin_per_m,
+                            force_longitudinal_n: fr.fx_n,
+                            force_lateral_n: fr.fy_n,
+                            spin_moment_nm: fr.mz_nm,
+                            friction: mu,
+                            traction_ratio: ft / n_force,
+                            phase_rad: fr.fy_n.atan2(fr.fx_n),
+                            sliding: stick == 0.0,
+                            adhesion_fraction: stick,
+                            slip_fraction,
+                            force_track_y_n: f[1],
+                            force_track_z_n: f[2],
+                        },
+                    ));
+                }
+            }
+        }
+        if let Some(d) = details {
+            d.sort_by_key(|(w, c)| (*w, c.rail == RailSide::Low));
+        }
+        Ok(axle_moment)
+    }
+
+    fn zone(&self, side: Side, c: &ContactPoint) -> (RailSide, Zone, f64) {
+        let f = &self.case.friction;
+        match side {
+            Side::Left if c.contact_angle_rad > f.gauge_face_min_contact_angle_rad => {
+                (RailSide::High, Zone::GaugeFace, f.high_rail_gauge_face)
+            }
+            Side::Left => (RailSide::High, Zone::Crown, f.high_rail_crown),
+            Side::Right => (RailSide::Low, Zone::Crown, f.low_rail),
+        }
+    }
+}
+
+fn mid(c: &ContactPoint) -> [f64; 3] {
+    let (a, b) = (c.wheel_point_m, c.rail_point_m);
+    [
+        0.5 * (a[0] + b[0]),
+        0.5 * (a[1] + b[1]),
+        0.5 * (a[2] + b[2]),
+    ]
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn max_abs(f: &[f64; 12]) -> (f64, usize) {
+    let mut best = (0.0, 0);
+    for (k, v) in f.iter().enumerate() {
+        if !(v.abs() <= best.0) {
+            best = (v.abs(), k);
+        }
+    }
+    best
+}
+
+fn norm2(f: &[f64; 12]) -> f64 {
+    f.iter().map(|v| v * v).sum()
+}
+
+fn check(
+    value: f64,
+    lo: f64,
+    hi: f64,
+    field: &'static str,
+    range: &'static str,
+) -> Result<(), CurvingError> {
+    if value >= lo && value <= hi {
+        Ok(())
+    } else {
+        Err(CurvingError::OutOfRange {
+            field,
+            value,
+            range,
+        })
+    }
+}
