@@ -1,16 +1,449 @@
-//! `corrugation curving` (issue 3).
+//! `corrugation curving` (issue 3): steady-state curving of a bogie, one case as JSON or a
+//! radius/speed sweep as a table, optionally with an SVG curving diagram; and
+//! `corrugation bench curving`.
+
+use std::fmt::Write as _;
 use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+
+use crate::engine::bogie::curving::{
+    Bogie, CreepLaw, CurvingCase, CurvingSolution, FrictionZones, Position, RailSide, solve,
+    solve_with_fallback,
+};
+use crate::engine::geometry::{ContactGeometry, LayoutParams};
+use crate::engine::profile::{RailProfile, WheelProfile};
 
 #[derive(Debug, clap::Args)]
 pub struct CurvingArgs {
+    /// Bogie preset (`c20`: the C20-like metro bogie, reference/presets.md §7).
     #[arg(long, default_value = "c20")]
     pub preset: String,
+    /// Curve radius (m). The high rail is the outer one.
+    #[arg(long, default_value_t = 125.0)]
+    pub radius_m: f64,
+    /// Vehicle speed (km/h).
+    #[arg(long, default_value_t = 32.5)]
+    pub speed_km_h: f64,
+    /// Friction of the low rail and the high-rail crown (dry 0.6; 0.3 with a friction
+    /// modifier).
+    #[arg(long, default_value_t = 0.6)]
+    pub friction: f64,
+    /// Friction of the high-rail gauge face (lubricated 0.1).
+    #[arg(long, default_value_t = 0.1)]
+    pub gauge_face_friction: f64,
+    /// Scale on the primary longitudinal stiffness (0.01 = the thesis's soft bogie).
+    #[arg(long, default_value_t = 1.0)]
+    pub primary_long_scale: f64,
+    /// Driving moment on each wheelset (kN·m); negative brakes.
+    #[arg(long, default_value_t = 0.0)]
+    pub traction_moment_knm: f64,
+    /// Cant (mm). Default: equilibrium 31 km/h at R = 125 m (thesis).
+    #[arg(long, default_value_t = 91.0)]
+    pub cant_mm: f64,
+    /// Rail profile: bv50 (thesis) or 60e1.
+    #[arg(long, default_value = "bv50")]
+    pub rail: String,
+    /// Rail inclination as 1:N.
+    #[arg(long, default_value_t = 40.0)]
+    pub rail_inclination_one_in: f64,
+    /// Creep law: fastsim (default) or polach.
+    #[arg(long, default_value = "fastsim")]
+    pub creep_law: String,
+    /// Sweep radius and speed together instead of one case; prints a table.
+    #[arg(long)]
+    pub sweep: bool,
+    /// Sweep: first radius (m).
+    #[arg(long, default_value_t = 100.0)]
+    pub radius_from_m: f64,
+    /// Sweep: last radius (m).
+    #[arg(long, default_value_t = 300.0)]
+    pub radius_to_m: f64,
+    /// Sweep: radius step (m).
+    #[arg(long, default_value_t = 25.0)]
+    pub radius_step_m: f64,
+    /// Sweep: speed at the first radius (km/h).
+    #[arg(long, default_value_t = 30.0)]
+    pub speed_from_km_h: f64,
+    /// Sweep: speed increment per radius step (km/h).
+    #[arg(long, default_value_t = 2.5)]
+    pub speed_step_km_h: f64,
+    /// Write an SVG curving diagram (normalised creep forces in the friction circle).
+    #[arg(long)]
+    pub svg: Option<std::path::PathBuf>,
+    /// With --sweep: also print every solution as JSON lines.
+    #[arg(long)]
+    pub json: bool,
 }
 
-pub fn run(_args: CurvingArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`curving` is not built yet (issue 3)")
+fn build(args: &CurvingArgs) -> anyhow::Result<(Bogie, ContactGeometry)> {
+    let bogie = Bogie::preset(&args.preset)
+        .with_context(|| format!("unknown preset `{}` (known: c20)", args.preset))?
+        .with_primary_long_scale(args.primary_long_scale)?;
+    let rail = match args.rail.as_str() {
+        "bv50" => RailProfile::bv50(),
+        "60e1" | "uic60" => RailProfile::uic60_60e1(),
+        other => bail!("unknown rail `{other}` (known: bv50, 60e1)"),
+    };
+    if args.rail_inclination_one_in.is_nan() || args.rail_inclination_one_in < 10.0 {
+        bail!("--rail-inclination-one-in must be >= 10");
+    }
+    let layout = LayoutParams {
+        rail_inclination_rad: (1.0 / args.rail_inclination_one_in).atan(),
+        ..LayoutParams::default()
+    };
+    let geometry = ContactGeometry::new(WheelProfile::s1002(), rail, layout)?;
+    Ok((bogie, geometry))
 }
 
+/// The unmodified preset: the start of the fallback continuation.
+fn reference(args: &CurvingArgs) -> anyhow::Result<Bogie> {
+    Bogie::preset(&args.preset).with_context(|| format!("unknown preset `{}`", args.preset))
+}
+
+fn case(args: &CurvingArgs, radius_m: f64, speed_km_h: f64) -> anyhow::Result<CurvingCase> {
+    let mut c = CurvingCase::new(radius_m, speed_km_h / 3.6);
+    c.cant_m = args.cant_mm * 1e-3;
+    c.friction = FrictionZones {
+        high_rail_gauge_face: args.gauge_face_friction,
+        ..FrictionZones::dry(args.friction)
+    };
+    c.traction_moment_nm = args.traction_moment_knm * 1e3;
+    c.creep_law = match args.creep_law.as_str() {
+        "fastsim" => CreepLaw::Fastsim { n: 16 },
+        "polach" => CreepLaw::Polach,
+        other => bail!("unknown creep law `{other}` (known: fastsim, polach)"),
+    };
+    Ok(c)
+}
+
+pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
+    let (bogie, geometry) = build(&args)?;
+    if !args.sweep {
+        let sol = solve_with_fallback(
+            &bogie,
+            &geometry,
+            &case(&args, args.radius_m, args.speed_km_h)?,
+            &reference(&args)?,
+        )?;
+        println!("{}", serde_json::to_string_pretty(&sol)?);
+        if let Some(path) = &args.svg {
+            std::fs::write(path, curving_diagram_svg(std::slice::from_ref(&sol)))
+                .with_context(|| format!("write {}", path.display()))?;
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if args.radius_step_m.is_nan()
+        || args.radius_step_m <= 0.0
+        || args.radius_to_m.is_nan()
+        || args.radius_to_m < args.radius_from_m
+    {
+        bail!("sweep needs --radius-step-m > 0 and --radius-to-m >= --radius-from-m");
+    }
+    let n = ((args.radius_to_m - args.radius_from_m) / args.radius_step_m + 1e-9).floor() as usize;
+    let mut sols = Vec::new();
+    println!("{}", table_header());
+    for k in 0..=n {
+        let r = args.radius_from_m + k as f64 * args.radius_step_m;
+        let v = args.speed_from_km_h + k as f64 * args.speed_step_km_h;
+        match solve_with_fallback(&bogie, &geometry, &case(&args, r, v)?, &reference(&args)?) {
+            Ok(sol) => {
+                println!("{}", table_row(&sol));
+                if args.json {
+                    println!("{}", serde_json::to_string(&sol)?);
+                }
+                sols.push(sol);
+            }
+            Err(e) => println!("{r:6.0} {v:6.1}  failed: {e}"),
+        }
+    }
+    if let Some(path) = &args.svg {
+        std::fs::write(path, curving_diagram_svg(&sols))
+            .with_context(|| format!("write {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn table_header() -> String {
+    format!(
+        "{:>6} {:>6} | {:>7} {:>7} {:>7} | {:>7} {:>7} | {:>6} {:>6} {:>6} {:>6} | {:>7} {:>7} | {:>5}",
+        "R m",
+        "V km/h",
+        "y1 mm",
+        "aoa1",
+        "aoa2",
+        "Fy1h kN",
+        "Fy1l kN",
+        "TR1h",
+        "TR1l",
+        "TR2h",
+        "TR2l",
+        "Fx2h kN",
+        "Fx2l kN",
+        "slide"
+    )
+}
+
+/// The main (largest-load) contact of a wheelset on one rail.
+fn main_contact(
+    sol: &CurvingSolution,
+    w: usize,
+    rail: RailSide,
+) -> Option<&crate::engine::bogie::curving::ContactResult> {
+    sol.wheelsets[w]
+        .contacts
+        .iter()
+        .filter(|c| c.rail == rail)
+        .max_by(|a, b| a.normal_force_n.total_cmp(&b.normal_force_n))
+}
+
+fn table_row(sol: &CurvingSolution) -> String {
+    let l = &sol.wheelsets[0];
+    let t = &sol.wheelsets[1];
+    let tr = |w: usize, r: RailSide| main_contact(sol, w, r).map_or(f64::NAN, |c| c.traction_ratio);
+    let fx = |w: usize, r: RailSide| {
+        main_contact(sol, w, r).map_or(f64::NAN, |c| c.force_longitudinal_n * 1e-3)
+    };
+    let fy_creep = |w: usize, r: RailSide| {
+        sol.wheelsets[w]
+            .contacts
+            .iter()
+            .filter(|c| c.rail == r)
+            .map(|c| c.force_lateral_n)
+            .sum::<f64>()
+            * 1e-3
+    };
+    let mut slide = String::new();
+    for (w, tag) in [(0, '1'), (1, '2')] {
+        for (r, s) in [(RailSide::High, 'h'), (RailSide::Low, 'l')] {
+            if main_contact(sol, w, r).is_some_and(|c| c.sliding) {
+                let _ = write!(slide, "{tag}{s} ");
+            }
+        }
+    }
+    format!(
+        "{:6.0} {:6.1} | {:7.2} {:7.2} {:7.2} | {:7.2} {:7.2} | {:6.3} {:6.3} {:6.3} {:6.3} | {:7.2} {:7.2} | {}",
+        sol.case.radius_m,
+        sol.case.speed_m_s * 3.6,
+        l.lateral_m * 1e3,
+        l.angle_of_attack_rad * 1e3,
+        t.angle_of_attack_rad * 1e3,
+        fy_creep(0, RailSide::High),
+        fy_creep(0, RailSide::Low),
+        tr(0, RailSide::High),
+        tr(0, RailSide::Low),
+        tr(1, RailSide::High),
+        tr(1, RailSide::Low),
+        fx(1, RailSide::High),
+        fx(1, RailSide::Low),
+        slide.trim_end()
+    )
+}
+
+/// Curving diagram: for each solution, the creep force of each main contact normalised by its
+/// normal force, (F_ξ/N, F_η/N), drawn inside the friction circles; the angle of the point is
+/// the phase θ and its distance the traction ratio. Hand-written SVG.
+pub fn curving_diagram_svg(sols: &[CurvingSolution]) -> String {
+    let (w, h) = (760.0, 560.0);
+    let (cx, cy, scale) = (280.0, 290.0, 380.0); // 1.0 traction ratio = 380 px
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="20" y="24" font-size="15">Curving diagram: creep force / normal force, θ = atan(Fη/Fξ)</text>"#
+    );
+    for mu in [0.1, 0.3, 0.6] {
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{cx}" cy="{cy}" r="{:.1}" fill="none" stroke="#999" stroke-dasharray="4 3"/><text x="{:.1}" y="{:.1}" fill="#666">µ={mu}</text>"##,
+            mu * scale,
+            cx + mu * scale * 0.71 + 3.0,
+            cy - mu * scale * 0.71 - 3.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        r##"<line x1="{:.0}" y1="{cy}" x2="{:.0}" y2="{cy}" stroke="#444"/><line x1="{cx}" y1="{:.0}" x2="{cx}" y2="{:.0}" stroke="#444"/>"##,
+        cx - 0.7 * scale,
+        cx + 0.7 * scale,
+        cy - 0.7 * scale,
+        cy + 0.7 * scale
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.0}" y="{:.0}">Fξ/N</text><text x="{:.0}" y="{:.0}">Fη/N</text>"#,
+        cx + 0.7 * scale - 30.0,
+        cy - 6.0,
+        cx + 6.0,
+        cy - 0.7 * scale + 12.0
+    );
+    let series = [
+        (0, RailSide::High, "#d62728", "leading, high rail"),
+        (0, RailSide::Low, "#1f77b4", "leading, low rail"),
+        (1, RailSide::High, "#ff7f0e", "trailing, high rail"),
+        (1, RailSide::Low, "#2ca02c", "trailing, low rail"),
+    ];
+    for (k, (wi, rail, colour, label)) in series.iter().enumerate() {
+        let mut pts = Vec::new();
+        for sol in sols {
+            if let Some(c) = main_contact(sol, *wi, *rail) {
+                let x = cx + c.force_longitudinal_n / c.normal_force_n * scale;
+                let y = cy - c.force_lateral_n / c.normal_force_n * scale;
+                pts.push((x, y, sol.case.radius_m, c.sliding));
+            }
+        }
+        let path: Vec<String> = pts
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", p.0, p.1))
+            .collect();
+        if pts.len() > 1 {
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="1.5"/>"#,
+                path.join(" ")
+            );
+        }
+        for (x, y, r, sliding) in &pts {
+            let fill = if *sliding { *colour } else { "white" };
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{x:.1}" cy="{y:.1}" r="4" fill="{fill}" stroke="{colour}"><title>{label}, R = {r:.0} m{}</title></circle>"#,
+                if *sliding { ", full sliding" } else { "" }
+            );
+        }
+        if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" fill="{colour}" font-size="10">{:.0}</text><text x="{:.1}" y="{:.1}" fill="{colour}" font-size="10">{:.0}</text>"#,
+                first.0 + 5.0,
+                first.1 - 5.0,
+                first.2,
+                last.0 + 5.0,
+                last.1 - 5.0,
+                last.2
+            );
+        }
+        let ly = 60.0 + 20.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r#"<circle cx="590" cy="{ly}" r="4" fill="{colour}"/><text x="600" y="{:.0}">{label}</text>"#,
+            ly + 4.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="580" y="160" font-size="11">filled = full sliding</text><text x="580" y="176" font-size="11">labels: radius (m)</text>"#
+    );
+    // Angle-of-attack table.
+    let _ = writeln!(
+        s,
+        r#"<text x="580" y="210" font-size="12">R (m)   AoA lead / trail (mrad)</text>"#
+    );
+    for (i, sol) in sols.iter().enumerate().take(16) {
+        let lead = sol
+            .wheelsets
+            .iter()
+            .find(|w| w.position == Position::Leading);
+        let trail = sol
+            .wheelsets
+            .iter()
+            .find(|w| w.position == Position::Trailing);
+        if let (Some(l), Some(t)) = (lead, trail) {
+            let _ = writeln!(
+                s,
+                r#"<text x="580" y="{:.0}" font-size="11">{:5.0}   {:6.2} / {:6.2}</text>"#,
+                228.0 + 16.0 * i as f64,
+                sol.case.radius_m,
+                l.angle_of_attack_rad * 1e3,
+                t.angle_of_attack_rad * 1e3
+            );
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// `corrugation bench curving`: wall time of single solves and of the default sweep.
 pub fn bench() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("curving benchmark is not built yet (issue 3)")
+    let args = CurvingArgs {
+        preset: "c20".into(),
+        radius_m: 125.0,
+        speed_km_h: 32.5,
+        friction: 0.6,
+        gauge_face_friction: 0.1,
+        primary_long_scale: 1.0,
+        traction_moment_knm: 0.0,
+        cant_mm: 91.0,
+        rail: "bv50".into(),
+        rail_inclination_one_in: 40.0,
+        creep_law: "fastsim".into(),
+        sweep: false,
+        radius_from_m: 100.0,
+        radius_to_m: 300.0,
+        radius_step_m: 25.0,
+        speed_from_km_h: 30.0,
+        speed_step_km_h: 2.5,
+        svg: None,
+        json: false,
+    };
+    let (bogie, geometry) = build(&args)?;
+    let t0 = Instant::now();
+    let rc = geometry.contact_point_table(-10e-3, 10e-3, 200, 0.0)?;
+    let dt = t0.elapsed().as_secs_f64();
+    println!(
+        "contact-point table S1002/BV50, 201 lateral shifts: {:.1} ms ({:.3} ms per shift)",
+        dt * 1e3,
+        dt * 1e3 / rc.len() as f64
+    );
+    for law in ["fastsim", "polach"] {
+        let a = CurvingArgs {
+            creep_law: law.into(),
+            ..args_clone(&args)
+        };
+        let c = case(&a, 125.0, 32.5)?;
+        let t0 = Instant::now();
+        let sol = solve(&bogie, &geometry, &c);
+        let dt = t0.elapsed().as_secs_f64();
+        match sol {
+            Ok(s) => println!(
+                "curving R=125 m, 32.5 km/h, {law}: {:.1} ms, {} iterations, residual {:.2e}",
+                dt * 1e3,
+                s.iterations,
+                s.residual
+            ),
+            Err(e) => println!(
+                "curving R=125 m, {law}: failed after {:.1} ms: {e}",
+                dt * 1e3
+            ),
+        }
+    }
+    let t0 = Instant::now();
+    let mut ok = 0;
+    for k in 0..=8 {
+        let c = case(&args, 100.0 + 25.0 * k as f64, 30.0 + 2.5 * k as f64)?;
+        if solve(&bogie, &geometry, &c).is_ok() {
+            ok += 1;
+        }
+    }
+    println!(
+        "default sweep (9 cases, fastsim): {:.1} ms total, {ok}/9 converged",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn args_clone(a: &CurvingArgs) -> CurvingArgs {
+    CurvingArgs {
+        preset: a.preset.clone(),
+        rail: a.rail.clone(),
+        creep_law: a.creep_law.clone(),
+        svg: a.svg.clone(),
+        ..*a
+    }
 }

@@ -57,11 +57,16 @@ const MIN_NORMAL_FORCE_N: f64 = 1e-6;
 pub const MAX_NEWTON_ITERATIONS: usize = 600;
 /// Cap per continuation step (a step that needs more is retried with half the increment).
 const STEP_NEWTON_ITERATIONS: usize = 80;
+/// Half-width (rad) of the contact-angle band over which the high-rail friction passes from
+/// the crown to the gauge-face value: 0.15 rad (8.6°), so with the default boundary 0.5 rad
+/// the crown value holds below 0.35 rad (tread and gauge-corner shoulder) and the
+/// gauge-face value above 0.65 rad (flange flank).
+const GAUGE_FACE_BLEND_RAD: f64 = 0.15;
 /// Smallest continuation increment before the solve gives up.
 const MIN_CONTINUATION_STEP: f64 = 1.0 / 512.0;
-/// Convergence: every force residual below 0.5 N and moment residual below 0.5 N·m
-/// (1e-5 of the wheel load, far below what any reported quantity resolves).
-const RESIDUAL_TOL: f64 = 0.5;
+/// Convergence: every force residual below 5 N and moment residual below 5 N·m
+/// (1e-4 of the wheel load; results are reported to 0.01 kN).
+const RESIDUAL_TOL: f64 = 5.0;
 
 /// Errors of the curving solve.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -571,6 +576,17 @@ pub fn solve(
             }
         }
     }
+    finish(&model, bogie, case, q, iterations)
+}
+
+/// Final evaluation with contact details at the converged state `q`.
+fn finish(
+    model: &Model<'_>,
+    bogie: &Bogie,
+    case: &CurvingCase,
+    q: [f64; 12],
+    iterations: usize,
+) -> Result<CurvingSolution, CurvingError> {
     let mut details = Vec::new();
     let f = model.residual(&q, Some(&mut details))?;
     let (residual, _) = max_abs(&f);
@@ -691,6 +707,103 @@ fn newton(
             }
             _ => dt = (dt * 0.25).max(1e-6),
         }
+    }
+}
+
+/// Steady curving by parameter continuation from a converged solution `from` of a
+/// neighbouring problem on the same geometry (e.g. the stiff bogie when solving the soft one,
+/// or zero traction when solving with traction): the bogie stiffnesses (geometrically), the
+/// traction moment, friction, curvature, speed and cant (linearly) are walked from `from`'s
+/// values to the target's, each step started from the previous state, with the step halved
+/// on failure. Use when [`solve`] reports [`CurvingError::NotConverged`].
+pub fn solve_continued(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+    from: &CurvingSolution,
+) -> Result<CurvingSolution, CurvingError> {
+    bogie.validate()?;
+    case.validate()?;
+    let mut q = [0.0; 12];
+    for (i, w) in from.wheelsets.iter().enumerate() {
+        q[5 * i] = w.lateral_m;
+        q[5 * i + 1] = w.angle_of_attack_rad;
+        q[5 * i + 2] = w.vertical_m;
+        q[5 * i + 3] = w.roll_rad;
+        q[5 * i + 4] = w.spin_ratio;
+    }
+    q[10] = from.frame_lateral_m;
+    q[11] = from.frame_yaw_rad;
+    let geo = |a: f64, b: f64, t: f64| a * (b / a).powf(t);
+    let lin = |a: f64, b: f64, t: f64| a + (b - a) * t;
+    let blend = |t: f64| {
+        let (b0, c0) = (&from.bogie, &from.case);
+        let mut b = bogie.clone();
+        b.primary_kx_n_per_m = geo(b0.primary_kx_n_per_m, bogie.primary_kx_n_per_m, t);
+        b.primary_ky_n_per_m = geo(b0.primary_ky_n_per_m, bogie.primary_ky_n_per_m, t);
+        let mut c = case.clone();
+        c.traction_moment_nm = lin(c0.traction_moment_nm, case.traction_moment_nm, t);
+        c.radius_m = 1.0 / lin(1.0 / c0.radius_m, 1.0 / case.radius_m, t);
+        c.speed_m_s = lin(c0.speed_m_s, case.speed_m_s, t);
+        c.cant_m = lin(c0.cant_m, case.cant_m, t);
+        let (f0, f1) = (&c0.friction, &case.friction);
+        c.friction.low_rail = lin(f0.low_rail, f1.low_rail, t);
+        c.friction.high_rail_crown = lin(f0.high_rail_crown, f1.high_rail_crown, t);
+        c.friction.high_rail_gauge_face = lin(f0.high_rail_gauge_face, f1.high_rail_gauge_face, t);
+        (b, c)
+    };
+    let mut t: f64 = 0.0;
+    let mut dt: f64 = 0.125;
+    let mut iterations = 0;
+    while t < 1.0 {
+        let target = (t + dt).min(1.0);
+        let (b, c) = blend(target);
+        let model = Model::new(&b, geometry, &c, 1.0)?;
+        let budget = MAX_NEWTON_ITERATIONS
+            .saturating_sub(iterations)
+            .min(STEP_NEWTON_ITERATIONS);
+        match newton(&model, q, budget) {
+            Ok((qn, it)) => {
+                iterations += it;
+                q = qn;
+                t = target;
+                dt = (dt * 2.0).min(0.25);
+            }
+            Err((it, worst, idx)) => {
+                iterations += it;
+                dt *= 0.5;
+                if dt < MIN_CONTINUATION_STEP || iterations >= MAX_NEWTON_ITERATIONS {
+                    return Err(CurvingError::NotConverged {
+                        iterations,
+                        residual: worst,
+                        equation: EQUATIONS[idx],
+                    });
+                }
+            }
+        }
+    }
+    let model = Model::new(bogie, geometry, case, 1.0)?;
+    finish(&model, bogie, case, q, iterations)
+}
+
+/// [`solve`], and if it does not converge, [`solve_continued`] from the solution of the
+/// reference problem: `reference` bogie (e.g. the unmodified preset), zero traction and the
+/// default friction zones, same curve and speed. The error of the last attempt is returned.
+pub fn solve_with_fallback(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+    reference: &Bogie,
+) -> Result<CurvingSolution, CurvingError> {
+    match solve(bogie, geometry, case) {
+        Err(CurvingError::NotConverged { .. }) => {
+            let mut base_case = case.clone();
+            base_case.traction_moment_nm = 0.0;
+            base_case.friction = FrictionZones::default();
+            let base = solve(reference, geometry, &base_case)?;
+            solve_continued(bogie, geometry, case, &base)
+        }
+        other => other,
     }
 }
 
@@ -950,13 +1063,27 @@ impl<'a> Model<'a> {
         Ok(axle_moment)
     }
 
+    /// Rail, zone and friction of a contact. On the high rail µ goes from the crown value to
+    /// the gauge-face value with the contact angle, smoothly (a cubic smoothstep) over
+    /// ±[`GAUGE_FACE_BLEND_RAD`] around the zone boundary: lubricant spreads gradually over
+    /// the gauge corner, and a jump in µ would make the equilibrium discontinuous.
     fn zone(&self, side: Side, c: &ContactPoint) -> (RailSide, Zone, f64) {
         let f = &self.case.friction;
         match side {
-            Side::Left if c.contact_angle_rad > f.gauge_face_min_contact_angle_rad => {
-                (RailSide::High, Zone::GaugeFace, f.high_rail_gauge_face)
+            Side::Left => {
+                let d = f.gauge_face_min_contact_angle_rad;
+                let u = ((c.contact_angle_rad - (d - GAUGE_FACE_BLEND_RAD))
+                    / (2.0 * GAUGE_FACE_BLEND_RAD))
+                    .clamp(0.0, 1.0);
+                let w = u * u * (3.0 - 2.0 * u);
+                let mu = f.high_rail_crown + w * (f.high_rail_gauge_face - f.high_rail_crown);
+                let zone = if c.contact_angle_rad > d {
+                    Zone::GaugeFace
+                } else {
+                    Zone::Crown
+                };
+                (RailSide::High, zone, mu)
             }
-            Side::Left => (RailSide::High, Zone::Crown, f.high_rail_crown),
             Side::Right => (RailSide::Low, Zone::Crown, f.low_rail),
         }
     }

@@ -208,9 +208,9 @@ impl RigidContact {
 pub const TWO_POINT_TOLERANCE_M: f64 = 0.05e-3;
 
 /// Sampling step (m) of the wheel profile for the local-minimum search; each bracket is then
-/// refined by golden-section search to [`REFINE_TOL_M`]. 0.25 mm resolves the separate tread,
+/// refined by golden-section search to [`REFINE_TOL_M`]. 0.5 mm resolves the separate tread,
 /// flange-root and flange minima of S1002 on 60E1/BV50 (they are ≥ 5 mm apart).
-const SEARCH_STEP_M: f64 = 0.25e-3;
+const SEARCH_STEP_M: f64 = 0.5e-3;
 /// Golden-section termination on the wheel coordinate (m).
 const REFINE_TOL_M: f64 = 1e-9;
 /// Iteration cap of the (roll, height) solve; it converges in < 20 steps when it can.
@@ -684,13 +684,6 @@ mod tests {
         let g = ContactGeometry::s1002_60e1().expect("geometry");
         let rc = g.rigid_contact(0.0, 0.0).expect("rigid");
         let (l, r) = (rc.primary(Side::Left), rc.primary(Side::Right));
-        println!(
-            "centred: s = {:.3} mm, t = {:.3} mm, δ = {:.4} rad, roll {:.2e}",
-            l.wheel_s_m * 1e3,
-            l.rail_t_m * 1e3,
-            l.contact_angle_rad,
-            rc.pose.roll_rad
-        );
         assert!((l.wheel_s_m - r.wheel_s_m).abs() < 1e-6, "asymmetric s");
         assert!(rc.pose.roll_rad.abs() < 1e-9, "roll {}", rc.pose.roll_rad);
         assert!(rc.rolling_radius_difference_m().abs() < 1e-9);
