@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 
 use crate::engine::bogie::curving::{
     Bogie, CreepLaw, CurvingCase, CurvingSolution, FrictionZones, Position, RailSide, solve,
-    solve_with_fallback,
+    solve_with_fallback, sweep,
 };
 use crate::engine::geometry::{ContactGeometry, LayoutParams};
 use crate::engine::profile::{RailProfile, WheelProfile};
@@ -142,12 +142,17 @@ pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
         bail!("sweep needs --radius-step-m > 0 and --radius-to-m >= --radius-from-m");
     }
     let n = ((args.radius_to_m - args.radius_from_m) / args.radius_step_m + 1e-9).floor() as usize;
-    let mut sols = Vec::new();
-    println!("{}", table_header());
+    let mut cases = Vec::new();
     for k in 0..=n {
         let r = args.radius_from_m + k as f64 * args.radius_step_m;
         let v = args.speed_from_km_h + k as f64 * args.speed_step_km_h;
-        match solve_with_fallback(&bogie, &geometry, &case(&args, r, v)?, &reference(&args)?) {
+        cases.push(case(&args, r, v)?);
+    }
+    let results = sweep(&bogie, &geometry, &cases, &reference(&args)?);
+    let mut sols = Vec::new();
+    println!("{}", table_header());
+    for (c, res) in cases.iter().zip(results) {
+        match res {
             Ok(sol) => {
                 println!("{}", table_row(&sol));
                 if args.json {
@@ -155,7 +160,7 @@ pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
                 }
                 sols.push(sol);
             }
-            Err(e) => println!("{r:6.0} {v:6.1}  failed: {e}"),
+            Err(e) => println!("{:6.0} {:6.1}  failed: {e}", c.radius_m, c.speed_m_s * 3.6),
         }
     }
     if let Some(path) = &args.svg {

@@ -26,8 +26,18 @@
 //!   semi-spacing b_p; the yaw stiffness between wheelset and frame is 2 kx b_p². Relative
 //!   yaw is ψ_i − x_i/R − ψ_f (the local tangent at x_i is turned by −x_i/R), relative lateral
 //!   shift y_i − (y_f + x_i ψ_f + x_i²/(2R)).
-//! - Solved by damped Newton (forward-difference Jacobian, step limits, backtracking), capped
-//!   at [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual.
+//! - Solver: pseudo-transient continuation (Newton with a shrinking pseudo-time damping,
+//!   forward-difference Jacobian, step limits) inside a continuation in curvature, cant and
+//!   traction from straight track; [`solve_with_fallback`] continues from a reference problem
+//!   (the unmodified bogie, no traction, default friction) and [`sweep`] from the nearest
+//!   converged neighbour when a case fails. Iterations are capped at
+//!   [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual and
+//!   the equation it is in — never a silent answer.
+//! - Known limits: the soft bogie (primary kx × ≤ 0.2) and R ≥ 275 m with the default sweep
+//!   speeds do not converge yet (trailing/leading roll-moment residual); plain damped Newton
+//!   stalls in the saturated-creep / contact-switching region, which is why the solver is
+//!   built this way. The friction between crown and gauge face is blended over ±0.15 rad of
+//!   contact angle, since a jump there made the equilibrium discontinuous.
 //!
 //! Sign of the angle of attack: positive when the wheelset's forward direction points toward
 //! the high rail (a leading wheelset pressing its flange against the high rail has a positive
@@ -657,15 +667,26 @@ fn newton(
             return Err((iterations, worst, idx));
         }
         iterations += 1;
-        // Forward-difference Jacobian.
+        // Forward-difference Jacobian; a wheelset's unknowns change only its own contact
+        // part and the frame's only the suspension terms, so each column recomputes at most
+        // one wheelset's contacts.
+        let (Ok(p0), Ok(p1)) = (model.part(0, &q, None), model.part(1, &q, None)) else {
+            return Err((iterations, worst, idx));
+        };
+        let parts = [p0, p1];
         let mut jac = DMatrix::<f64>::zeros(12, 12);
         for k in 0..12 {
             let h = if k < 10 { steps[k % 5] } else { 1e-7 };
             let mut qk = q;
             qk[k] += h;
-            let Ok(fk) = model.residual(&qk, None) else {
-                return Err((iterations, worst, idx));
-            };
+            let mut pk = parts;
+            if k < 10 {
+                let Ok(p) = model.part(k / 5, &qk, None) else {
+                    return Err((iterations, worst, idx));
+                };
+                pk[k / 5] = p;
+            }
+            let fk = model.assemble(&qk, &pk);
             for r in 0..12 {
                 jac[(r, k)] = (fk[r] - f[r]) / h;
             }
@@ -807,6 +828,56 @@ pub fn solve_with_fallback(
     }
 }
 
+/// Contact force, moment about the wheelset centre and moment about the axle of one wheelset.
+#[derive(Debug, Clone, Copy)]
+struct Part {
+    force: [f64; 3],
+    moment: [f64; 3],
+    axle: f64,
+}
+
+/// Solve a sequence of neighbouring cases (e.g. a radius/speed sweep): each by
+/// [`solve_with_fallback`], then every case that failed again by [`solve_continued`] from the
+/// nearest converged case in the list, repeated while that makes progress. Deterministic:
+/// the order of attempts depends only on the inputs.
+pub fn sweep(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    cases: &[CurvingCase],
+    reference: &Bogie,
+) -> Vec<Result<CurvingSolution, CurvingError>> {
+    let mut out: Vec<Result<CurvingSolution, CurvingError>> = cases
+        .iter()
+        .map(|c| solve_with_fallback(bogie, geometry, c, reference))
+        .collect();
+    loop {
+        let mut progress = false;
+        for i in 0..cases.len() {
+            if out[i].is_ok() {
+                continue;
+            }
+            let nearest = (1..cases.len()).find_map(|d| {
+                [i.checked_sub(d), Some(i + d)]
+                    .into_iter()
+                    .flatten()
+                    .find(|&j| j < cases.len() && out[j].is_ok())
+            });
+            if let Some(j) = nearest
+                && let Ok(from) = &out[j]
+            {
+                let from = from.clone();
+                if let Ok(s) = solve_continued(bogie, geometry, &cases[i], &from) {
+                    out[i] = Ok(s);
+                    progress = true;
+                }
+            }
+        }
+        if !progress {
+            return out;
+        }
+    }
+}
+
 /// Everything fixed during one solve.
 struct Model<'a> {
     bogie: &'a Bogie,
@@ -891,6 +962,35 @@ impl<'a> Model<'a> {
         q: &[f64; 12],
         mut details: Option<&mut Vec<(usize, ContactResult)>>,
     ) -> Result<[f64; 12], CurvingError> {
+        let p0 = self.part(0, q, details.as_deref_mut())?;
+        let p1 = self.part(1, q, details)?;
+        Ok(self.assemble(q, &[p0, p1]))
+    }
+
+    /// Contact loads of wheelset `i` (they depend only on its own five unknowns).
+    fn part(
+        &self,
+        i: usize,
+        q: &[f64; 12],
+        details: Option<&mut Vec<(usize, ContactResult)>>,
+    ) -> Result<Part, CurvingError> {
+        let pose = WheelsetPose {
+            lateral_m: q[5 * i],
+            yaw_rad: q[5 * i + 1],
+            vertical_m: q[5 * i + 2],
+            roll_rad: q[5 * i + 3],
+        };
+        let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
+        let axle = self.contact_loads(i, &pose, q[5 * i + 4], &mut force, &mut moment, details)?;
+        Ok(Part {
+            force,
+            moment,
+            axle,
+        })
+    }
+
+    /// The 12 residuals from the contact parts plus suspension, inertia and loads.
+    fn assemble(&self, q: &[f64; 12], parts: &[Part; 2]) -> [f64; 12] {
         let b = self.bogie;
         let kappa = self.curvature_per_m;
         let (y_f, psi_f) = (q[10], q[11]);
@@ -901,18 +1001,9 @@ impl<'a> Model<'a> {
         let mut frame_mz = 0.0;
         for i in 0..2 {
             let x_i = self.x_of(i);
-            let pose = WheelsetPose {
-                lateral_m: q[5 * i],
-                yaw_rad: q[5 * i + 1],
-                vertical_m: q[5 * i + 2],
-                roll_rad: q[5 * i + 3],
-            };
-            let eps = q[5 * i + 4];
-            let dy = pose.lateral_m - (y_f + x_i * psi_f + 0.5 * x_i * x_i * kappa);
-            let dpsi = pose.yaw_rad - x_i * kappa - psi_f;
-            let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
-            let det = details.as_deref_mut();
-            let axle = self.contact_loads(i, &pose, eps, &mut force, &mut moment, det)?;
+            let dy = q[5 * i] - (y_f + x_i * psi_f + 0.5 * x_i * x_i * kappa);
+            let dpsi = q[5 * i + 1] - x_i * kappa - psi_f;
+            let (mut force, mut moment) = (parts[i].force, parts[i].moment);
             let m_w = b.wheelset_mass_kg;
             force[1] += m_w * self.a_y - ky2 * dy;
             force[2] += -m_w * self.a_z - self.box_load_high_n - self.box_load_low_n;
@@ -923,13 +1014,13 @@ impl<'a> Model<'a> {
             out[5 * i + 1] = moment[2];
             out[5 * i + 2] = force[2];
             out[5 * i + 3] = moment[0];
-            out[5 * i + 4] = axle + self.traction_moment_nm;
+            out[5 * i + 4] = parts[i].axle + self.traction_moment_nm;
             frame_fy += ky2 * dy;
             frame_mz += x_i * ky2 * dy + k_psi * dpsi;
         }
         out[10] = frame_fy;
         out[11] = frame_mz;
-        Ok(out)
+        out
     }
 
     /// Adds the contact forces and moments (about the wheelset centre) of both wheels of

@@ -6,4 +6,7 @@
 
 pub mod curving;
 
-pub use curving::{Bogie, CurvingCase, CurvingError, CurvingSolution, FrictionZones, solve};
+pub use curving::{
+    Bogie, CurvingCase, CurvingError, CurvingSolution, FrictionZones, solve, solve_continued,
+    solve_with_fallback, sweep,
+};
