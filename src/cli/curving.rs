@@ -428,16 +428,16 @@ pub fn bench() -> anyhow::Result<ExitCode> {
             ),
         }
     }
+    let cases = (0..=8)
+        .map(|k| case(&args, 100.0 + 25.0 * k as f64, 30.0 + 2.5 * k as f64))
+        .collect::<anyhow::Result<Vec<_>>>()?;
     let t0 = Instant::now();
-    let mut ok = 0;
-    for k in 0..=8 {
-        let c = case(&args, 100.0 + 25.0 * k as f64, 30.0 + 2.5 * k as f64)?;
-        if solve(&bogie, &geometry, &c).is_ok() {
-            ok += 1;
-        }
-    }
+    let ok = sweep(&bogie, &geometry, &cases, &bogie)
+        .iter()
+        .filter(|r| r.is_ok())
+        .count();
     println!(
-        "default sweep (9 cases, fastsim): {:.1} ms total, {ok}/9 converged",
+        "default sweep (9 cases, fastsim, with neighbour continuation): {:.1} ms total, {ok}/9 converged",
         t0.elapsed().as_secs_f64() * 1e3
     );
     Ok(ExitCode::SUCCESS)
