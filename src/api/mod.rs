@@ -1,1 +1,185 @@
-//! HTTP API (axum). Maps HTTP to jobs and store; errors as problem+json.
+//! HTTP API (axum): maps HTTP to `jobs` and `store`; every error is problem+json
+//! ([`error::ApiError`]). Routes under `/v1` need a bearer token when tokens are configured
+//! (always, off loopback); health and metrics are open. `openapi.yaml` is the contract and a
+//! test validates real responses against it.
+//!
+//! Must not: run engine computations on the async runtime (workers do), or write SQL.
+
+pub mod error;
+mod runs;
+pub mod server;
+mod time;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::Router;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Request, State};
+use axum::http::{Method, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+use serde_json::json;
+
+use crate::config::Scope;
+use crate::jobs::Jobs;
+use crate::store::{JobKind, JobStatus};
+use crate::telemetry::Gauge;
+use error::{ApiError, Code};
+
+/// Shared state of every handler.
+#[derive(Debug, Clone)]
+pub struct AppState {
+    pub jobs: Arc<Jobs>,
+}
+
+/// The whole application router.
+pub fn router(state: AppState) -> Router {
+    let v1 = Router::new()
+        .route("/v1/runs", post(runs::submit).get(runs::list))
+        .route("/v1/runs/{id}", get(runs::get_one))
+        .route("/v1/runs/{id}/cancel", post(runs::cancel))
+        .route("/v1/runs/{id}/iterations", get(runs::iterations))
+        .route("/v1/runs/{id}/roughness", get(runs::roughness))
+        .route(
+            "/v1/runs/{id}/transfer-function",
+            get(runs::transfer_function),
+        )
+        .route("/v1/runs/{id}/events", get(runs::events))
+        .route("/v1/presets", get(presets))
+        .route_layer(middleware::from_fn_with_state(state.clone(), authenticate));
+    Router::new()
+        .merge(v1)
+        .route("/healthz", get(healthz))
+        .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics))
+        .fallback(|| async { ApiError::new(Code::NotFound, "no such route") })
+        .method_not_allowed_fallback(|| async {
+            ApiError::new(Code::MethodNotAllowed, "method not allowed on this route")
+        })
+        .layer(DefaultBodyLimit::max(state.jobs.config.body_limit_bytes))
+        .layer(middleware::from_fn_with_state(state.clone(), observe_http))
+        .with_state(state)
+}
+
+/// Request metrics by matched route template (never the raw path: bounded label set).
+async fn observe_http(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let started = Instant::now();
+    let method = req.method().to_string();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map(|m| m.as_str().to_owned())
+        .unwrap_or_else(|| "unmatched".to_owned());
+    let resp = next.run(req).await;
+    state.jobs.metrics.observe_http(
+        &method,
+        &route,
+        resp.status().as_u16(),
+        started.elapsed().as_secs_f64(),
+    );
+    resp
+}
+
+/// Bearer-token check for /v1: GET needs `read`, anything else `submit` (which implies read).
+async fn authenticate(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    let config = &state.jobs.config;
+    if !config.auth_enabled() {
+        return next.run(req).await;
+    }
+    let needed = if req.method() == Method::GET || req.method() == Method::HEAD {
+        Scope::Read
+    } else {
+        Scope::Submit
+    };
+    let presented = req
+        .headers()
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.strip_prefix("Bearer "))
+        .map(str::trim);
+    let Some(secret) = presented else {
+        return ApiError::new(Code::Unauthorized, "missing bearer token").into_response();
+    };
+    let Some(best) = config
+        .tokens
+        .iter()
+        .filter(|t| t.matches(secret))
+        .map(|t| t.scope)
+        .max()
+    else {
+        return ApiError::new(Code::Unauthorized, "invalid bearer token").into_response();
+    };
+    if best < needed {
+        return ApiError::new(
+            Code::Forbidden,
+            format!(
+                "token scope `{}` does not allow this; needs `{}`",
+                best.as_str(),
+                needed.as_str()
+            ),
+        )
+        .into_response();
+    }
+    next.run(req).await
+}
+
+async fn healthz() -> impl IntoResponse {
+    axum::Json(json!({ "status": "ok" }))
+}
+
+async fn readyz(State(state): State<AppState>) -> Result<impl IntoResponse, ApiError> {
+    if state.jobs.is_draining() {
+        return Err(ApiError::new(Code::Unavailable, "shutting down"));
+    }
+    state
+        .jobs
+        .store
+        .ping()
+        .await
+        .map_err(|e| ApiError::new(Code::Unavailable, format!("database: {e}")))?;
+    Ok(axum::Json(json!({ "status": "ready" })))
+}
+
+async fn presets() -> impl IntoResponse {
+    axum::Json(json!({ "items": crate::engine::presets::list() }))
+}
+
+async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError> {
+    let counts = state.jobs.store.count_by_status(JobKind::Run).await?;
+    let queued = counts
+        .iter()
+        .find(|(s, _)| *s == JobStatus::Queued)
+        .map(|(_, n)| *n)
+        .unwrap_or(0);
+    let by_status = counts
+        .iter()
+        .map(|(s, n)| (format!("status=\"{}\"", s.as_str()), *n as f64))
+        .collect();
+    let text = state.jobs.metrics.render(&[
+        Gauge {
+            name: "corrugation_queue_depth",
+            help: "Runs waiting for a worker.",
+            values: vec![(String::new(), queued as f64)],
+        },
+        Gauge {
+            name: "corrugation_runs",
+            help: "Runs by status.",
+            values: by_status,
+        },
+        Gauge {
+            name: "corrugation_workers",
+            help: "Configured worker threads.",
+            values: vec![(String::new(), state.jobs.config.workers as f64)],
+        },
+    ]);
+    Ok((
+        StatusCode::OK,
+        [(
+            header::CONTENT_TYPE,
+            "text/plain; version=0.0.4; charset=utf-8",
+        )],
+        text,
+    )
+        .into_response())
+}

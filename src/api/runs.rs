@@ -1,0 +1,741 @@
+//! `/v1/runs` handlers: submit (idempotent), status, list (cursor), cancel, iterations,
+//! roughness and transfer-function histories (JSON or CSV), and progress events (SSE).
+//!
+//! Wire types are parsed here and become engine inputs through `scenario::resolve`.
+
+use std::collections::{BTreeMap, HashMap};
+use std::convert::Infallible;
+use std::fmt::Write as _;
+use std::time::Duration;
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{Path, Query, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use futures_util::Stream;
+use serde_json::{Value, json};
+use sha2::{Digest, Sha256};
+use tokio::sync::broadcast::error::RecvError;
+
+use super::AppState;
+use super::error::{ApiError, Code};
+use super::time::rfc3339;
+use crate::engine::growth::output_axes;
+use crate::engine::scenario::{FieldError, ScenarioError, ScenarioRequest, resolve};
+use crate::jobs::{RunEvent, now_ms};
+use crate::store::{
+    CancelOutcome, Inserted, JobKind, JobRow, JobStatus, NewJob, SPECTRUM_QUANTITIES,
+};
+
+const IDEMPOTENCY_KEY: &str = "idempotency-key";
+const BAND_AXIS: &str = "band_centres_m";
+const TRANSFER_AXIS: &str = "transfer_wavelengths_m";
+
+/// Key order-independent JSON text (sorted object keys), for the request hash.
+fn canonical_json(v: &Value, out: &mut String) {
+    match v {
+        Value::Object(map) => {
+            let sorted: BTreeMap<_, _> = map.iter().collect();
+            out.push('{');
+            for (i, (k, v)) in sorted.into_iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&Value::String(k.clone()).to_string());
+                out.push(':');
+                canonical_json(v, out);
+            }
+            out.push('}');
+        }
+        Value::Array(a) => {
+            out.push('[');
+            for (i, v) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                canonical_json(v, out);
+            }
+            out.push(']');
+        }
+        other => out.push_str(&other.to_string()),
+    }
+}
+
+/// The public representation of a run.
+fn run_json(job: &JobRow, now: i64) -> Value {
+    let planned = job.planned_iterations;
+    let done = job.iterations_done;
+    let fraction = if planned == 0 {
+        0.0
+    } else {
+        f64::from(done) / f64::from(planned)
+    };
+    let eta_seconds = match (
+        job.status,
+        job.attempt_started_at_ms,
+        job.attempt_start_iteration,
+    ) {
+        (JobStatus::Running, Some(t0), Some(i0)) if done > i0 => {
+            let per_iteration_ms = (now - t0).max(0) as f64 / f64::from(done - i0);
+            Some(per_iteration_ms * f64::from(planned.saturating_sub(done)) / 1000.0)
+        }
+        _ => None,
+    };
+    let end = job.finished_at_ms.unwrap_or(now);
+    let queued_seconds = (job.started_at_ms.unwrap_or(end) - job.created_at_ms).max(0) as f64 / 1e3;
+    let running_seconds = job.started_at_ms.map(|s| (end - s).max(0) as f64 / 1e3);
+    json!({
+        "id": job.id,
+        "status": job.status.as_str(),
+        "progress": {
+            "iterations_done": done,
+            "planned_iterations": planned,
+            "fraction": fraction,
+            "eta_seconds": eta_seconds,
+        },
+        "timings": {
+            "created_at": rfc3339(job.created_at_ms),
+            "started_at": job.started_at_ms.map(rfc3339),
+            "finished_at": job.finished_at_ms.map(rfc3339),
+            "updated_at": rfc3339(job.updated_at_ms),
+            "queued_seconds": queued_seconds,
+            "running_seconds": running_seconds,
+        },
+        "attempt": job.attempt,
+        "cancel_requested": job.cancel_requested,
+        "error": job.error,
+        "idempotency_key": job.idempotency_key,
+        "scenario": job.resolved,
+        "links": {
+            "self": format!("/v1/runs/{}", job.id),
+            "iterations": format!("/v1/runs/{}/iterations", job.id),
+            "roughness": format!("/v1/runs/{}/roughness", job.id),
+            "transfer_function": format!("/v1/runs/{}/transfer-function", job.id),
+            "events": format!("/v1/runs/{}/events", job.id),
+            "cancel": format!("/v1/runs/{}/cancel", job.id),
+        },
+    })
+}
+
+fn with_location(
+    status: StatusCode,
+    job: &JobRow,
+    extra: Option<(&'static str, &'static str)>,
+) -> Response {
+    let mut resp = (status, Json(run_json(job, now_ms()))).into_response();
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/runs/{}", job.id)) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    if let Some((k, v)) = extra {
+        resp.headers_mut().insert(k, HeaderValue::from_static(v));
+    }
+    resp
+}
+
+fn scenario_error(e: ScenarioError) -> ApiError {
+    match e {
+        ScenarioError::Invalid(fields) => ApiError::with_fields(
+            Code::ValidationFailed,
+            format!("{} invalid field(s)", fields.len()),
+            fields,
+        ),
+        ScenarioError::UnknownPreset { name, known } => ApiError::with_fields(
+            Code::UnknownPreset,
+            format!("unknown preset `{name}`"),
+            vec![FieldError {
+                field: "preset".into(),
+                message: format!("`{name}` is not a known preset"),
+                allowed: Some(format!("one of: {}", known.join(", "))),
+            }],
+        ),
+    }
+}
+
+/// `unknown field `x`` / `missing field `x`` in a serde message -> `x`.
+fn serde_field(message: &str) -> Option<String> {
+    let start = message.find('`')? + 1;
+    let len = message[start..].find('`')?;
+    Some(message[start..start + len].to_owned())
+}
+
+fn parse_request(body: &[u8]) -> Result<(ScenarioRequest, Value), ApiError> {
+    let value: Value = serde_json::from_slice(body)
+        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
+    let request: ScenarioRequest = serde_json::from_value(value.clone()).map_err(|e| {
+        let message = e.to_string();
+        let field = serde_field(&message).unwrap_or_else(|| "body".into());
+        ApiError::with_fields(
+            Code::InvalidJson,
+            format!("body does not match the run request schema: {message}"),
+            vec![FieldError {
+                field,
+                message,
+                allowed: Some("fields: preset, overrides, outputs".into()),
+            }],
+        )
+    })?;
+    Ok((request, value))
+}
+
+pub(super) async fn submit(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let jobs = &state.jobs;
+    if jobs.is_draining() {
+        return Err(ApiError::new(
+            Code::Unavailable,
+            "shutting down; not taking new runs",
+        ));
+    }
+    let body = body.map_err(|e| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(
+                Code::PayloadTooLarge,
+                format!("body exceeds {} bytes", jobs.config.body_limit_bytes),
+            )
+        } else {
+            ApiError::new(Code::InvalidJson, format!("could not read body: {e}"))
+        }
+    })?;
+    let key = match headers.get(IDEMPOTENCY_KEY) {
+        None => None,
+        Some(v) => {
+            let s = v.to_str().ok().filter(|s| {
+                (1..=200).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_graphic())
+            });
+            Some(s.ok_or_else(|| {
+                ApiError::parameter(
+                    "Idempotency-Key",
+                    "must be 1..=200 visible ASCII characters",
+                    Some("1..=200 visible ASCII characters".into()),
+                )
+            })?)
+        }
+    };
+    let (request, _raw) = parse_request(&body)?;
+    let scenario = resolve(&request).map_err(scenario_error)?;
+    let planned = scenario.planned_iterations();
+    if planned > jobs.config.max_iterations {
+        return Err(ApiError::with_fields(
+            Code::LimitExceeded,
+            format!(
+                "{planned} planned iterations exceed this server's limit of {}",
+                jobs.config.max_iterations
+            ),
+            vec![FieldError {
+                field: "planned_iterations".into(),
+                message: format!("{planned} exceeds the server limit"),
+                allowed: Some(format!("1..={}", jobs.config.max_iterations)),
+            }],
+        ));
+    }
+    let request_value =
+        serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    let mut canonical = String::new();
+    canonical_json(&request_value, &mut canonical);
+    let sha = hex::encode(Sha256::digest(canonical.as_bytes()));
+    let resolved = scenario.resolved_json();
+    let axes = output_axes(&scenario);
+    let id = uuid::Uuid::new_v4().to_string();
+    let inserted = jobs
+        .store
+        .insert_job(NewJob {
+            id: &id,
+            kind: JobKind::Run,
+            request: &request_value,
+            request_sha256: &sha,
+            idempotency_key: key,
+            resolved: &resolved,
+            planned_iterations: planned,
+            axes: vec![
+                (BAND_AXIS, &axes.band_centres_m),
+                (TRANSFER_AXIS, &axes.transfer_wavelengths_m),
+            ],
+            now_ms: now_ms(),
+        })
+        .await?;
+    match inserted {
+        Inserted::Created(job) => {
+            tracing::info!(run_id = %job.id, planned_iterations = planned, "run queued");
+            jobs.job_queued(&job);
+            Ok(with_location(StatusCode::ACCEPTED, &job, None))
+        }
+        Inserted::Existing(job) => Ok(with_location(
+            StatusCode::OK,
+            &job,
+            Some(("idempotent-replayed", "true")),
+        )),
+        Inserted::KeyConflict(job) => Err(ApiError::with_fields(
+            Code::IdempotencyConflict,
+            format!(
+                "Idempotency-Key was used for run {} with a different request body",
+                job.id
+            ),
+            vec![FieldError {
+                field: "Idempotency-Key".into(),
+                message: "already used with a different request".into(),
+                allowed: None,
+            }],
+        )),
+    }
+}
+
+async fn load(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    state
+        .jobs
+        .store
+        .get_job(id)
+        .await?
+        .ok_or_else(|| ApiError::not_found(&format!("run {id}")))
+}
+
+pub(super) async fn get_one(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = load(&state, &id).await?;
+    Ok(Json(run_json(&job, now_ms())).into_response())
+}
+
+/// Parse the query: only `allowed` names, each at most once.
+fn query_params(
+    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+    allowed: &[&str],
+) -> Result<HashMap<String, String>, ApiError> {
+    let Query(pairs) = q.map_err(|e| ApiError::parameter("query", e.body_text(), None))?;
+    let mut out = HashMap::new();
+    for (k, v) in pairs {
+        if !allowed.contains(&k.as_str()) {
+            return Err(ApiError::parameter(
+                &k,
+                "unknown query parameter",
+                Some(format!("one of: {}", allowed.join(", "))),
+            ));
+        }
+        if out.insert(k.clone(), v).is_some() {
+            return Err(ApiError::parameter(&k, "given more than once", None));
+        }
+    }
+    Ok(out)
+}
+
+fn int_param(
+    params: &HashMap<String, String>,
+    name: &str,
+    default: u32,
+    lo: u32,
+    hi: u32,
+) -> Result<u32, ApiError> {
+    match params.get(name) {
+        None => Ok(default),
+        Some(s) => s
+            .parse::<u32>()
+            .ok()
+            .filter(|v| (lo..=hi).contains(v))
+            .ok_or_else(|| {
+                ApiError::parameter(
+                    name,
+                    format!("`{s}` is not an integer in range"),
+                    Some(format!("{lo}..={hi}")),
+                )
+            }),
+    }
+}
+
+pub(super) async fn list(
+    State(state): State<AppState>,
+    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["status", "limit", "cursor"])?;
+    let limit = int_param(&params, "limit", 20, 1, 100)?;
+    let status = match params.get("status") {
+        None => None,
+        Some(s) => Some(s.parse::<JobStatus>().map_err(|m| {
+            ApiError::parameter(
+                "status",
+                m,
+                Some("one of: queued, running, succeeded, failed, cancelled".into()),
+            )
+        })?),
+    };
+    let before = match params.get("cursor") {
+        None => None,
+        Some(c) => Some(
+            c.strip_prefix('r')
+                .and_then(|n| n.parse::<i64>().ok())
+                .filter(|n| *n > 0)
+                .ok_or_else(|| {
+                    ApiError::parameter(
+                        "cursor",
+                        "not a cursor returned by this API",
+                        Some("the `next_cursor` of a previous page".into()),
+                    )
+                })?,
+        ),
+    };
+    let mut rows = state
+        .jobs
+        .store
+        .list_jobs(JobKind::Run, status, before, limit + 1)
+        .await?;
+    let more = rows.len() > limit as usize;
+    rows.truncate(limit as usize);
+    let next_cursor = if more {
+        rows.last().map(|r| format!("r{}", r.seq))
+    } else {
+        None
+    };
+    let now = now_ms();
+    let items: Vec<Value> = rows.iter().map(|j| run_json(j, now)).collect();
+    Ok(Json(json!({ "items": items, "next_cursor": next_cursor })).into_response())
+}
+
+pub(super) async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let outcome = state
+        .jobs
+        .store
+        .cancel(&id, now_ms())
+        .await?
+        .ok_or_else(|| ApiError::not_found(&format!("run {id}")))?;
+    let now = now_ms();
+    match outcome {
+        CancelOutcome::Cancelled(job) => {
+            tracing::info!(run_id = %job.id, "queued run cancelled");
+            state.jobs.cancel_requested(&job);
+            Ok((StatusCode::OK, Json(run_json(&job, now))).into_response())
+        }
+        CancelOutcome::Requested(job) => {
+            tracing::info!(run_id = %job.id, "cancellation of running run requested");
+            state.jobs.cancel_requested(&job);
+            Ok((StatusCode::ACCEPTED, Json(run_json(&job, now))).into_response())
+        }
+        CancelOutcome::AlreadyCancelled(job) => {
+            Ok((StatusCode::OK, Json(run_json(&job, now))).into_response())
+        }
+        CancelOutcome::Finished(job) => Err(ApiError::new(
+            Code::RunFinished,
+            format!("run {} already {}", job.id, job.status.as_str()),
+        )),
+    }
+}
+
+pub(super) async fn iterations(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["from", "limit"])?;
+    let from = int_param(&params, "from", 1, 1, u32::MAX - 1)?;
+    let limit = int_param(&params, "limit", 100, 1, 1000)?;
+    let job = load(&state, &id).await?;
+    let rows = state
+        .jobs
+        .store
+        .iterations(&job.id, from, limit + 1)
+        .await?;
+    let more = rows.len() > limit as usize;
+    let items: Vec<Value> = rows
+        .iter()
+        .take(limit as usize)
+        .map(|r| {
+            json!({
+                "index": r.index,
+                "passages": r.passages,
+                "days": r.days,
+                "wear_step_passages": r.wear_step_passages,
+                "rails": r.rails,
+            })
+        })
+        .collect();
+    let next_from = if more {
+        rows.last().map(|r| r.index)
+    } else {
+        None
+    };
+    Ok(Json(json!({
+        "run_id": job.id,
+        "status": job.status.as_str(),
+        "items": items,
+        "next_from": next_from,
+    }))
+    .into_response())
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Format {
+    Json,
+    Csv,
+}
+
+fn format_param(params: &HashMap<String, String>) -> Result<Format, ApiError> {
+    match params.get("format").map(String::as_str) {
+        None | Some("json") => Ok(Format::Json),
+        Some("csv") => Ok(Format::Csv),
+        Some(other) => Err(ApiError::parameter(
+            "format",
+            format!("`{other}` is not a supported format"),
+            Some("one of: json, csv".into()),
+        )),
+    }
+}
+
+/// One rail's spectra in one iteration: (quantity, values) in the caller's order.
+struct RailSeries {
+    rail: String,
+    quantities: Vec<(String, Vec<f64>)>,
+}
+
+/// One iteration of a history.
+struct HistoryRow {
+    index: u32,
+    passages: f64,
+    days: f64,
+    rails: Vec<RailSeries>,
+}
+
+/// One history (roughness or transfer function) of a run.
+struct History {
+    job: JobRow,
+    axis: Vec<f64>,
+    iterations: Vec<HistoryRow>,
+}
+
+async fn history(
+    state: &AppState,
+    id: &str,
+    axis: &str,
+    quantities: &[&str],
+) -> Result<History, ApiError> {
+    let job = load(state, id).await?;
+    let store = &state.jobs.store;
+    let axis = store
+        .axis(&job.id, axis)
+        .await?
+        .ok_or_else(|| ApiError::new(Code::Internal, "run has no stored axes"))?;
+    let summaries = store.iterations(&job.id, 1, u32::MAX).await?;
+    let spectra = store.spectra(&job.id, quantities).await?;
+    let mut iterations: Vec<HistoryRow> = summaries
+        .iter()
+        .map(|s| HistoryRow {
+            index: s.index,
+            passages: s.passages,
+            days: s.days,
+            rails: Vec::new(),
+        })
+        .collect();
+    // Both lists are ordered by iteration index; spectra additionally by rail, quantity.
+    let mut i = 0;
+    for sp in spectra {
+        while i < iterations.len() && iterations[i].index < sp.index {
+            i += 1;
+        }
+        let Some(it) = iterations.get_mut(i).filter(|it| it.index == sp.index) else {
+            continue;
+        };
+        if it.rails.last().is_none_or(|r| r.rail != sp.rail) {
+            it.rails.push(RailSeries {
+                rail: sp.rail.clone(),
+                quantities: Vec::new(),
+            });
+        }
+        if let Some(r) = it.rails.last_mut() {
+            r.quantities.push((sp.quantity, sp.values));
+        }
+    }
+    // Quantities in the caller's order (the store orders them by name).
+    for it in &mut iterations {
+        for r in &mut it.rails {
+            r.quantities
+                .sort_by_key(|(q, _)| quantities.iter().position(|n| n == q));
+        }
+    }
+    Ok(History {
+        job,
+        axis,
+        iterations,
+    })
+}
+
+fn history_response(
+    h: History,
+    format: Format,
+    axis_name: &str,
+    rename: &[(&str, &str)],
+) -> Response {
+    let name = |q: &str| {
+        rename
+            .iter()
+            .find(|(from, _)| *from == q)
+            .map(|(_, to)| (*to).to_owned())
+            .unwrap_or_else(|| q.to_owned())
+    };
+    match format {
+        Format::Json => {
+            let iterations: Vec<Value> = h
+                .iterations
+                .iter()
+                .map(|row| {
+                    let rails: Vec<Value> = row
+                        .rails
+                        .iter()
+                        .map(|r| {
+                            let mut obj = serde_json::Map::new();
+                            obj.insert("rail".into(), json!(r.rail));
+                            for (q, values) in &r.quantities {
+                                obj.insert(name(q), json!(values));
+                            }
+                            Value::Object(obj)
+                        })
+                        .collect();
+                    json!({
+                        "index": row.index,
+                        "passages": row.passages,
+                        "days": row.days,
+                        "rails": rails,
+                    })
+                })
+                .collect();
+            Json(json!({
+                "run_id": h.job.id,
+                "status": h.job.status.as_str(),
+                axis_name: h.axis,
+                "iterations": iterations,
+            }))
+            .into_response()
+        }
+        Format::Csv => {
+            let mut out = String::from("iteration,passages,days,rail,quantity");
+            for x in &h.axis {
+                let _ = write!(out, ",{x}");
+            }
+            out.push('\n');
+            for row in &h.iterations {
+                for r in &row.rails {
+                    for (q, values) in &r.quantities {
+                        let _ = write!(
+                            out,
+                            "{},{},{},{},{}",
+                            row.index,
+                            row.passages,
+                            row.days,
+                            r.rail,
+                            name(q)
+                        );
+                        for v in values {
+                            let _ = write!(out, ",{v}");
+                        }
+                        out.push('\n');
+                    }
+                }
+            }
+            (
+                StatusCode::OK,
+                [(header::CONTENT_TYPE, "text/csv; charset=utf-8")],
+                out,
+            )
+                .into_response()
+        }
+    }
+}
+
+pub(super) async fn roughness(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, ApiError> {
+    let format = format_param(&query_params(q, &["format"])?)?;
+    let h = history(
+        &state,
+        &id,
+        BAND_AXIS,
+        &[SPECTRUM_QUANTITIES[0], SPECTRUM_QUANTITIES[1]],
+    )
+    .await?;
+    Ok(history_response(h, format, BAND_AXIS, &[]))
+}
+
+pub(super) async fn transfer_function(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+) -> Result<Response, ApiError> {
+    let format = format_param(&query_params(q, &["format"])?)?;
+    let h = history(
+        &state,
+        &id,
+        TRANSFER_AXIS,
+        &[SPECTRUM_QUANTITIES[2], SPECTRUM_QUANTITIES[3]],
+    )
+    .await?;
+    Ok(history_response(
+        h,
+        format,
+        "wavelengths_m",
+        &[
+            (SPECTRUM_QUANTITIES[2], "magnitude"),
+            (SPECTRUM_QUANTITIES[3], "phase_rad"),
+        ],
+    ))
+}
+
+fn sse_event(ev: &RunEvent) -> Event {
+    Event::default().event(ev.event).data(ev.data.to_string())
+}
+
+/// Keep-alive comment period: below common 30-60 s proxy idle timeouts.
+const SSE_KEEP_ALIVE: Duration = Duration::from_secs(15);
+
+pub(super) async fn events(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Sse<impl Stream<Item = Result<Event, Infallible>>>, ApiError> {
+    // Subscribe before reading the status so no event between the two is missed.
+    let mut rx = state.jobs.subscribe();
+    let mut draining = state.jobs.draining_signal();
+    let job = load(&state, &id).await?;
+    let jobs = state.jobs.clone();
+    let stream = async_stream::stream! {
+        let first = RunEvent::status(&job);
+        yield Ok(sse_event(&first));
+        if first.terminal {
+            return;
+        }
+        loop {
+            tokio::select! {
+                received = rx.recv() => match received {
+                    Ok(ev) if ev.run_id == job.id => {
+                        yield Ok(sse_event(&ev));
+                        if ev.terminal {
+                            break;
+                        }
+                    }
+                    Ok(_) => {}
+                    Err(RecvError::Lagged(_)) => {
+                        // Missed events: resynchronise from the store.
+                        match jobs.store.get_job(&job.id).await {
+                            Ok(Some(row)) => {
+                                let ev = RunEvent::status(&row);
+                                yield Ok(sse_event(&ev));
+                                if ev.terminal {
+                                    break;
+                                }
+                            }
+                            _ => break,
+                        }
+                    }
+                    Err(RecvError::Closed) => break,
+                },
+                _ = draining.changed() => break,
+            }
+        }
+    };
+    Ok(Sse::new(stream).keep_alive(KeepAlive::new().interval(SSE_KEEP_ALIVE).text("keep-alive")))
+}
