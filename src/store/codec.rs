@@ -125,7 +125,7 @@ mod tests {
     }
 
     #[test]
-    fn exact_json_keeps_float_bits_where_decimal_text_may_not() {
+    fn exact_json_keeps_every_float_bit() {
         // 17-significant-digit values that stress decimal parsing, plus integers and strings.
         let floats: Vec<f64> = (1..2000)
             .map(|i| (i as f64).sqrt() * 1e-7 + 1.0 / 3.0)

@@ -808,3 +808,129 @@ async fn fenced_touch(
         None => Err(fenced(fence)),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::growth::Rail;
+
+    fn record(index: u32) -> IterationRecord {
+        IterationRecord {
+            index,
+            passages: 1000.0 * f64::from(index),
+            days: 0.1 * f64::from(index),
+            wear_step_passages: 1000.0,
+            rails: vec![],
+            state: GrowthState {
+                iteration: index,
+                passages: 1000.0 * f64::from(index),
+                dx_m: 1e-3,
+                rails: vec![(Rail::Low, vec![0.1 + 0.2; 4])],
+                next_wear_step_passages: 1000.0,
+            },
+        }
+    }
+
+    async fn store_with_job() -> (tempfile::TempDir, Store) {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Store::open(&dir.path().join("t.db")).await.unwrap();
+        let v = serde_json::json!({});
+        let inserted = store
+            .insert_job(NewJob {
+                id: "job-1",
+                kind: JobKind::Run,
+                request: &v,
+                request_sha256: "h",
+                idempotency_key: None,
+                resolved: &v,
+                planned_iterations: 5,
+                axes: vec![],
+                now_ms: 0,
+            })
+            .await
+            .unwrap();
+        assert!(matches!(inserted, Inserted::Created(_)));
+        (dir, store)
+    }
+
+    #[tokio::test]
+    async fn an_expired_lease_is_requeued_and_the_stale_worker_is_fenced_off() {
+        let (_dir, store) = store_with_job().await;
+        let a = store
+            .claim_next(JobKind::Run, "A", 0, 100)
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(a.fence.attempt, 1);
+        assert!(a.resume.is_none());
+        store
+            .store_iteration(&a.fence, &record(1), 10, 100)
+            .await
+            .unwrap();
+        assert!(
+            store
+                .claim_next(JobKind::Run, "B", 20, 120)
+                .await
+                .unwrap()
+                .is_none(),
+            "a leased job is not claimable"
+        );
+        // A stops heartbeating; at t = 200 its lease (until 100) has expired.
+        let report = store.requeue_expired(200, 3).await.unwrap();
+        assert_eq!(report.requeued, vec!["job-1".to_owned()]);
+        let b = store
+            .claim_next(JobKind::Run, "B", 210, 300)
+            .await
+            .unwrap()
+            .unwrap();
+        assert_eq!(b.fence.attempt, 2);
+        let resume = b.resume.expect("resumes from the stored iteration");
+        assert_eq!(resume, record(1).state, "state stored bit for bit");
+        // The stale worker A can write nothing any more.
+        for result in [
+            store
+                .store_iteration(&a.fence, &record(2), 220, 400)
+                .await
+                .map(|_| ()),
+            store.heartbeat(&a.fence, 220, 400).await.map(|_| ()),
+            store
+                .finish(&a.fence, JobStatus::Succeeded, None, 220)
+                .await,
+        ] {
+            assert!(
+                matches!(result, Err(StoreError::Fenced { .. })),
+                "{result:?}"
+            );
+        }
+        store
+            .store_iteration(&b.fence, &record(2), 230, 400)
+            .await
+            .unwrap();
+        store
+            .finish(&b.fence, JobStatus::Succeeded, None, 240)
+            .await
+            .unwrap();
+        let its = store.iterations("job-1", 1, 100).await.unwrap();
+        assert_eq!(its.iter().map(|i| i.index).collect::<Vec<_>>(), vec![1, 2]);
+        let job = store.get_job("job-1").await.unwrap().unwrap();
+        assert_eq!(job.status, JobStatus::Succeeded);
+        assert_eq!(job.iterations_done, 2);
+    }
+
+    #[tokio::test]
+    async fn a_job_whose_lease_keeps_expiring_fails_after_max_attempts() {
+        let (_dir, store) = store_with_job().await;
+        for attempt in 1..=2u32 {
+            let c = store
+                .claim_next(JobKind::Run, "A", 0, 10)
+                .await
+                .unwrap()
+                .unwrap();
+            assert_eq!(c.fence.attempt, attempt);
+            store.requeue_expired(100, 2).await.unwrap();
+        }
+        let job = store.get_job("job-1").await.unwrap().unwrap();
+        assert_eq!(job.status, JobStatus::Failed);
+        assert!(job.error.unwrap().contains("lease expired on attempt 2"));
+    }
+}
