@@ -1,1 +1,259 @@
-//! (module owned by the growth-loop issue)
+//! The effects registry (DESIGN.md §3.8): every physical effect that can be switched on or off
+//! or calibrated, with its parameters (default, allowed range, unit) and whether the base model
+//! includes it. The scenario validates `effects.*` against this table; calibration reads it to
+//! know which candidate effects exist.
+//!
+//! This module only describes effects; the passage model (`passage.rs`) implements them. It
+//! must not hold state or do IO.
+
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+/// One parameter of an effect.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EffectParam {
+    /// Field name inside `effects.<effect>` (units in the name).
+    pub name: &'static str,
+    /// Default value, with its source in `source`.
+    pub default: f64,
+    /// Allowed range, inclusive.
+    pub min: f64,
+    pub max: f64,
+    /// One-line meaning and the source or reasoning of the default.
+    pub description: &'static str,
+}
+
+/// One registered effect.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EffectInfo {
+    /// Stable name used as the key in `effects`.
+    pub name: &'static str,
+    /// One-line physical description.
+    pub description: &'static str,
+    /// Whether the base model (every preset) has it switched on.
+    pub enabled_by_default: bool,
+    pub params: Vec<EffectParam>,
+}
+
+fn p(
+    name: &'static str,
+    default: f64,
+    min: f64,
+    max: f64,
+    description: &'static str,
+) -> EffectParam {
+    EffectParam {
+        name,
+        default,
+        min,
+        max,
+        description,
+    }
+}
+
+/// The registry, in a fixed order.
+pub fn registry() -> Vec<EffectInfo> {
+    vec![
+        EffectInfo {
+            name: "non_steady_contact",
+            description: "Tangential contact lags the creepage over a relaxation length of the \
+                          order of the contact length (Kalker non-steady theory); matters where \
+                          wavelength / semi-axis < 10 (thesis, paper C).",
+            enabled_by_default: true,
+            params: vec![p(
+                "relaxation_length_factor",
+                1.0,
+                0.2,
+                3.0,
+                "relaxation length of the creep force / contact semi-axis a; 1.0 is the \
+                 first-order fit to Kalker's non-steady response (Gross-Thun 1984)",
+            )],
+        },
+        EffectInfo {
+            name: "contact_filter",
+            description: "The contact patch averages irregularity and wear over its length \
+                          (attenuates wavelengths shorter than about 2a).",
+            enabled_by_default: true,
+            params: vec![],
+        },
+        EffectInfo {
+            name: "geometric_contact_point_shift",
+            description: "The contact point moves along the irregularity slope (it dwells on \
+                          crests), which shifts the phase of wear against irregularity; off = \
+                          pre-computed contact point functions (thesis: overestimates the phase).",
+            enabled_by_default: true,
+            params: vec![],
+        },
+        EffectInfo {
+            name: "slip_velocity_friction",
+            description: "Friction falls with sliding velocity, mu(s) = mu0((1-A)exp(-B s)+A) \
+                          (Polach 2005), a negative creep-curve slope that feeds oscillation.",
+            enabled_by_default: false,
+            params: vec![
+                p(
+                    "ratio_at_infinite_slip",
+                    0.4,
+                    0.05,
+                    1.0,
+                    "A = mu_inf / mu0; 0.4 is Polach's dry-rail value (Polach 2005, Table 1)",
+                ),
+                p(
+                    "decay_s_per_m",
+                    0.6,
+                    0.0,
+                    5.0,
+                    "B [s/m]; 0.6 s/m is Polach's dry-rail value (Polach 2005, Table 1)",
+                ),
+            ],
+        },
+        EffectInfo {
+            name: "friction_modifier",
+            description: "A top-of-rail friction modifier sets friction on the low rail and the \
+                          high-rail crown to a low value with a positive characteristic.",
+            enabled_by_default: false,
+            params: vec![p(
+                "friction",
+                0.3,
+                0.05,
+                0.6,
+                "friction with the modifier; 0.3 is the thesis case (thesis-facts.md)",
+            )],
+        },
+        EffectInfo {
+            name: "plastic_flow",
+            description: "Plastic flow flattens crests once the corrugation is deep, which \
+                          limits the amplitude (thesis: plastic flow towards the field side).",
+            enabled_by_default: false,
+            params: vec![p(
+                "saturation_amplitude_m",
+                7.5e-5,
+                5e-6,
+                5e-4,
+                "crest height at which flattening balances growth; default is half the field \
+                 maximum peak-to-peak 0.15 mm (thesis-facts.md, measured)",
+            )],
+        },
+        EffectInfo {
+            name: "trailing_wheelset",
+            description: "Wear of the trailing wheelset of the bogie is added to that of the \
+                          leading one (near-radial, mostly longitudinal creep).",
+            enabled_by_default: false,
+            params: vec![p(
+                "weight",
+                1.0,
+                0.0,
+                2.0,
+                "weight of the trailing wheelset's wear; 1 = one trailing wheelset per leading",
+            )],
+        },
+        EffectInfo {
+            name: "traffic_speed_spread",
+            description: "Trains pass at a spread of speeds, which smears the fixed-frequency \
+                          mechanisms over wavelengths and slows growth.",
+            enabled_by_default: false,
+            params: vec![
+                p(
+                    "speed_std_km_h",
+                    3.0,
+                    0.0,
+                    15.0,
+                    "standard deviation of the passing speed; 3 km/h is an estimate [U]",
+                ),
+                p(
+                    "samples",
+                    5.0,
+                    3.0,
+                    15.0,
+                    "number of speeds (Gauss-Hermite nodes) that represent the spread",
+                ),
+            ],
+        },
+        EffectInfo {
+            name: "rail_pad_stiffness",
+            description: "Change the rail pad stiffness (stiffer-to-softer pads, Bilbao).",
+            enabled_by_default: false,
+            params: vec![p(
+                "scale",
+                1.0,
+                0.1,
+                10.0,
+                "factor on the scenario's vertical and lateral pad stiffness",
+            )],
+        },
+        EffectInfo {
+            name: "wear_regimes",
+            description: "Wear coefficient rises from the mild to the severe regime above a \
+                          frictional-power density threshold (wear maps, Jendel 2002).",
+            enabled_by_default: false,
+            params: vec![
+                p(
+                    "threshold_n_per_mm2",
+                    10.0,
+                    1.0,
+                    100.0,
+                    "T·gamma / A at the mild-severe transition; 10 N/mm² is the order of \
+                     the BRR/Tγ model transition (Lewis & Dwyer-Joyce 2004)",
+                ),
+                p(
+                    "severe_factor",
+                    10.0,
+                    1.0,
+                    100.0,
+                    "k_severe / k_mild; wear maps show one order of magnitude (Jendel 2002)",
+                ),
+            ],
+        },
+        EffectInfo {
+            name: "wheel_rotation",
+            description: "Wheelset rotation splits each bending mode into a forward and a \
+                          backward whirl (gyroscopic coupling).",
+            enabled_by_default: false,
+            params: vec![p(
+                "gyroscopic_factor",
+                1.0,
+                0.0,
+                2.0,
+                "frequency split / rotation frequency; 1 for a thin-disc wheel (estimate)",
+            )],
+        },
+    ]
+}
+
+/// Look up one effect.
+pub fn info(name: &str) -> Option<EffectInfo> {
+    registry().into_iter().find(|e| e.name == name)
+}
+
+/// The default `effects` object of a resolved scenario: every effect with `enabled` and all
+/// parameters at their defaults.
+pub fn default_settings() -> Value {
+    let mut out = Map::new();
+    for e in registry() {
+        let mut m = Map::new();
+        m.insert("enabled".into(), Value::Bool(e.enabled_by_default));
+        for p in &e.params {
+            m.insert(p.name.into(), Value::from(p.default));
+        }
+        out.insert(e.name.into(), Value::Object(m));
+    }
+    Value::Object(out)
+}
+
+/// A validated effect setting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EffectSetting {
+    pub enabled: bool,
+    /// Parameter values in the registry's order.
+    pub values: Vec<(&'static str, f64)>,
+}
+
+impl EffectSetting {
+    /// Value of a parameter (registry default if missing, which validation prevents).
+    pub fn get(&self, name: &str) -> f64 {
+        self.values
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .unwrap_or(f64::NAN)
+    }
+}
