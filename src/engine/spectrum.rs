@@ -110,11 +110,11 @@ impl SpectrumPlan {
         let n = self.n;
         let mut p = 0.0;
         let mut count = 0;
-        for j in 1..=n / 2 {
+        for (j, z) in spec.iter().enumerate().take(n / 2 + 1).skip(1) {
             let k = self.wavenumber_per_m(j);
             if k >= lo && k < hi {
                 let two_sided = if 2 * j == n { 1.0 } else { 2.0 };
-                p += two_sided * spec[j].norm_sqr() / (n as f64 * n as f64);
+                p += two_sided * z.norm_sqr() / (n as f64 * n as f64);
                 count += 1;
             }
         }
