@@ -383,9 +383,9 @@ async fn cancel_queued_at_once_and_running_at_next_iteration() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn idempotency_key_returns_the_same_run_or_conflicts() {
     let app = spawn_app().await;
-    let a = br#"{"preset":"stockholm-r120","overrides":{"max_wear_steps":2}}"#.to_vec();
-    let a_reordered = br#"{"overrides":{"max_wear_steps":2},"preset":"stockholm-r120"}"#.to_vec();
-    let b = br#"{"overrides":{"max_wear_steps":3}}"#.to_vec();
+    let a = br#"{"preset":"ci-small","overrides":{"max_wear_steps":2}}"#.to_vec();
+    let a_reordered = br#"{"overrides":{"max_wear_steps":2},"preset":"ci-small"}"#.to_vec();
+    let b = br#"{"preset":"ci-small","overrides":{"max_wear_steps":3}}"#.to_vec();
     let key = [("idempotency-key", "order-42")];
     let first = app.post_raw("/v1/runs", a.clone(), &key).await;
     assert_eq!(first.status, 202, "{}", first.text);

@@ -280,7 +280,7 @@ async fn bench_status_read_latency_while_workers_compute() {
     app.wait_for(&probe, &["succeeded"], WAIT).await;
     let idle = status_read_latencies(&app, &probe, 4, 250).await;
 
-    let body = json!({"overrides": {"max_wear_steps": 40}});
+    let body = small_run(40);
     let ids = join_all((0..20).map(|_| app.submit(&body))).await;
     app.wait_iterations(&ids[0], 1, WAIT).await;
     let busy_started = Instant::now();

@@ -12,9 +12,10 @@ use corrugation::jobs::{Jobs, RunFn, engine_runner};
 use serde_json::{Value, json};
 use tempfile::TempDir;
 
-/// A small scenario: keeps tests fast whatever the engine's real cost per iteration.
+/// A small scenario (the engine's `ci-small` preset: short coarse segment) with exactly
+/// `iterations` wear steps: keeps tests fast whatever the engine's real cost per iteration.
 pub fn small_run(iterations: u32) -> Value {
-    json!({ "overrides": { "max_wear_steps": iterations } })
+    json!({ "preset": "ci-small", "overrides": { "max_wear_steps": iterations } })
 }
 
 pub struct TestApp {
