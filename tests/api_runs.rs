@@ -442,6 +442,21 @@ async fn every_validation_error_names_its_field() {
             Some("planned_iterations"),
         ),
         Case(
+            br#"{"preset":"ci-small","overrides":{"numerics":{"contact_grid_nx":100000}}}"#
+                .to_vec(),
+            vec![],
+            422,
+            "validation_failed",
+            Some("numerics.contact_grid_nx"),
+        ),
+        Case(
+            br#"{"preset":"ci-small","overrides":{"no_such_field":1}}"#.to_vec(),
+            vec![],
+            422,
+            "validation_failed",
+            Some("no_such_field"),
+        ),
+        Case(
             br#"{"bogus":1}"#.to_vec(),
             vec![],
             400,

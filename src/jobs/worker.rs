@@ -64,12 +64,18 @@ struct StoringObserver<'a> {
     store_error: Option<StoreError>,
 }
 
+impl StoringObserver<'_> {
+    /// Stop inside an iteration: cancelled, lease lost, or the drain grace is over.
+    fn stop_now(&self) -> bool {
+        self.flags.cancel.load(Ordering::SeqCst)
+            || self.flags.lease_lost.load(Ordering::SeqCst)
+            || self.jobs.hard_stop.load(Ordering::SeqCst)
+    }
+}
+
 impl Observer for StoringObserver<'_> {
     fn on_progress(&mut self, _progress: &Progress) -> Control {
-        let stop = self.flags.cancel.load(Ordering::SeqCst)
-            || self.flags.lease_lost.load(Ordering::SeqCst)
-            || self.jobs.hard_stop.load(Ordering::SeqCst);
-        if stop {
+        if self.stop_now() {
             Control::Stop
         } else {
             Control::Continue
@@ -109,7 +115,8 @@ impl Observer for StoringObserver<'_> {
                 if !delay.is_zero() {
                     std::thread::sleep(delay);
                 }
-                if cancel || self.jobs.is_draining() || self.on_progress_stop() {
+                // Between iterations a drain stops too: the run is checkpointed here.
+                if self.jobs.is_draining() || self.stop_now() {
                     Control::Stop
                 } else {
                     Control::Continue
@@ -123,12 +130,6 @@ impl Observer for StoringObserver<'_> {
                 Control::Stop
             }
         }
-    }
-}
-
-impl StoringObserver<'_> {
-    fn on_progress_stop(&self) -> bool {
-        self.flags.cancel.load(Ordering::SeqCst) || self.flags.lease_lost.load(Ordering::SeqCst)
     }
 }
 
