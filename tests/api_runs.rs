@@ -713,3 +713,31 @@ async fn graceful_shutdown_keeps_stored_iterations_and_a_restart_resumes() {
     assert_eq!(its, its2, "iteration summaries equal an uninterrupted run");
     app.shutdown().await;
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn heartbeats_keep_the_lease_through_iterations_longer_than_it() {
+    // Lease 1 s, every iteration takes >= 1.5 s: only the heartbeat (every lease/3) keeps
+    // the sweeper (every lease/2) from re-queueing the run.
+    let app = spawn_app_with(
+        |c| {
+            c.workers = 1;
+            c.lease = Duration::from_secs(1);
+            c.debug_iteration_delay = Duration::from_millis(1500);
+        },
+        engine_runner(),
+    )
+    .await;
+    let id = app.submit(&small_run(3)).await;
+    let run = app.wait_for(&id, &["succeeded", "failed"], WAIT).await;
+    assert_eq!(run["status"], "succeeded", "{run}");
+    assert_eq!(
+        run["attempt"], 1,
+        "never re-queued while its worker was alive"
+    );
+    let metrics = app.get("/metrics").await.text;
+    assert!(
+        metrics.contains("corrugation_leases_requeued_total 0"),
+        "{metrics}"
+    );
+    app.shutdown().await;
+}

@@ -161,10 +161,10 @@ fn serde_field(message: &str) -> Option<String> {
     Some(message[start..start + len].to_owned())
 }
 
-fn parse_request(body: &[u8]) -> Result<(ScenarioRequest, Value), ApiError> {
+fn parse_request(body: &[u8]) -> Result<ScenarioRequest, ApiError> {
     let value: Value = serde_json::from_slice(body)
         .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
-    let request: ScenarioRequest = serde_json::from_value(value.clone()).map_err(|e| {
+    let request: ScenarioRequest = serde_json::from_value(value).map_err(|e| {
         let message = e.to_string();
         let field = serde_field(&message).unwrap_or_else(|| "body".into());
         ApiError::with_fields(
@@ -177,7 +177,7 @@ fn parse_request(body: &[u8]) -> Result<(ScenarioRequest, Value), ApiError> {
             }],
         )
     })?;
-    Ok((request, value))
+    Ok(request)
 }
 
 pub(super) async fn submit(
@@ -217,7 +217,7 @@ pub(super) async fn submit(
             })?)
         }
     };
-    let (request, _raw) = parse_request(&body)?;
+    let request = parse_request(&body)?;
     let scenario = resolve(&request).map_err(scenario_error)?;
     let planned = scenario.planned_iterations();
     if planned > jobs.config.max_iterations {
