@@ -1,16 +1,153 @@
-//! `corrugation guidance` (issue 6).
-use std::process::ExitCode;
+//! `corrugation guidance --preset NAME [--radii 100:300:25] [--out DIR]` (issue 6): runs a
+//! curve-radius guidance sweep locally with a progress bar and writes the table (CSV, JSON)
+//! and the SVG plots; `--radius-m R` then answers a planner's question from it.
+
+use std::{path::PathBuf, process::ExitCode, time::Instant};
+
+use anyhow::Context;
+
+use crate::guidance::{self, Query, SweepResult, engine};
 
 #[derive(Debug, clap::Args)]
 pub struct GuidanceArgs {
+    /// Scenario preset (vehicle and track) the sweep starts from.
     #[arg(long, default_value = "stockholm-r120")]
     pub preset: String,
+    /// Radii as FROM:TO:STEP in metres.
+    #[arg(long, default_value = "100:300:25")]
+    pub radii: String,
+    /// Use one speed [km/h] at every radius instead of the thesis pairing 30–50 km/h.
+    #[arg(long)]
+    pub speed_km_h: Option<f64>,
+    /// Directory for guidance.csv, guidance.json, growth.svg, interval.svg.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also answer for this radius [m] (interpolated from the sweep).
+    #[arg(long)]
+    pub radius_m: Option<f64>,
 }
 
-pub fn run(_args: GuidanceArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`guidance` is not built yet (issue 6)")
+/// Parse FROM:TO:STEP into an ascending list of radii.
+pub fn parse_radii(s: &str) -> anyhow::Result<Vec<f64>> {
+    let parts: Vec<f64> = s
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| {
+            format!("--radii `{s}`: expected FROM:TO:STEP in metres, e.g. 100:300:25")
+        })?;
+    let [from, to, step] = parts[..] else {
+        anyhow::bail!("--radii `{s}`: expected FROM:TO:STEP in metres, e.g. 100:300:25");
+    };
+    if !(step > 0.0 && to >= from && (to - from) / step <= 40.0) {
+        anyhow::bail!("--radii `{s}`: need STEP > 0, TO >= FROM and at most 41 radii");
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    Ok((0..=n).map(|i| from + step * i as f64).collect())
 }
 
+fn sweep(args: &GuidanceArgs) -> anyhow::Result<(SweepResult, f64)> {
+    let mut spec = engine::default_sweep(&args.preset).map_err(anyhow::Error::msg)?;
+    spec.radii_m = parse_radii(&args.radii)?;
+    if let Some(v) = args.speed_km_h {
+        spec.speed = guidance::SpeedPlan::Given { speed_km_h: v };
+    }
+    spec.validate()?;
+    let preset = spec.preset.clone();
+    let start = Instant::now();
+    let mut progress = |done: usize, total: usize| {
+        let el = start.elapsed().as_secs_f64();
+        let eta = if done > 0 {
+            el / done as f64 * (total - done) as f64
+        } else {
+            f64::NAN
+        };
+        let w = 30;
+        let filled = done * w / total.max(1);
+        eprint!(
+            "\r[{}{}] {done}/{total} cases  {el:.0} s elapsed  ETA {}",
+            "#".repeat(filled),
+            "-".repeat(w - filled),
+            if eta.is_finite() {
+                format!("{eta:.0} s")
+            } else {
+                "?".into()
+            }
+        );
+        true
+    };
+    let result = guidance::run_sweep(
+        &spec,
+        &mut |c| engine::evaluate(&preset, c, None),
+        &mut progress,
+    )?;
+    eprintln!();
+    Ok((result, start.elapsed().as_secs_f64()))
+}
+
+pub fn run(args: GuidanceArgs) -> anyhow::Result<ExitCode> {
+    let (result, secs) = sweep(&args)?;
+    print!("{}", result.table_csv());
+    eprintln!("sweep of {} cases took {secs:.1} s", result.cases.len());
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(dir.join("guidance.csv"), result.table_csv())?;
+        std::fs::write(
+            dir.join("guidance.json"),
+            serde_json::to_string_pretty(&result)?,
+        )?;
+        std::fs::write(dir.join("growth.svg"), guidance::plot::growth_svg(&result))?;
+        std::fs::write(
+            dir.join("interval.svg"),
+            guidance::plot::interval_svg(&result),
+        )?;
+        eprintln!(
+            "wrote guidance.csv, guidance.json, growth.svg, interval.svg to {}",
+            dir.display()
+        );
+    }
+    if let Some(r) = args.radius_m {
+        let answer = result.answer(&Query {
+            radius_m: r,
+            friction: None,
+        })?;
+        println!("{}", serde_json::to_string_pretty(&answer)?);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `corrugation bench guidance`: time the full default sweep (9 radii × 2 frictions × 2
+/// suspensions).
 pub fn bench() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("guidance benchmark is not built yet (issue 6)")
+    let args = GuidanceArgs {
+        preset: "stockholm-r120".into(),
+        radii: "100:300:25".into(),
+        speed_km_h: None,
+        out: None,
+        radius_m: None,
+    };
+    let (result, secs) = sweep(&args)?;
+    println!(
+        "guidance default sweep: {} cases in {secs:.2} s ({:.3} s per case)",
+        result.cases.len(),
+        secs / result.cases.len() as f64
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_radii;
+
+    #[test]
+    fn radii_parse_and_refuse_bad_input() {
+        assert_eq!(
+            parse_radii("100:150:25").unwrap(),
+            vec![100.0, 125.0, 150.0]
+        );
+        assert!(parse_radii("100:50:25").is_err());
+        assert!(parse_radii("100:300").is_err());
+        assert!(parse_radii("a:b:c").is_err());
+        assert!(parse_radii("100:300:0").is_err());
+    }
 }

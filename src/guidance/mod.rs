@@ -9,6 +9,7 @@
 //! caller-supplied evaluator ([`CaseEvaluator`]) so the sweep logic is testable on its own and
 //! the service decides where the CPU work runs.
 
+pub mod engine;
 pub mod plot;
 pub mod sweep;
 

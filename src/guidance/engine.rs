@@ -1,0 +1,170 @@
+//! The engine evaluator of a guidance case and the default sweep of issue 6.
+//!
+//! A case is one growth iteration of the full engine (steady curving, one passage over the
+//! ISO 3095 limit roughness, wear, transfer function) with the case's radius, speed, friction
+//! and suspension merged into the preset; its per-band growth rate on the low rail (the rail
+//! that corrugates, thesis-facts.md) is what guidance summarises.
+
+use serde_json::{Value, json};
+
+use super::sweep::{
+    CaseOutcome, CaseSpec, InterventionLevel, ModeNote, RiskThresholds, SpeedPlan, SweepSpec,
+    Variant,
+};
+use crate::engine::growth::{self, Rail};
+use crate::engine::observer::{Control, Observer};
+use crate::engine::scenario::{Scenario, merge_patch};
+use crate::engine::{growth::IterationRecord, presets};
+
+/// The default sweep (issue 6, thesis-facts "Curving of the C20 bogie"): R = 100–300 m in
+/// 25 m steps paired with 30–50 km/h, dry friction 0.6 versus a friction modifier 0.3, nominal
+/// versus soft longitudinal primary suspension (kx × 0.01, the thesis' academic "soft bogie").
+pub fn default_sweep(preset: &str) -> Result<SweepSpec, String> {
+    let base =
+        presets::resolve_preset(preset).ok_or_else(|| format!("unknown preset `{preset}`"))?;
+    let kx = base
+        .pointer("/vehicle/primary/kx_n_m")
+        .and_then(Value::as_f64)
+        .ok_or("preset has no vehicle.primary.kx_n_m")?;
+    let ppd = base
+        .pointer("/passages_per_day")
+        .and_then(Value::as_f64)
+        .unwrap_or(3500.0);
+    let gauge_face = base
+        .pointer("/friction/high_rail_gauge_face")
+        .and_then(Value::as_f64)
+        .unwrap_or(0.1);
+    let friction = |name: &str, description: &str, mu: f64, baseline: bool| Variant {
+        name: name.into(),
+        description: description.into(),
+        baseline,
+        friction: Some(mu),
+        overrides: json!({ "friction": { "low_rail": mu, "high_rail_crown": mu, "high_rail_gauge_face": gauge_face } }),
+    };
+    Ok(SweepSpec {
+        preset: preset.into(),
+        radii_m: (0..9).map(|i| 100.0 + 25.0 * i as f64).collect(),
+        speed: SpeedPlan::Paired {
+            from_km_h: 30.0,
+            step_km_h: 2.5,
+        },
+        frictions: vec![
+            friction("dry", "dry rail, µ = 0.6 (thesis-facts.md)", 0.6, true),
+            friction(
+                "friction-modifier",
+                "top-of-rail friction modifier, µ = 0.3 (thesis-facts.md)",
+                0.3,
+                false,
+            ),
+        ],
+        suspensions: vec![
+            Variant {
+                name: "nominal".into(),
+                description: "nominal primary suspension of the preset".into(),
+                baseline: true,
+                friction: None,
+                overrides: json!({}),
+            },
+            Variant {
+                name: "soft-primary".into(),
+                description:
+                    "longitudinal primary stiffness × 0.01 (better steering; thesis' soft bogie)"
+                        .into(),
+                baseline: false,
+                friction: None,
+                overrides: json!({ "vehicle": { "primary": { "kx_n_m": kx * 0.01 } } }),
+            },
+        ],
+        passages_per_day: ppd,
+        intervention: InterventionLevel::default(),
+        thresholds: RiskThresholds::default(),
+    })
+}
+
+/// Build the validated scenario of a case.
+pub fn case_scenario(
+    preset: &str,
+    case: &CaseSpec,
+    extra: Option<&Value>,
+) -> Result<Scenario, String> {
+    let mut v =
+        presets::resolve_preset(preset).ok_or_else(|| format!("unknown preset `{preset}`"))?;
+    if let Some(e) = extra {
+        merge_patch(&mut v, e);
+    }
+    merge_patch(
+        &mut v,
+        &json!({
+            "radius_m": case.radius_m,
+            "speed_km_h": case.speed_km_h,
+            "max_wear_steps": 1,
+            "initial_roughness": { "kind": "spectrum", "spectrum": "iso3095-limit", "offset_db": 0.0 },
+            "iterations": { "days": null },
+        }),
+    );
+    merge_patch(&mut v, &case.friction.overrides);
+    merge_patch(&mut v, &case.suspension.overrides);
+    Scenario::from_resolved_json(&v).map_err(|e| e.to_string())
+}
+
+struct One {
+    record: Option<IterationRecord>,
+}
+
+impl Observer for One {
+    fn on_iteration(&mut self, it: &IterationRecord) -> Control {
+        self.record = Some(it.clone());
+        Control::Continue
+    }
+}
+
+/// Evaluate one case with the engine: one growth iteration, low rail.
+pub fn evaluate(
+    preset: &str,
+    case: &CaseSpec,
+    extra: Option<&Value>,
+) -> Result<CaseOutcome, String> {
+    let scenario = case_scenario(preset, case, extra)?;
+    let axes = growth::output_axes(&scenario);
+    let mut obs = One { record: None };
+    growth::run(&scenario, None, &mut obs).map_err(|e| e.to_string())?;
+    let rec = obs.record.ok_or("the engine returned no iteration")?;
+    let rail = rec
+        .rails
+        .iter()
+        .find(|r| r.rail == Rail::Low)
+        .or(rec.rails.first())
+        .ok_or("the engine evaluated no rail")?;
+    let speed_m_s = case.speed_km_h / 3.6;
+    let modes = scenario.spec().vehicle.wheelset_modes.clone();
+    let notes = rail
+        .dominant_wavelengths_m
+        .iter()
+        .filter_map(|&l| {
+            let f = speed_m_s / l;
+            modes
+                .iter()
+                .min_by(|a, b| {
+                    (a.frequency_hz - f)
+                        .abs()
+                        .total_cmp(&(b.frequency_hz - f).abs())
+                })
+                .filter(|m| (m.frequency_hz - f).abs() / m.frequency_hz < 0.2)
+                .map(|m| ModeNote {
+                    frequency_hz: f,
+                    description: format!("{} ({:.0} Hz)", m.name, m.frequency_hz),
+                })
+                .or(Some(ModeNote {
+                    frequency_hz: f,
+                    description: "no wheelset mode within 20 %".into(),
+                }))
+        })
+        .collect();
+    Ok(CaseOutcome {
+        band_centres_m: axes.band_centres_m,
+        growth_rate_db_per_1e5: rail.growth_rate_db_per_1e5_passages.clone(),
+        dominant_wavelengths_m: rail.dominant_wavelengths_m.clone(),
+        modes: notes,
+        curving: Value::Null,
+    })
+}
