@@ -1,28 +1,413 @@
-//! `corrugation receptance` and `corrugation modes` (issue 4).
+//! `corrugation receptance`, `corrugation modes` and `corrugation bench structures`
+//! (issue 4). Prints tables, writes a hand-written SVG plot; all physics is in
+//! `engine::{fem, track, wheelset}`.
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::engine::fem::system::{RailLoad, StructureSystem, WheelLoad};
+use crate::engine::track::{TRACK_PRESETS, TrackDirection, TrackModel};
+use crate::engine::wheelset::{WHEELSET_PRESETS, WheelDirection, WheelsetModel};
 
 #[derive(Debug, clap::Args)]
 pub struct ReceptanceArgs {
+    /// Track preset (bv50-ballasted-metro, 60e1-ballasted).
     #[arg(long)]
     pub track: Option<String>,
+    /// Wheelset preset (c20-like).
     #[arg(long)]
     pub wheelset: Option<String>,
+    /// Lowest frequency, Hz.
+    #[arg(long, default_value_t = 10.0)]
+    pub from_hz: f64,
+    /// Highest frequency, Hz.
+    #[arg(long, default_value_t = 3000.0)]
+    pub to_hz: f64,
+    /// Frequencies per decade (log spacing).
+    #[arg(long, default_value_t = 60)]
+    pub per_decade: usize,
+    /// SVG output path (default receptance-PRESET.svg).
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct ModesArgs {
+    /// Wheelset preset (c20-like).
     #[arg(long)]
     pub wheelset: String,
+    /// Highest frequency listed, Hz.
+    #[arg(long, default_value_t = 1500.0)]
+    pub to_hz: f64,
 }
 
-pub fn receptance(_args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`receptance` is not built yet (issue 4)")
+struct Curve {
+    name: String,
+    values: Vec<faer::c64>,
 }
 
-pub fn modes(_args: ModesArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`modes` is not built yet (issue 4)")
+fn log_freqs(from: f64, to: f64, per_decade: usize) -> anyhow::Result<Vec<f64>> {
+    anyhow::ensure!(
+        from.is_finite() && to.is_finite() && from > 0.0 && to > from && to <= 20000.0,
+        "need 0 < --from-hz < --to-hz <= 20000 (got {from}, {to})"
+    );
+    anyhow::ensure!(
+        (2..=1000).contains(&per_decade),
+        "--per-decade must be in 2..=1000"
+    );
+    let n = ((to / from).log10() * per_decade as f64).ceil() as usize;
+    Ok((0..=n)
+        .map(|i| from * (to / from).powf(i as f64 / n as f64))
+        .collect())
 }
 
+pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
+    let freqs = log_freqs(args.from_hz, args.to_hz, args.per_decade)?;
+    let (title, curves) = match (&args.track, &args.wheelset) {
+        (Some(name), None) => {
+            let t = TrackModel::from_preset(name)?;
+            let mid = t.rail_point(0, t.middle_midspan_x_m())?;
+            let sl = t.rail_point(0, t.middle_sleeper_x_m())?;
+            let mut curves = Vec::new();
+            for (dir, d) in [
+                (TrackDirection::Vertical, "vert"),
+                (TrackDirection::Lateral, "lat"),
+            ] {
+                for (label, a, b) in [
+                    ("point mid-span", &mid, &mid),
+                    ("point sleeper", &sl, &sl),
+                    ("transfer sleeper<-mid", &sl, &mid),
+                ] {
+                    let values = freqs
+                        .iter()
+                        .map(|f| t.receptance(dir, a, b, *f))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    curves.push(Curve {
+                        name: format!("{d} {label}"),
+                        values,
+                    });
+                }
+            }
+            (format!("track {name}: rail 0 receptance (m/N)"), curves)
+        }
+        (None, Some(name)) => {
+            let w = WheelsetModel::from_preset(name)?;
+            let mut curves = Vec::new();
+            for (label, a, b) in [
+                (
+                    "vert point w0",
+                    (0, WheelDirection::Vertical),
+                    (0, WheelDirection::Vertical),
+                ),
+                (
+                    "lat point w0",
+                    (0, WheelDirection::Lateral),
+                    (0, WheelDirection::Lateral),
+                ),
+                (
+                    "vert transfer w1<-w0",
+                    (1, WheelDirection::Vertical),
+                    (0, WheelDirection::Vertical),
+                ),
+                (
+                    "lat transfer w1<-w0",
+                    (1, WheelDirection::Lateral),
+                    (0, WheelDirection::Lateral),
+                ),
+                (
+                    "vert<-lat w0",
+                    (0, WheelDirection::Vertical),
+                    (0, WheelDirection::Lateral),
+                ),
+            ] {
+                let values = freqs
+                    .iter()
+                    .map(|f| w.receptance(a, b, *f))
+                    .collect::<Result<Vec<_>, _>>()?;
+                curves.push(Curve {
+                    name: label.to_string(),
+                    values,
+                });
+            }
+            (
+                format!("wheelset {name}: contact-point receptance (m/N)"),
+                curves,
+            )
+        }
+        _ => anyhow::bail!(
+            "give exactly one of --track ({}) or --wheelset ({})",
+            TRACK_PRESETS.join("|"),
+            WHEELSET_PRESETS.join("|")
+        ),
+    };
+    let mut out = String::new();
+    writeln!(out, "# {title}; magnitude m/N and phase deg")?;
+    write!(out, "{:>10}", "freq_hz")?;
+    for c in &curves {
+        write!(out, " | {:>26}", c.name)?;
+    }
+    writeln!(out)?;
+    for (i, f) in freqs.iter().enumerate() {
+        write!(out, "{f:>10.2}")?;
+        for c in &curves {
+            let h = c.values[i];
+            write!(
+                out,
+                " | {:>14.4e} {:>+11.1}",
+                h.norm(),
+                h.arg().to_degrees()
+            )?;
+        }
+        writeln!(out)?;
+    }
+    print!("{out}");
+    let preset = args.track.or(args.wheelset).unwrap_or_default();
+    let path = args
+        .svg
+        .unwrap_or_else(|| PathBuf::from(format!("receptance-{preset}.svg")));
+    std::fs::write(&path, svg_plot(&title, &freqs, &curves))?;
+    eprintln!("wrote {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A log–log plot of |H| for each curve, written by hand (no plotting crate).
+fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
+    let (w, h) = (900.0, 560.0);
+    let (l, r, t, b) = (90.0, 230.0, 40.0, 60.0);
+    let pw = w - l - r;
+    let ph = h - t - b;
+    let fmin = freqs[0].log10().floor();
+    let fmax = freqs[freqs.len() - 1].log10().ceil();
+    let mags: Vec<f64> = curves
+        .iter()
+        .flat_map(|c| c.values.iter().map(|v| v.norm()))
+        .filter(|m| *m > 0.0 && m.is_finite())
+        .collect();
+    let ymin = mags
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+        .log10()
+        .floor();
+    let ymax = mags
+        .iter()
+        .cloned()
+        .fold(f64::NEG_INFINITY, f64::max)
+        .log10()
+        .ceil();
+    let xs = |f: f64| l + (f.log10() - fmin) / (fmax - fmin) * pw;
+    let ys = |m: f64| t + (ymax - m.log10()) / (ymax - ymin).max(1.0) * ph;
+    let colors = [
+        "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf",
+    ];
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(s, r#"<text x="{l}" y="24" font-size="15">{title}</text>"#);
+    // decade grid
+    let mut d = fmin as i32;
+    while d as f64 <= fmax {
+        for k in 1..10 {
+            let f = (k as f64) * 10f64.powi(d);
+            if f.log10() > fmax + 1e-9 {
+                break;
+            }
+            let x = xs(f);
+            let (sw, col) = if k == 1 { (1.0, "#999") } else { (0.5, "#ddd") };
+            let _ = writeln!(
+                s,
+                r#"<line x1="{x:.1}" y1="{t}" x2="{x:.1}" y2="{:.1}" stroke="{col}" stroke-width="{sw}"/>"#,
+                t + ph
+            );
+            if k == 1 {
+                let _ = writeln!(
+                    s,
+                    r#"<text x="{x:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                    t + ph + 18.0,
+                    f
+                );
+            }
+        }
+        d += 1;
+    }
+    let mut e = ymin as i32;
+    while e as f64 <= ymax {
+        let y = ys(10f64.powi(e));
+        let _ = writeln!(
+            s,
+            r##"<line x1="{l}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="#999" stroke-width="1"/>"##,
+            l + pw
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">1e{e}</text>"#,
+            l - 6.0,
+            y + 4.0
+        );
+        e += 1;
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">frequency (Hz)</text>"#,
+        l + pw / 2.0,
+        h - 18.0
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="20" y="{:.1}" transform="rotate(-90 20 {:.1})" text-anchor="middle">|receptance| (m/N)</text>"#,
+        t + ph / 2.0,
+        t + ph / 2.0
+    );
+    for (i, c) in curves.iter().enumerate() {
+        let col = colors[i % colors.len()];
+        let pts: Vec<String> = freqs
+            .iter()
+            .zip(&c.values)
+            .filter(|(_, v)| v.norm() > 0.0 && v.norm().is_finite())
+            .map(|(f, v)| format!("{:.1},{:.1}", xs(*f), ys(v.norm())))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline fill="none" stroke="{col}" stroke-width="1.6" points="{}"/>"#,
+            pts.join(" ")
+        );
+        let ly = t + 10.0 + 20.0 * i as f64;
+        let _ = writeln!(
+            s,
+            r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{col}" stroke-width="2"/>"#,
+            l + pw + 12.0,
+            l + pw + 36.0
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
+            l + pw + 42.0,
+            ly + 4.0,
+            c.name
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+pub fn modes(args: ModesArgs) -> anyhow::Result<ExitCode> {
+    let w = WheelsetModel::from_preset(&args.wheelset)?;
+    println!(
+        "# wheelset {}: modes of the suspended wheelset (mass {:.0} kg); descriptions derived from the shapes",
+        args.wheelset,
+        w.total_mass_kg()
+    );
+    println!(
+        "{:>4} {:>10} {:>9} {:>9}  description",
+        "n", "freq_hz", "symmetry", "elastic"
+    );
+    for (i, m) in w.modes().iter().enumerate() {
+        if m.freq_hz > args.to_hz {
+            break;
+        }
+        println!(
+            "{:>4} {:>10.1} {:>+9.3} {:>9.3}  {}",
+            i + 1,
+            m.freq_hz,
+            m.symmetry_index,
+            m.elastic_fraction,
+            m.description
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `corrugation bench structures`: build times and the cost of one step of the reduced
+/// track (two rails, 60 bays) plus two flexible wheelsets with four moving contact points.
 pub fn bench() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("structures benchmark is not built yet (issue 4)")
+    let t0 = Instant::now();
+    let track = Arc::new(TrackModel::from_preset("bv50-ballasted-metro")?);
+    let t_track = t0.elapsed();
+    let t1 = Instant::now();
+    let ws = Arc::new(WheelsetModel::c20_like()?);
+    let t_ws = t1.elapsed();
+    let dt = 1e-5;
+    let mut sys = StructureSystem::new(track.clone(), &[ws.clone(), ws.clone()], dt)?;
+    let v = 30.0 / 3.6;
+    let x0 = track.middle_sleeper_x_m() - 5.0;
+    let wheelbase = 2.2;
+    let steps = 50_000;
+    let t2 = Instant::now();
+    let mut checksum = 0.0;
+    for k in 0..steps {
+        let time = k as f64 * dt;
+        let mut rail = [RailLoad {
+            rail: 0,
+            x_m: 0.0,
+            vertical_n: 0.0,
+            lateral_n: 0.0,
+        }; 4];
+        let mut wheel = [WheelLoad {
+            wheelset: 0,
+            wheel: 0,
+            longitudinal_n: 0.0,
+            lateral_n: 0.0,
+            vertical_n: 0.0,
+        }; 4];
+        for axle in 0..2 {
+            for side in 0..2 {
+                let x = x0 + v * time + axle as f64 * wheelbase;
+                let m = sys.rail_motion(side, x)?;
+                let wm = sys.wheel_motion(axle, side)?;
+                // A linear contact spring closes the loop so that the figure includes reads.
+                let fz = 5e4 + 1e9 * (wm.vertical_m - m.vertical_m);
+                let fy = 1e4 + 1e8 * (wm.lateral_m - m.lateral_m);
+                let i = 2 * axle + side;
+                rail[i] = RailLoad {
+                    rail: side,
+                    x_m: x,
+                    vertical_n: fz,
+                    lateral_n: fy,
+                };
+                wheel[i] = WheelLoad {
+                    wheelset: axle,
+                    wheel: side,
+                    longitudinal_n: 0.0,
+                    lateral_n: -fy,
+                    vertical_n: -fz,
+                };
+                checksum += fz;
+            }
+        }
+        sys.step(&rail, &wheel)?;
+    }
+    let t_steps = t2.elapsed();
+    let per_step_us = t_steps.as_secs_f64() / steps as f64 * 1e6;
+    println!("structures benchmark (this build's profile)");
+    println!(
+        "  track bv50-ballasted-metro build: {:.2} s ({} + {} real modes kept <= {} Hz)",
+        t_track.as_secs_f64(),
+        track.plane(TrackDirection::Vertical).kept_freq_hz.len(),
+        track.plane(TrackDirection::Lateral).kept_freq_hz.len(),
+        track.params().modal_cutoff_hz
+    );
+    println!(
+        "  wheelset c20-like build: {:.3} s ({} modes)",
+        t_ws.as_secs_f64(),
+        ws.modal().n_real_modes()
+    );
+    println!(
+        "  {} steps (dt {} s, 2 wheelsets, 4 moving contacts, {} complex modes): {:.3} s = {:.2} us/step (checksum {:.3e})",
+        steps,
+        dt,
+        sys.n_complex_modes(),
+        t_steps.as_secs_f64(),
+        per_step_us,
+        checksum
+    );
+    Ok(ExitCode::SUCCESS)
 }

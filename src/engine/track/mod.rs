@@ -1,1 +1,667 @@
-//! (module owned by its issue; see ARCHITECTURE.md)
+//! Track model (issue 4, DESIGN.md §3.4): two rails as Rayleigh–Timoshenko beams on discrete
+//! rail pads (vertical and lateral spring–dampers), rigid sleepers with heave and roll
+//! (vertical) or sliding (lateral), ballast spring–dampers per rail seat, `n_bays` sleeper
+//! bays with both rail ends clamped. Vertical and lateral motions are separate FE systems
+//! (rail torsion and the vertical–lateral coupling of an inclined contact are left to the
+//! contact geometry), each reduced to complex modes up to `modal_cutoff_hz`.
+//!
+//! Axes: x along the track from the left clamped end (0 ≤ x ≤ `length_m`), y lateral
+//! (rail 0 at y < 0, rail 1 at y > 0), z vertical positive DOWN. A force on a rail is the
+//! force acting on that rail, positive along +z (down) or +y.
+//!
+//! Owns: track parameters and presets, the FE assembly, rail points at moving positions,
+//! receptances (modal and full FE). Must not: know about wheels or contact, do IO.
+
+pub mod analytic;
+
+use std::sync::Arc;
+
+use faer::{Mat, c64};
+use thiserror::Error;
+
+use crate::engine::fem::band::BandedSystem;
+use crate::engine::fem::beam::{self, BeamSection};
+use crate::engine::fem::eigen::generalized_modes;
+use crate::engine::fem::modal::{ComplexModalModel, PointMap};
+use crate::engine::fem::{FemError, check_range};
+
+/// Errors of the track model.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TrackError {
+    #[error("unknown track preset `{name}` (known: {known})")]
+    UnknownPreset { name: String, known: String },
+    #[error("rail index {rail} is not 0 or 1")]
+    RailIndex { rail: usize },
+    #[error("position x_m = {x_m} is outside the track [0, {length_m}]")]
+    PositionOutOfRange { x_m: f64, length_m: f64 },
+    #[error("{field} = {value} is out of range [{min}, {max}]")]
+    CountOutOfRange {
+        field: &'static str,
+        value: usize,
+        min: usize,
+        max: usize,
+    },
+    #[error(transparent)]
+    Fem(#[from] FemError),
+}
+
+/// Rail cross-section and material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RailSection {
+    /// Profile name.
+    pub name: &'static str,
+    /// Mass per length, kg/m.
+    pub mass_kg_m: f64,
+    /// Area, m².
+    pub area_m2: f64,
+    /// Second moment of area for vertical bending, m⁴.
+    pub i_vertical_m4: f64,
+    /// Second moment of area for lateral bending, m⁴.
+    pub i_lateral_m4: f64,
+    /// Young's modulus, Pa.
+    pub youngs_pa: f64,
+    /// Shear modulus, Pa.
+    pub shear_pa: f64,
+    /// Timoshenko shear coefficient for vertical bending (∞ = shear rigid).
+    pub kappa_vertical: f64,
+    /// Timoshenko shear coefficient for lateral bending.
+    pub kappa_lateral: f64,
+    /// Rail loss factor η (applied as stiffness-proportional damping, see
+    /// [`TrackParams::rail_damping_ref_hz`]).
+    pub loss_factor: f64,
+    /// Include rotary inertia (Rayleigh term).
+    pub rotary_inertia: bool,
+}
+
+impl RailSection {
+    /// 60E1 (UIC60): 60.2 kg/m, A 76.70 cm², I_y 3038.3 cm⁴, I_z 512.3 cm⁴, E 210 GPa,
+    /// G 81 GPa, κ 0.40 vertical / 0.54 lateral, η 0.01 — `alex-nehls/rolland`
+    /// `db_rail.py` via reference/published-tables.md §2.6 [V].
+    pub fn uic60() -> RailSection {
+        RailSection {
+            name: "60E1",
+            mass_kg_m: 60.2,
+            area_m2: 76.70e-4,
+            i_vertical_m4: 3038.3e-8,
+            i_lateral_m4: 512.3e-8,
+            youngs_pa: 210e9,
+            shear_pa: 81e9,
+            kappa_vertical: 0.40,
+            kappa_lateral: 0.54,
+            loss_factor: 0.01,
+            rotary_inertia: true,
+        }
+    }
+
+    /// BV50 (Swedish 50 kg/m, probably 50E3): 50 kg/m, A 63.7 cm², I_y 1.93e-5 m⁴,
+    /// I_z 3.4e-6 m⁴, E 210 GPa, ν 0.3 (G = E/2.6), κ 0.4 — reference/presets.md §3 and §7.
+    /// These are ESTIMATES [U/C]: bounded by the verified neighbours 54E1 and 60E1; the
+    /// lateral κ 0.54 is taken from 60E1 (same section family).
+    pub fn bv50() -> RailSection {
+        RailSection {
+            name: "BV50",
+            mass_kg_m: 50.0,
+            area_m2: 63.7e-4,
+            i_vertical_m4: 1.93e-5,
+            i_lateral_m4: 3.4e-6,
+            youngs_pa: 210e9,
+            shear_pa: 210e9 / 2.6,
+            kappa_vertical: 0.40,
+            kappa_lateral: 0.54,
+            loss_factor: 0.01,
+            rotary_inertia: true,
+        }
+    }
+
+    /// Density ρ = m/A, kg/m³.
+    pub fn density_kg_m3(&self) -> f64 {
+        self.mass_kg_m / self.area_m2
+    }
+
+    /// The bending section for one plane.
+    pub fn section(&self, dir: TrackDirection) -> BeamSection {
+        let (i, k) = match dir {
+            TrackDirection::Vertical => (self.i_vertical_m4, self.kappa_vertical),
+            TrackDirection::Lateral => (self.i_lateral_m4, self.kappa_lateral),
+        };
+        BeamSection {
+            youngs_pa: self.youngs_pa,
+            shear_pa: self.shear_pa,
+            density_kg_m3: self.density_kg_m3(),
+            area_m2: self.area_m2,
+            inertia_m4: i,
+            shear_coefficient: k,
+            rotary_inertia: self.rotary_inertia,
+        }
+    }
+}
+
+/// Vertical or lateral motion of the track.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TrackDirection {
+    Vertical,
+    Lateral,
+}
+
+/// All parameters of the discretely supported track. Per rail seat unless stated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackParams {
+    /// Rail section (both rails alike).
+    pub rail: RailSection,
+    /// Sleeper spacing, m; range 0.3–1.0.
+    pub sleeper_spacing_m: f64,
+    /// Number of sleeper bays between the clamped rail ends; range 10–200 (design: 40–60).
+    pub n_bays: usize,
+    /// Rail elements per bay; range 2–16. 4 gives < 0.1 % error at the pinned-pinned mode.
+    pub elements_per_bay: usize,
+    /// Mass of the whole sleeper, kg; range 20–800.
+    pub sleeper_mass_kg: f64,
+    /// Roll inertia of the sleeper about its centre, kg·m²; range 0–1000.
+    pub sleeper_roll_inertia_kg_m2: f64,
+    /// Half the distance between the two rail seats, m; range 0.5–1.0.
+    pub rail_seat_half_distance_m: f64,
+    /// Rail pad vertical stiffness, N/m; range 1e6–5e9.
+    pub pad_vertical_n_m: f64,
+    /// Rail pad vertical damping, N·s/m; range 0–1e6.
+    pub pad_vertical_ns_m: f64,
+    /// Rail pad lateral stiffness, N/m; range 1e6–5e9.
+    pub pad_lateral_n_m: f64,
+    /// Rail pad lateral damping, N·s/m; range 0–1e6.
+    pub pad_lateral_ns_m: f64,
+    /// Ballast vertical stiffness per rail seat, N/m; range 1e6–5e9.
+    pub ballast_vertical_n_m: f64,
+    /// Ballast vertical damping per rail seat, N·s/m; range 0–1e6.
+    pub ballast_vertical_ns_m: f64,
+    /// Ballast lateral stiffness per rail seat, N/m; range 1e6–5e9.
+    pub ballast_lateral_n_m: f64,
+    /// Ballast lateral damping per rail seat, N·s/m; range 0–1e6.
+    pub ballast_lateral_ns_m: f64,
+    /// The rail loss factor η is applied as stiffness-proportional damping C = (η/ω_ref) K,
+    /// exact at this frequency (ζ = η/2 there); 500 Hz is the middle of the corrugation
+    /// band 50–1200 Hz (Grassie 2009). Range 10–5000 Hz.
+    pub rail_damping_ref_hz: f64,
+    /// Highest real mode kept in the reduction, Hz; range 200–20000. 3000 Hz keeps the
+    /// receptance within 1 dB of the full model up to 1 kHz (tests/structures_track.rs).
+    pub modal_cutoff_hz: f64,
+}
+
+/// Names of the track presets.
+pub const TRACK_PRESETS: [&str; 2] = ["bv50-ballasted-metro", "60e1-ballasted"];
+
+impl TrackParams {
+    /// A named preset.
+    ///
+    /// - `bv50-ballasted-metro`: the Stockholm reference track, reference/presets.md §7:
+    ///   BV50 rail, 0.65 m spacing, 260 kg sleeper (130 per half), pad 120 MN/m / 30 kN·s/m,
+    ///   ballast 50 MN/m / 50 kN·s/m per rail seat [U, analogues V]. Lateral pad 50 MN/m /
+    ///   20 kN·s/m and lateral ballast 35 MN/m / 40 kN·s/m per rail seat are ESTIMATES [U]
+    ///   (lateral pad stiffness is typically 30–50 % of vertical; no source for SL).
+    /// - `60e1-ballasted`: railFE defaults (`CyprienHoelzl/railFE`, published-tables §2.7
+    ///   [V]): 60E1, 0.6 m, B70 sleeper 280 kg, pad 200 MN/m / 28 kN·s/m, ballast
+    ///   40 MN/m / 47 kN·s/m; lateral values as for BV50 [U].
+    ///
+    /// Both: 60 bays, 4 elements per bay, sleeper 2.5 m long (roll inertia m·L²/12),
+    /// rail seats ±0.75 m (standard gauge 1435 mm plus the head half width).
+    pub fn preset(name: &str) -> Result<TrackParams, TrackError> {
+        let roll = |m: f64| m * 2.5 * 2.5 / 12.0;
+        match name {
+            "bv50-ballasted-metro" => Ok(TrackParams {
+                rail: RailSection::bv50(),
+                sleeper_spacing_m: 0.65,
+                n_bays: 60,
+                elements_per_bay: 4,
+                sleeper_mass_kg: 260.0,
+                sleeper_roll_inertia_kg_m2: roll(260.0),
+                rail_seat_half_distance_m: 0.75,
+                pad_vertical_n_m: 120e6,
+                pad_vertical_ns_m: 30e3,
+                pad_lateral_n_m: 50e6,
+                pad_lateral_ns_m: 20e3,
+                ballast_vertical_n_m: 50e6,
+                ballast_vertical_ns_m: 50e3,
+                ballast_lateral_n_m: 35e6,
+                ballast_lateral_ns_m: 40e3,
+                rail_damping_ref_hz: 500.0,
+                modal_cutoff_hz: 3000.0,
+            }),
+            "60e1-ballasted" => Ok(TrackParams {
+                rail: RailSection::uic60(),
+                sleeper_spacing_m: 0.6,
+                n_bays: 60,
+                elements_per_bay: 4,
+                sleeper_mass_kg: 280.0,
+                sleeper_roll_inertia_kg_m2: roll(280.0),
+                rail_seat_half_distance_m: 0.75,
+                pad_vertical_n_m: 200e6,
+                pad_vertical_ns_m: 28e3,
+                pad_lateral_n_m: 50e6,
+                pad_lateral_ns_m: 20e3,
+                ballast_vertical_n_m: 40e6,
+                ballast_vertical_ns_m: 47e3,
+                ballast_lateral_n_m: 35e6,
+                ballast_lateral_ns_m: 40e3,
+                rail_damping_ref_hz: 500.0,
+                modal_cutoff_hz: 3000.0,
+            }),
+            _ => Err(TrackError::UnknownPreset {
+                name: name.to_string(),
+                known: TRACK_PRESETS.join(", "),
+            }),
+        }
+    }
+
+    /// Validates every field against its documented range.
+    pub fn validate(&self) -> Result<(), TrackError> {
+        let count = |field, value: usize, min, max| {
+            if value >= min && value <= max {
+                Ok(())
+            } else {
+                Err(TrackError::CountOutOfRange {
+                    field,
+                    value,
+                    min,
+                    max,
+                })
+            }
+        };
+        count("n_bays", self.n_bays, 10, 200)?;
+        count("elements_per_bay", self.elements_per_bay, 2, 16)?;
+        for dir in [TrackDirection::Vertical, TrackDirection::Lateral] {
+            self.rail.section(dir).validate()?;
+        }
+        check_range("rail.loss_factor", self.rail.loss_factor, 0.0, 0.5)?;
+        check_range("sleeper_spacing_m", self.sleeper_spacing_m, 0.3, 1.0)?;
+        check_range("sleeper_mass_kg", self.sleeper_mass_kg, 20.0, 800.0)?;
+        check_range(
+            "sleeper_roll_inertia_kg_m2",
+            self.sleeper_roll_inertia_kg_m2,
+            0.0,
+            1000.0,
+        )?;
+        check_range(
+            "rail_seat_half_distance_m",
+            self.rail_seat_half_distance_m,
+            0.5,
+            1.0,
+        )?;
+        check_range("pad_vertical_n_m", self.pad_vertical_n_m, 1e6, 5e9)?;
+        check_range("pad_vertical_ns_m", self.pad_vertical_ns_m, 0.0, 1e6)?;
+        check_range("pad_lateral_n_m", self.pad_lateral_n_m, 1e6, 5e9)?;
+        check_range("pad_lateral_ns_m", self.pad_lateral_ns_m, 0.0, 1e6)?;
+        check_range("ballast_vertical_n_m", self.ballast_vertical_n_m, 1e6, 5e9)?;
+        check_range(
+            "ballast_vertical_ns_m",
+            self.ballast_vertical_ns_m,
+            0.0,
+            1e6,
+        )?;
+        check_range("ballast_lateral_n_m", self.ballast_lateral_n_m, 1e6, 5e9)?;
+        check_range("ballast_lateral_ns_m", self.ballast_lateral_ns_m, 0.0, 1e6)?;
+        check_range(
+            "rail_damping_ref_hz",
+            self.rail_damping_ref_hz,
+            10.0,
+            5000.0,
+        )?;
+        check_range("modal_cutoff_hz", self.modal_cutoff_hz, 200.0, 20000.0)?;
+        Ok(())
+    }
+
+    /// Track length between the clamped ends, m.
+    pub fn length_m(&self) -> f64 {
+        self.n_bays as f64 * self.sleeper_spacing_m
+    }
+}
+
+/// Full FE matrices of one plane (vertical or lateral) of the track, with its DOF map.
+#[derive(Debug, Clone)]
+pub struct TrackFe {
+    /// Stiffness, N/m.
+    pub k: Mat<f64>,
+    /// Mass, kg.
+    pub m: Mat<f64>,
+    /// Damping, N·s/m.
+    pub c: Mat<f64>,
+    /// For each rail and each rail node 0..=n_el: index of its (w, θ) DOF pair, or None at
+    /// the clamped ends.
+    pub rail_dof: [Vec<Option<usize>>; 2],
+    /// Element length, m.
+    pub element_m: f64,
+    /// Shear parameter Φ of the rail element.
+    pub phi: f64,
+}
+
+fn add4(a: &mut Mat<f64>, dofs: [Option<usize>; 4], e: &[[f64; 4]; 4], scale: f64) {
+    for i in 0..4 {
+        if let Some(di) = dofs[i] {
+            for j in 0..4 {
+                if let Some(dj) = dofs[j] {
+                    a[(di, dj)] += scale * e[i][j];
+                }
+            }
+        }
+    }
+}
+
+/// Adds a spring (or damper) of value `v` between DOFs `a` and `b` (None = ground).
+fn add_link(mat: &mut Mat<f64>, a: Option<usize>, b: Option<usize>, v: f64) {
+    if let Some(i) = a {
+        mat[(i, i)] += v;
+    }
+    if let Some(j) = b {
+        mat[(j, j)] += v;
+    }
+    if let (Some(i), Some(j)) = (a, b) {
+        mat[(i, j)] -= v;
+        mat[(j, i)] -= v;
+    }
+}
+
+impl TrackFe {
+    /// Assembles one plane. DOFs are numbered node by node along x (rail 0 w, θ; rail 1 w,
+    /// θ; then the sleeper DOFs at that node), so the matrices are banded.
+    pub fn assemble(p: &TrackParams, dir: TrackDirection) -> TrackFe {
+        let ne = p.elements_per_bay;
+        let n_el = p.n_bays * ne;
+        let h = p.sleeper_spacing_m / ne as f64;
+        let sec = p.rail.section(dir);
+        let mut rail_dof: [Vec<Option<usize>>; 2] = [vec![None; n_el + 1], vec![None; n_el + 1]];
+        let mut sleeper_dof: Vec<Option<(usize, usize)>> = vec![None; n_el + 1];
+        let mut n = 0;
+        for node in 1..n_el {
+            for rd in rail_dof.iter_mut() {
+                rd[node] = Some(n);
+                n += 2;
+            }
+            if node % ne == 0 {
+                match dir {
+                    TrackDirection::Vertical => {
+                        sleeper_dof[node] = Some((n, n + 1));
+                        n += 2;
+                    }
+                    TrackDirection::Lateral => {
+                        sleeper_dof[node] = Some((n, n));
+                        n += 1;
+                    }
+                }
+            }
+        }
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut m = Mat::<f64>::zeros(n, n);
+        let mut c = Mat::<f64>::zeros(n, n);
+        let ke = beam::timoshenko_stiffness(&sec, h);
+        let me = beam::timoshenko_mass(&sec, h);
+        let beta = p.rail.loss_factor / (2.0 * std::f64::consts::PI * p.rail_damping_ref_hz);
+        for rd in &rail_dof {
+            for e in 0..n_el {
+                let a = rd[e];
+                let b = rd[e + 1];
+                let dofs = [a, a.map(|x| x + 1), b, b.map(|x| x + 1)];
+                add4(&mut k, dofs, &ke, 1.0);
+                add4(&mut m, dofs, &me, 1.0);
+                add4(&mut c, dofs, &ke, beta);
+            }
+        }
+        let (kp, cp, kb, cb) = match dir {
+            TrackDirection::Vertical => (
+                p.pad_vertical_n_m,
+                p.pad_vertical_ns_m,
+                p.ballast_vertical_n_m,
+                p.ballast_vertical_ns_m,
+            ),
+            TrackDirection::Lateral => (
+                p.pad_lateral_n_m,
+                p.pad_lateral_ns_m,
+                p.ballast_lateral_n_m,
+                p.ballast_lateral_ns_m,
+            ),
+        };
+        let ms = p.sleeper_mass_kg;
+        let a2 = p.rail_seat_half_distance_m * p.rail_seat_half_distance_m;
+        for node in 1..n_el {
+            let Some((s0, s1)) = sleeper_dof[node] else {
+                continue;
+            };
+            for (r, rd) in rail_dof.iter().enumerate() {
+                let seat = if r == 0 { s0 } else { s1 };
+                add_link(&mut k, rd[node], Some(seat), kp);
+                add_link(&mut c, rd[node], Some(seat), cp);
+                add_link(&mut k, Some(seat), None, kb);
+                add_link(&mut c, Some(seat), None, cb);
+            }
+            match dir {
+                TrackDirection::Vertical => {
+                    // Rigid sleeper with heave and roll in rail-seat coordinates:
+                    // M = m/4 [[1,1],[1,1]] + I/(4a²) [[1,−1],[−1,1]].
+                    let t = ms / 4.0;
+                    let r = p.sleeper_roll_inertia_kg_m2 / (4.0 * a2);
+                    m[(s0, s0)] += t + r;
+                    m[(s1, s1)] += t + r;
+                    m[(s0, s1)] += t - r;
+                    m[(s1, s0)] += t - r;
+                }
+                TrackDirection::Lateral => {
+                    m[(s0, s0)] += ms;
+                }
+            }
+        }
+        TrackFe {
+            k,
+            m,
+            c,
+            rail_dof,
+            element_m: h,
+            phi: sec.phi(h),
+        }
+    }
+
+    /// Number of DOFs.
+    pub fn n_dof(&self) -> usize {
+        self.k.nrows()
+    }
+
+    /// The rail deflection at `x_m` on `rail` as a combination of DOFs (IIE shape functions).
+    pub fn point(&self, rail: usize, x_m: f64) -> PointMap {
+        let n_el = self.rail_dof[0].len() - 1;
+        let s = x_m / self.element_m;
+        let e = (s.floor().max(0.0) as usize).min(n_el - 1);
+        let xi = (s - e as f64).clamp(0.0, 1.0);
+        let nsh = beam::timoshenko_shape(self.phi, self.element_m, xi);
+        let mut p = PointMap::empty();
+        for (k, node) in [e, e + 1].into_iter().enumerate() {
+            if let Some(d) = self.rail_dof[rail][node] {
+                if nsh[2 * k] != 0.0 {
+                    p.push(d, nsh[2 * k]);
+                }
+                if nsh[2 * k + 1] != 0.0 {
+                    p.push(d + 1, nsh[2 * k + 1]);
+                }
+            }
+        }
+        p
+    }
+}
+
+/// One plane of the track, reduced.
+#[derive(Debug, Clone)]
+pub struct TrackPlane {
+    /// Full FE matrices and DOF map.
+    pub fe: TrackFe,
+    /// Banded full system for direct frequency responses.
+    pub band: BandedSystem,
+    /// Complex modal model (modes up to the cutoff).
+    pub modal: Arc<ComplexModalModel>,
+    /// Undamped frequencies of the kept real modes, Hz.
+    pub kept_freq_hz: Vec<f64>,
+}
+
+/// A point on a rail at position x, for both planes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RailPoint {
+    /// 0 or 1.
+    pub rail: usize,
+    /// Position along the track, m.
+    pub x_m: f64,
+    /// Vertical deflection as DOF combination of the vertical plane.
+    pub vertical: PointMap,
+    /// Lateral deflection as DOF combination of the lateral plane.
+    pub lateral: PointMap,
+}
+
+impl RailPoint {
+    /// The map for one direction.
+    pub fn map(&self, dir: TrackDirection) -> &PointMap {
+        match dir {
+            TrackDirection::Vertical => &self.vertical,
+            TrackDirection::Lateral => &self.lateral,
+        }
+    }
+}
+
+/// The reduced two-rail track, built once per parameter set.
+#[derive(Debug, Clone)]
+pub struct TrackModel {
+    params: TrackParams,
+    vertical: TrackPlane,
+    lateral: TrackPlane,
+}
+
+impl TrackModel {
+    /// Builds the preset `name` (see [`TrackParams::preset`]).
+    pub fn from_preset(name: &str) -> Result<TrackModel, TrackError> {
+        TrackModel::new(TrackParams::preset(name)?)
+    }
+
+    /// Validates, assembles both planes, solves the eigenproblems and reduces.
+    pub fn new(params: TrackParams) -> Result<TrackModel, TrackError> {
+        params.validate()?;
+        let build = |dir| -> Result<TrackPlane, TrackError> {
+            let fe = TrackFe::assemble(&params, dir);
+            let modes = generalized_modes(&fe.k, &fe.m)?.truncate_hz(params.modal_cutoff_hz);
+            let modal = ComplexModalModel::new(&modes, &fe.c, &[], Some(&fe.k))?;
+            let band = BandedSystem::from_dense(&fe.k, &fe.m, &fe.c);
+            Ok(TrackPlane {
+                kept_freq_hz: modes.freq_hz(),
+                band,
+                modal: Arc::new(modal),
+                fe,
+            })
+        };
+        let vertical = build(TrackDirection::Vertical)?;
+        let lateral = build(TrackDirection::Lateral)?;
+        Ok(TrackModel {
+            params,
+            vertical,
+            lateral,
+        })
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> &TrackParams {
+        &self.params
+    }
+
+    /// One plane.
+    pub fn plane(&self, dir: TrackDirection) -> &TrackPlane {
+        match dir {
+            TrackDirection::Vertical => &self.vertical,
+            TrackDirection::Lateral => &self.lateral,
+        }
+    }
+
+    /// Length between the clamped ends, m.
+    pub fn length_m(&self) -> f64 {
+        self.params.length_m()
+    }
+
+    /// Position of sleeper `i` (1 ≤ i < n_bays), m.
+    pub fn sleeper_x_m(&self, i: usize) -> f64 {
+        i as f64 * self.params.sleeper_spacing_m
+    }
+
+    /// The sleeper nearest the middle of the track, m.
+    pub fn middle_sleeper_x_m(&self) -> f64 {
+        self.sleeper_x_m(self.params.n_bays / 2)
+    }
+
+    /// Mid-span position just after the middle sleeper, m.
+    pub fn middle_midspan_x_m(&self) -> f64 {
+        self.middle_sleeper_x_m() + 0.5 * self.params.sleeper_spacing_m
+    }
+
+    /// A point on `rail` at `x_m` (0 ≤ x ≤ length).
+    pub fn rail_point(&self, rail: usize, x_m: f64) -> Result<RailPoint, TrackError> {
+        if rail > 1 {
+            return Err(TrackError::RailIndex { rail });
+        }
+        let len = self.length_m();
+        if !(x_m.is_finite() && (0.0..=len).contains(&x_m)) {
+            return Err(TrackError::PositionOutOfRange { x_m, length_m: len });
+        }
+        Ok(RailPoint {
+            rail,
+            x_m,
+            vertical: self.vertical.fe.point(rail, x_m),
+            lateral: self.lateral.fe.point(rail, x_m),
+        })
+    }
+
+    /// Receptance of the reduced (modal) model: displacement at `response` per unit force
+    /// at `excitation`, m/N.
+    pub fn receptance(
+        &self,
+        dir: TrackDirection,
+        response: &RailPoint,
+        excitation: &RailPoint,
+        freq_hz: f64,
+    ) -> Result<c64, TrackError> {
+        Ok(self
+            .plane(dir)
+            .modal
+            .receptance(response.map(dir), excitation.map(dir), freq_hz)?)
+    }
+
+    /// Receptance of the full FE model by a direct banded solve per frequency, m/N.
+    pub fn receptance_full(
+        &self,
+        dir: TrackDirection,
+        response: &RailPoint,
+        excitation: &RailPoint,
+        freqs_hz: &[f64],
+    ) -> Result<Vec<c64>, TrackError> {
+        let plane = self.plane(dir);
+        full_receptance(
+            &plane.band,
+            response.map(dir),
+            excitation.map(dir),
+            freqs_hz,
+        )
+        .map_err(TrackError::from)
+    }
+}
+
+/// Direct receptance of a banded system between two points, for each frequency.
+pub fn full_receptance(
+    band: &BandedSystem,
+    response: &PointMap,
+    excitation: &PointMap,
+    freqs_hz: &[f64],
+) -> Result<Vec<c64>, FemError> {
+    let n = band.n();
+    let mut out = Vec::with_capacity(freqs_hz.len());
+    for &f in freqs_hz {
+        let mut rhs = vec![c64::new(0.0, 0.0); n];
+        for (d, w) in excitation.iter() {
+            rhs[d] += c64::new(w, 0.0);
+        }
+        let mut v = vec![rhs];
+        band.solve(f, &mut v)?;
+        let x = &v[0];
+        let mut h = c64::new(0.0, 0.0);
+        for (d, w) in response.iter() {
+            h += x[d] * w;
+        }
+        out.push(h);
+    }
+    Ok(out)
+}

@@ -1,0 +1,523 @@
+//! Modal reduction with complex modes and exact modal time stepping.
+//!
+//! A structure with mass-normalised real modes Φ (n kept of N DOFs) and a general
+//! (non-proportional) damping matrix is reduced to q̈ + C_r q̇ + Ω² q = Φᵀ f with
+//! C_r = Φᵀ C Φ + diag(2 ζ_j ω_j). Its state-space matrix A = [[0, I], [−Ω², −C_r]] is
+//! diagonalised, A = V Λ V⁻¹ (complex modes; Foss 1958, Veletsos & Ventura 1986), so every
+//! complex mode η_j obeys η̇_j = λ_j η_j + (V⁻¹)_{j,n+r} (Φᵀ f)_r and is propagated
+//! exactly over a step dt with the force held constant (zero-order hold):
+//! η_j(t+dt) = e^{λ_j dt} η_j(t) + (e^{λ_j dt} − 1)/λ_j · b_j·f.
+//! Conjugate pairs are kept once with weight 2 (the state is real), real eigenvalues with
+//! weight 1. Displacement at DOF d is u_d = Σ_j w_j Re(Φ_d V_top,j η_j), velocity
+//! Σ_j w_j Re(Φ_d V_top,j λ_j η_j). The receptance of the same model is
+//! H_ab(ω) = Σ_{all 2n} o_aj i_bj / (iω − λ_j).
+//!
+//! Owns: the complex modal model, its receptance and the stepper. Must not: allocate in
+//! `step`, know what structure it models.
+
+use std::sync::Arc;
+
+use faer::{Mat, c64};
+
+use super::FemError;
+use super::eigen::RealModes;
+
+/// A point of the structure as a linear combination of up to four DOFs (interpolation of a
+/// beam deflection inside an element, or a rigid-body offset from a node).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointMap {
+    /// DOF indices of the model.
+    pub dofs: [u32; 4],
+    /// Weights of those DOFs.
+    pub weights: [f64; 4],
+    /// Number of entries used.
+    pub len: u8,
+}
+
+impl PointMap {
+    /// A single DOF.
+    pub fn dof(d: usize) -> Self {
+        let mut p = PointMap::empty();
+        p.push(d, 1.0);
+        p
+    }
+
+    /// No DOF (a point on a clamped end).
+    pub fn empty() -> Self {
+        PointMap {
+            dofs: [0; 4],
+            weights: [0.0; 4],
+            len: 0,
+        }
+    }
+
+    /// Adds `w · dof d`; ignored when full (callers never pass more than four).
+    pub fn push(&mut self, d: usize, w: f64) {
+        let i = self.len as usize;
+        if i < 4 {
+            self.dofs[i] = d as u32;
+            self.weights[i] = w;
+            self.len += 1;
+        }
+    }
+
+    /// Iterates (dof, weight).
+    pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        (0..self.len as usize).map(|i| (self.dofs[i] as usize, self.weights[i]))
+    }
+
+    /// Value of this point from a full DOF vector.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.iter().map(|(d, w)| w * x[d]).sum()
+    }
+}
+
+/// A complex-mode reduced model, built once from FE matrices.
+#[derive(Debug, Clone)]
+pub struct ComplexModalModel {
+    n_dof: usize,
+    n_real: usize,
+    /// Kept complex eigenvalues λ_j (one per conjugate pair), rad/s.
+    lambda: Vec<c64>,
+    /// 2 for a conjugate pair, 1 for a real eigenvalue.
+    weight: Vec<f64>,
+    /// Weighted output coefficients w_j Φ_d V_top,j, row-major [dof][mode], split re/im.
+    out_re: Vec<f64>,
+    out_im: Vec<f64>,
+    /// Input coefficients (V⁻¹)_{j,n+r} Φ_{d r}, row-major [dof][mode], split re/im.
+    in_re: Vec<f64>,
+    in_im: Vec<f64>,
+    /// V⁻¹ rows of the kept modes (n_c × 2n) to set states from real modal coordinates.
+    vinv: Mat<c64>,
+    /// Top half of V for the kept modes (n × n_c), to recover real modal coordinates.
+    v_top: Mat<c64>,
+    /// Undamped real frequencies of the kept real modes, rad/s.
+    omega_real: Vec<f64>,
+    /// Static residual flexibility of the truncated modes, K⁻¹ − Φ Ω⁻² Φᵀ (N × N), if
+    /// requested: the quasi-static response of the modes above the cutoff (mode
+    /// acceleration method; Craig & Kurdila, Fundamentals of Structural Dynamics, §11.4).
+    residual: Option<Mat<f64>>,
+}
+
+impl ComplexModalModel {
+    /// Builds the complex modal model from kept real modes, the physical damping matrix
+    /// `c` (N × N, may be zero) and an extra modal damping ratio per real mode.
+    /// With `stiffness` given, the static residual flexibility of the truncated modes is
+    /// added to every response (receptance, step, flexibility).
+    pub fn new(
+        modes: &RealModes,
+        c: &Mat<f64>,
+        modal_zeta: &[f64],
+        stiffness: Option<&Mat<f64>>,
+    ) -> Result<ComplexModalModel, FemError> {
+        let n_dof = modes.shapes.nrows();
+        let n = modes.shapes.ncols();
+        let phi = &modes.shapes;
+        let cr = phi.transpose() * (c * phi);
+        let mut a = Mat::<f64>::zeros(2 * n, 2 * n);
+        for r in 0..n {
+            a[(r, n + r)] = 1.0;
+            let w = modes.omega_rad_s[r];
+            a[(n + r, r)] = -w * w;
+            for s in 0..n {
+                a[(n + r, n + s)] = -cr[(r, s)];
+            }
+            a[(n + r, n + r)] -= 2.0 * modal_zeta.get(r).copied().unwrap_or(0.0) * w;
+        }
+        let evd = a.eigen().map_err(|_| FemError::EigenNoConvergence {
+            what: "state-space",
+            size: 2 * n,
+        })?;
+        let v = evd.U().to_owned();
+        let s = evd.S();
+        // Z = V⁻¹ (full inverse; residual checked).
+        let lu = v.partial_piv_lu();
+        let eye = Mat::<c64>::from_fn(2 * n, 2 * n, |i, j| {
+            if i == j {
+                c64::new(1.0, 0.0)
+            } else {
+                c64::new(0.0, 0.0)
+            }
+        });
+        let vinv_full = faer::linalg::solvers::Solve::solve(&lu, &eye);
+        let check = &v * &vinv_full;
+        let mut residual: f64 = 0.0;
+        for i in 0..2 * n {
+            for j in 0..2 * n {
+                let target = if i == j { 1.0 } else { 0.0 };
+                residual = residual.max((check[(i, j)] - c64::new(target, 0.0)).norm());
+            }
+        }
+        if !residual.is_finite() || residual > 1e-6 {
+            return Err(FemError::IllConditionedModes { residual });
+        }
+        let mut kept = Vec::new();
+        let mut lambda = Vec::new();
+        let mut weight = Vec::new();
+        for j in 0..2 * n {
+            let l = s[j];
+            if l.im > 0.0 {
+                kept.push(j);
+                lambda.push(l);
+                weight.push(2.0);
+            } else if l.im == 0.0 {
+                kept.push(j);
+                lambda.push(l);
+                weight.push(1.0);
+            }
+        }
+        let nc = kept.len();
+        let v_top = Mat::<c64>::from_fn(n, nc, |r, k| v[(r, kept[k])]);
+        let vinv = Mat::<c64>::from_fn(nc, 2 * n, |k, r| vinv_full[(kept[k], r)]);
+        let phi_c = Mat::<c64>::from_fn(n_dof, n, |d, r| c64::new(phi[(d, r)], 0.0));
+        let out = &phi_c * &v_top; // n_dof × nc
+        let zin = Mat::<c64>::from_fn(n, nc, |r, k| vinv[(k, n + r)]);
+        let inp = &phi_c * &zin; // n_dof × nc
+        let mut out_re = vec![0.0; n_dof * nc];
+        let mut out_im = vec![0.0; n_dof * nc];
+        let mut in_re = vec![0.0; n_dof * nc];
+        let mut in_im = vec![0.0; n_dof * nc];
+        for d in 0..n_dof {
+            for k in 0..nc {
+                let o = out[(d, k)] * weight[k];
+                out_re[d * nc + k] = o.re;
+                out_im[d * nc + k] = o.im;
+                in_re[d * nc + k] = inp[(d, k)].re;
+                in_im[d * nc + k] = inp[(d, k)].im;
+            }
+        }
+        let residual = match stiffness {
+            None => None,
+            Some(k) => {
+                let llt =
+                    k.llt(faer::Side::Lower)
+                        .map_err(|e| FemError::MassNotPositiveDefinite {
+                            detail: format!("stiffness for the static residual: {e:?}"),
+                        })?;
+                let eye = Mat::<f64>::identity(n_dof, n_dof);
+                let kinv = faer::linalg::solvers::Solve::solve(&llt, &eye);
+                let scaled = Mat::<f64>::from_fn(n_dof, n, |d, r| {
+                    let w = modes.omega_rad_s[r];
+                    if w > 0.0 { phi[(d, r)] / (w * w) } else { 0.0 }
+                });
+                let low = &scaled * phi.transpose();
+                Some(Mat::<f64>::from_fn(n_dof, n_dof, |i, j| {
+                    kinv[(i, j)] - low[(i, j)]
+                }))
+            }
+        };
+        Ok(ComplexModalModel {
+            n_dof,
+            n_real: n,
+            lambda,
+            weight,
+            out_re,
+            out_im,
+            in_re,
+            in_im,
+            vinv,
+            v_top,
+            omega_real: modes.omega_rad_s.clone(),
+            residual,
+        })
+    }
+
+    /// Static residual flexibility between two points, m/N (0 without residual).
+    pub fn residual_flexibility(&self, a: &PointMap, b: &PointMap) -> f64 {
+        match &self.residual {
+            None => 0.0,
+            Some(r) => {
+                let mut s = 0.0;
+                for (i, wi) in a.iter() {
+                    for (j, wj) in b.iter() {
+                        s += wi * wj * r[(i, j)];
+                    }
+                }
+                s
+            }
+        }
+    }
+
+    /// Number of physical DOFs.
+    pub fn n_dof(&self) -> usize {
+        self.n_dof
+    }
+
+    /// Number of real modes kept in the reduction.
+    pub fn n_real_modes(&self) -> usize {
+        self.n_real
+    }
+
+    /// Number of complex modes propagated (one per conjugate pair).
+    pub fn n_complex_modes(&self) -> usize {
+        self.lambda.len()
+    }
+
+    /// Kept complex eigenvalues λ (rad/s).
+    pub fn eigenvalues(&self) -> &[c64] {
+        &self.lambda
+    }
+
+    /// Undamped frequencies of the kept real modes, rad/s.
+    pub fn real_omega_rad_s(&self) -> &[f64] {
+        &self.omega_real
+    }
+
+    fn check_point(&self, p: &PointMap) -> Result<(), FemError> {
+        for (d, _) in p.iter() {
+            if d >= self.n_dof {
+                return Err(FemError::DofOutOfRange {
+                    index: d,
+                    n: self.n_dof,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Receptance H_ab(ω) = displacement at `a` per unit harmonic force at `b`, m/N.
+    pub fn receptance(&self, a: &PointMap, b: &PointMap, freq_hz: f64) -> Result<c64, FemError> {
+        self.check_point(a)?;
+        self.check_point(b)?;
+        let nc = self.lambda.len();
+        let iw = c64::new(0.0, 2.0 * std::f64::consts::PI * freq_hz);
+        let mut h = c64::new(0.0, 0.0);
+        for k in 0..nc {
+            let mut o = c64::new(0.0, 0.0);
+            for (d, w) in a.iter() {
+                o += c64::new(self.out_re[d * nc + k], self.out_im[d * nc + k]) * w;
+            }
+            let mut i = c64::new(0.0, 0.0);
+            for (d, w) in b.iter() {
+                i += c64::new(self.in_re[d * nc + k], self.in_im[d * nc + k]) * w;
+            }
+            let l = self.lambda[k];
+            if self.weight[k] == 2.0 {
+                let oi = o * i * 0.5;
+                h += oi / (iw - l) + oi.conj() / (iw - l.conj());
+            } else {
+                h += o * i / (iw - l);
+            }
+        }
+        Ok(h + self.residual_flexibility(a, b))
+    }
+}
+
+/// Exact modal propagation of a [`ComplexModalModel`] with a fixed step and the load held
+/// constant over each step. Built once; `step` does not allocate.
+#[derive(Debug, Clone)]
+pub struct ModalStepper {
+    model: Arc<ComplexModalModel>,
+    dt_s: f64,
+    time_s: f64,
+    e_re: Vec<f64>,
+    e_im: Vec<f64>,
+    g_re: Vec<f64>,
+    g_im: Vec<f64>,
+    eta_re: Vec<f64>,
+    eta_im: Vec<f64>,
+    leta_re: Vec<f64>,
+    leta_im: Vec<f64>,
+    f_re: Vec<f64>,
+    f_im: Vec<f64>,
+    /// Loads of the last step (for the static residual term), capacity kept.
+    last_loads: Vec<(PointMap, f64)>,
+}
+
+impl ModalStepper {
+    /// A stepper at rest for time step `dt_s` (1e-7 to 1e-2 s).
+    pub fn new(model: Arc<ComplexModalModel>, dt_s: f64) -> Result<ModalStepper, FemError> {
+        super::check_range("dt_s", dt_s, 1e-7, 1e-2)?;
+        let nc = model.lambda.len();
+        let mut e_re = vec![0.0; nc];
+        let mut e_im = vec![0.0; nc];
+        let mut g_re = vec![0.0; nc];
+        let mut g_im = vec![0.0; nc];
+        for (k, &l) in model.lambda.iter().enumerate() {
+            let e = (l * dt_s).exp();
+            // (e^{λdt} − 1)/λ, with the series for |λ dt| small (rigid or slow modes).
+            let g = if (l * dt_s).norm() < 1e-6 {
+                c64::new(dt_s, 0.0) * (c64::new(1.0, 0.0) + l * dt_s * 0.5)
+            } else {
+                (e - c64::new(1.0, 0.0)) / l
+            };
+            e_re[k] = e.re;
+            e_im[k] = e.im;
+            g_re[k] = g.re;
+            g_im[k] = g.im;
+        }
+        Ok(ModalStepper {
+            model,
+            dt_s,
+            time_s: 0.0,
+            e_re,
+            e_im,
+            g_re,
+            g_im,
+            eta_re: vec![0.0; nc],
+            eta_im: vec![0.0; nc],
+            leta_re: vec![0.0; nc],
+            leta_im: vec![0.0; nc],
+            f_re: vec![0.0; nc],
+            f_im: vec![0.0; nc],
+            last_loads: Vec::with_capacity(16),
+        })
+    }
+
+    /// The model being stepped.
+    pub fn model(&self) -> &Arc<ComplexModalModel> {
+        &self.model
+    }
+
+    /// Time step in s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Time since start (or the last reset) in s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Back to rest at t = 0.
+    pub fn reset(&mut self) {
+        self.time_s = 0.0;
+        self.last_loads.clear();
+        for v in [
+            &mut self.eta_re,
+            &mut self.eta_im,
+            &mut self.leta_re,
+            &mut self.leta_im,
+        ] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+
+    /// Advances one step with `loads` (point, force in N) held constant over the step.
+    /// Points must be valid for the model (checked by the structure that made them).
+    pub fn step(&mut self, loads: &[(PointMap, f64)]) {
+        let m = &*self.model;
+        let nc = m.lambda.len();
+        self.f_re.iter_mut().for_each(|x| *x = 0.0);
+        self.f_im.iter_mut().for_each(|x| *x = 0.0);
+        for (p, f) in loads {
+            for (d, w) in p.iter() {
+                let s = f * w;
+                let ir = &m.in_re[d * nc..(d + 1) * nc];
+                let ii = &m.in_im[d * nc..(d + 1) * nc];
+                for k in 0..nc {
+                    self.f_re[k] += s * ir[k];
+                    self.f_im[k] += s * ii[k];
+                }
+            }
+        }
+        for k in 0..nc {
+            let (er, ei) = (self.e_re[k], self.e_im[k]);
+            let (nr, ni) = (self.eta_re[k], self.eta_im[k]);
+            let (gr, gi) = (self.g_re[k], self.g_im[k]);
+            let (fr, fi) = (self.f_re[k], self.f_im[k]);
+            let new_r = er * nr - ei * ni + gr * fr - gi * fi;
+            let new_i = er * ni + ei * nr + gr * fi + gi * fr;
+            self.eta_re[k] = new_r;
+            self.eta_im[k] = new_i;
+            let l = m.lambda[k];
+            self.leta_re[k] = l.re * new_r - l.im * new_i;
+            self.leta_im[k] = l.re * new_i + l.im * new_r;
+        }
+        self.time_s += self.dt_s;
+        if m.residual.is_some() {
+            self.last_loads.clear();
+            self.last_loads.extend_from_slice(loads);
+        }
+    }
+
+    fn project(&self, p: &PointMap, sr: &[f64], si: &[f64]) -> f64 {
+        let m = &*self.model;
+        let nc = m.lambda.len();
+        let mut u = 0.0;
+        for (d, w) in p.iter() {
+            let or = &m.out_re[d * nc..(d + 1) * nc];
+            let oi = &m.out_im[d * nc..(d + 1) * nc];
+            let mut acc = 0.0;
+            for k in 0..nc {
+                acc += or[k] * sr[k] - oi[k] * si[k];
+            }
+            u += w * acc;
+        }
+        u
+    }
+
+    /// Displacement at a point at the end of the last step, m (or rad): the modal part plus
+    /// the static residual response to the loads held over that step.
+    pub fn displacement(&self, p: &PointMap) -> f64 {
+        let mut u = self.project(p, &self.eta_re, &self.eta_im);
+        for (q, f) in &self.last_loads {
+            u += f * self.model.residual_flexibility(p, q);
+        }
+        u
+    }
+
+    /// Velocity at a point, m/s (or rad/s) (modal part; the residual term is quasi-static).
+    pub fn velocity(&self, p: &PointMap) -> f64 {
+        self.project(p, &self.leta_re, &self.leta_im)
+    }
+
+    /// Displacement at `a` after one step from rest under a unit force at `b` held over the
+    /// step: the instantaneous flexibility needed for an implicit contact update, m/N.
+    pub fn step_flexibility(&self, a: &PointMap, b: &PointMap) -> f64 {
+        let m = &*self.model;
+        let nc = m.lambda.len();
+        let mut u = 0.0;
+        for k in 0..nc {
+            let (mut or, mut oi, mut ir, mut ii) = (0.0, 0.0, 0.0, 0.0);
+            for (d, w) in a.iter() {
+                or += w * m.out_re[d * nc + k];
+                oi += w * m.out_im[d * nc + k];
+            }
+            for (d, w) in b.iter() {
+                ir += w * m.in_re[d * nc + k];
+                ii += w * m.in_im[d * nc + k];
+            }
+            let (gr, gi) = (self.g_re[k], self.g_im[k]);
+            let (xr, xi) = (gr * ir - gi * ii, gr * ii + gi * ir);
+            u += or * xr - oi * xi;
+        }
+        u + m.residual_flexibility(a, b)
+    }
+
+    /// Sets the state from real modal coordinates q and velocities q̇ (length n_real).
+    pub fn set_real_modal_state(&mut self, q: &[f64], qdot: &[f64]) {
+        let m = &*self.model;
+        let n = m.n_real;
+        for k in 0..m.lambda.len() {
+            let mut s = c64::new(0.0, 0.0);
+            for (r, qr) in q.iter().enumerate().take(n) {
+                s += m.vinv[(k, r)] * *qr;
+            }
+            for (r, vr) in qdot.iter().enumerate().take(n) {
+                s += m.vinv[(k, n + r)] * *vr;
+            }
+            self.eta_re[k] = s.re;
+            self.eta_im[k] = s.im;
+            let l = m.lambda[k];
+            self.leta_re[k] = (l * s).re;
+            self.leta_im[k] = (l * s).im;
+        }
+    }
+
+    /// Real modal coordinates (q, q̇) of the current state.
+    pub fn real_modal_state(&self) -> (Vec<f64>, Vec<f64>) {
+        let m = &*self.model;
+        let n = m.n_real;
+        let mut q = vec![0.0; n];
+        let mut qd = vec![0.0; n];
+        for r in 0..n {
+            for k in 0..m.lambda.len() {
+                let v = m.v_top[(r, k)] * m.weight[k];
+                q[r] += (v * c64::new(self.eta_re[k], self.eta_im[k])).re;
+                qd[r] += (v * c64::new(self.leta_re[k], self.leta_im[k])).re;
+            }
+        }
+        (q, qd)
+    }
+}

@@ -1,0 +1,280 @@
+//! The combined structure stepped in time: the reduced two-rail track (vertical and lateral
+//! planes) and any number of flexible wheelsets, all advanced together with one fixed step
+//! by exact complex-modal propagation (see [`super::modal`]).
+//!
+//! Use (growth loop / passage): build [`StructureSystem::new`] once per passage; each time
+//! step, compute contact forces from the current motions, call [`StructureSystem::step`]
+//! with the forces on the rails (at their moving positions) and on the wheels (forces held
+//! constant over the step), then read [`StructureSystem::rail_motion`] and
+//! [`StructureSystem::wheel_motion`] for the next contact evaluation. For an implicit
+//! contact update, [`StructureSystem::rail_step_flexibility`] and
+//! [`StructureSystem::wheel_step_flexibility`] give the displacement at the end of a step
+//! per unit force held over it. Axes: x along the track, y lateral, z DOWN; forces act on
+//! the body named (a wheel–rail contact force F on the wheel is −F on the rail).
+//!
+//! Owns: the stepping of the assembled structure. Must not: compute contact forces.
+
+use std::sync::Arc;
+
+use super::FemError;
+use super::modal::{ModalStepper, PointMap};
+use crate::engine::track::{RailPoint, TrackDirection, TrackError, TrackModel};
+use crate::engine::wheelset::{WheelDirection, WheelsetError, WheelsetModel};
+
+/// A force on a rail at position `x_m` (acting on the rail), N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RailLoad {
+    pub rail: usize,
+    pub x_m: f64,
+    /// Along +z (down).
+    pub vertical_n: f64,
+    /// Along +y.
+    pub lateral_n: f64,
+}
+
+/// A force on a wheel at its contact point (acting on the wheel), N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelLoad {
+    pub wheelset: usize,
+    pub wheel: usize,
+    pub longitudinal_n: f64,
+    pub lateral_n: f64,
+    pub vertical_n: f64,
+}
+
+/// Motion of a rail point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RailMotion {
+    pub vertical_m: f64,
+    pub lateral_m: f64,
+    pub vertical_m_s: f64,
+    pub lateral_m_s: f64,
+}
+
+/// Motion of a wheel contact point.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelMotion {
+    pub longitudinal_m: f64,
+    pub lateral_m: f64,
+    pub vertical_m: f64,
+    pub longitudinal_m_s: f64,
+    pub lateral_m_s: f64,
+    pub vertical_m_s: f64,
+}
+
+/// Errors of the combined system.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum SystemError {
+    #[error("wheelset index {index} out of range (have {n})")]
+    WheelsetIndex { index: usize, n: usize },
+    #[error(transparent)]
+    Track(#[from] TrackError),
+    #[error(transparent)]
+    Wheelset(#[from] WheelsetError),
+    #[error(transparent)]
+    Fem(#[from] FemError),
+}
+
+struct WheelsetState {
+    stepper: ModalStepper,
+    /// [wheel][direction: long, lat, vert]
+    points: [[PointMap; 3]; 2],
+}
+
+/// Track plus wheelsets, stepped together. Built once; `step` does not allocate.
+pub struct StructureSystem {
+    track: Arc<TrackModel>,
+    vertical: ModalStepper,
+    lateral: ModalStepper,
+    wheelsets: Vec<WheelsetState>,
+    scratch_v: Vec<(PointMap, f64)>,
+    scratch_l: Vec<(PointMap, f64)>,
+    scratch_w: Vec<(PointMap, f64)>,
+}
+
+const WDIRS: [WheelDirection; 3] = [
+    WheelDirection::Longitudinal,
+    WheelDirection::Lateral,
+    WheelDirection::Vertical,
+];
+
+impl StructureSystem {
+    /// A system at rest with time step `dt_s` (1e-7 to 1e-2 s).
+    pub fn new(
+        track: Arc<TrackModel>,
+        wheelsets: &[Arc<WheelsetModel>],
+        dt_s: f64,
+    ) -> Result<StructureSystem, SystemError> {
+        let vertical =
+            ModalStepper::new(track.plane(TrackDirection::Vertical).modal.clone(), dt_s)?;
+        let lateral = ModalStepper::new(track.plane(TrackDirection::Lateral).modal.clone(), dt_s)?;
+        let mut ws = Vec::with_capacity(wheelsets.len());
+        for w in wheelsets {
+            let mut points = [[PointMap::empty(); 3]; 2];
+            for (wheel, row) in points.iter_mut().enumerate() {
+                for (k, d) in WDIRS.iter().enumerate() {
+                    row[k] = w.contact_point(wheel, *d)?;
+                }
+            }
+            ws.push(WheelsetState {
+                stepper: ModalStepper::new(w.modal().clone(), dt_s)?,
+                points,
+            });
+        }
+        Ok(StructureSystem {
+            track,
+            vertical,
+            lateral,
+            wheelsets: ws,
+            scratch_v: Vec::with_capacity(16),
+            scratch_l: Vec::with_capacity(16),
+            scratch_w: Vec::with_capacity(16),
+        })
+    }
+
+    /// The track model.
+    pub fn track(&self) -> &Arc<TrackModel> {
+        &self.track
+    }
+
+    /// Time step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.vertical.dt_s()
+    }
+
+    /// Time since start, s.
+    pub fn time_s(&self) -> f64 {
+        self.vertical.time_s()
+    }
+
+    /// Number of complex modes stepped in total (a cost measure).
+    pub fn n_complex_modes(&self) -> usize {
+        self.vertical.model().n_complex_modes()
+            + self.lateral.model().n_complex_modes()
+            + self
+                .wheelsets
+                .iter()
+                .map(|w| w.stepper.model().n_complex_modes())
+                .sum::<usize>()
+    }
+
+    /// Back to rest at t = 0.
+    pub fn reset(&mut self) {
+        self.vertical.reset();
+        self.lateral.reset();
+        for w in &mut self.wheelsets {
+            w.stepper.reset();
+        }
+    }
+
+    /// Advances one step with the loads held constant over it.
+    pub fn step(&mut self, rail: &[RailLoad], wheel: &[WheelLoad]) -> Result<(), SystemError> {
+        self.scratch_v.clear();
+        self.scratch_l.clear();
+        for l in rail {
+            let p = self.track.rail_point(l.rail, l.x_m)?;
+            self.scratch_v.push((p.vertical, l.vertical_n));
+            self.scratch_l.push((p.lateral, l.lateral_n));
+        }
+        for l in wheel {
+            if l.wheelset >= self.wheelsets.len() {
+                return Err(SystemError::WheelsetIndex {
+                    index: l.wheelset,
+                    n: self.wheelsets.len(),
+                });
+            }
+            if l.wheel > 1 {
+                return Err(WheelsetError::WheelIndex { wheel: l.wheel }.into());
+            }
+        }
+        self.vertical.step(&self.scratch_v);
+        self.lateral.step(&self.scratch_l);
+        for (i, ws) in self.wheelsets.iter_mut().enumerate() {
+            self.scratch_w.clear();
+            for l in wheel.iter().filter(|l| l.wheelset == i) {
+                let f = [l.longitudinal_n, l.lateral_n, l.vertical_n];
+                for (k, fk) in f.into_iter().enumerate() {
+                    if fk != 0.0 {
+                        self.scratch_w.push((ws.points[l.wheel][k], fk));
+                    }
+                }
+            }
+            ws.stepper.step(&self.scratch_w);
+        }
+        Ok(())
+    }
+
+    /// Motion of `rail` at `x_m`.
+    pub fn rail_motion(&self, rail: usize, x_m: f64) -> Result<RailMotion, SystemError> {
+        let p = self.track.rail_point(rail, x_m)?;
+        Ok(self.rail_motion_at(&p))
+    }
+
+    /// Motion at a prepared rail point.
+    pub fn rail_motion_at(&self, p: &RailPoint) -> RailMotion {
+        RailMotion {
+            vertical_m: self.vertical.displacement(&p.vertical),
+            lateral_m: self.lateral.displacement(&p.lateral),
+            vertical_m_s: self.vertical.velocity(&p.vertical),
+            lateral_m_s: self.lateral.velocity(&p.lateral),
+        }
+    }
+
+    /// Motion of the contact point of `wheel` on wheelset `ws`.
+    pub fn wheel_motion(&self, ws: usize, wheel: usize) -> Result<WheelMotion, SystemError> {
+        let w = self.wheelsets.get(ws).ok_or(SystemError::WheelsetIndex {
+            index: ws,
+            n: self.wheelsets.len(),
+        })?;
+        if wheel > 1 {
+            return Err(WheelsetError::WheelIndex { wheel }.into());
+        }
+        let p = &w.points[wheel];
+        let s = &w.stepper;
+        Ok(WheelMotion {
+            longitudinal_m: s.displacement(&p[0]),
+            lateral_m: s.displacement(&p[1]),
+            vertical_m: s.displacement(&p[2]),
+            longitudinal_m_s: s.velocity(&p[0]),
+            lateral_m_s: s.velocity(&p[1]),
+            vertical_m_s: s.velocity(&p[2]),
+        })
+    }
+
+    /// Displacement at `resp` after one step from rest under a unit force at `exc` (same
+    /// direction), m/N.
+    pub fn rail_step_flexibility(
+        &self,
+        dir: TrackDirection,
+        resp: &RailPoint,
+        exc: &RailPoint,
+    ) -> f64 {
+        let s = match dir {
+            TrackDirection::Vertical => &self.vertical,
+            TrackDirection::Lateral => &self.lateral,
+        };
+        s.step_flexibility(resp.map(dir), exc.map(dir))
+    }
+
+    /// Same for wheel contact points of one wheelset, m/N.
+    pub fn wheel_step_flexibility(
+        &self,
+        ws: usize,
+        resp: (usize, WheelDirection),
+        exc: (usize, WheelDirection),
+    ) -> Result<f64, SystemError> {
+        let w = self.wheelsets.get(ws).ok_or(SystemError::WheelsetIndex {
+            index: ws,
+            n: self.wheelsets.len(),
+        })?;
+        if resp.0 > 1 || exc.0 > 1 {
+            return Err(WheelsetError::WheelIndex {
+                wheel: resp.0.max(exc.0),
+            }
+            .into());
+        }
+        let di = |d: WheelDirection| WDIRS.iter().position(|x| *x == d).unwrap_or(0);
+        Ok(w.stepper
+            .step_flexibility(&w.points[resp.0][di(resp.1)], &w.points[exc.0][di(exc.1)]))
+    }
+}

@@ -1,0 +1,103 @@
+//! Combined track + wheelset stepping (issue 4): static limits against the full FE model and
+//! bit-for-bit determinism.
+
+use std::sync::Arc;
+
+use corrugation::engine::fem::system::{RailLoad, StructureSystem, WheelLoad};
+use corrugation::engine::track::{TrackDirection, TrackModel};
+use corrugation::engine::wheelset::{WheelDirection, WheelsetModel};
+
+fn system(dt: f64) -> (Arc<TrackModel>, Arc<WheelsetModel>, StructureSystem) {
+    let track = Arc::new(TrackModel::from_preset("bv50-ballasted-metro").expect("track preset"));
+    let ws = Arc::new(WheelsetModel::c20_like().expect("wheelset preset"));
+    let sys = StructureSystem::new(track.clone(), &[ws.clone(), ws.clone()], dt).expect("system");
+    (track, ws, sys)
+}
+
+/// A constant force held on the rail settles to the static deflection of the FULL FE model
+/// (K⁻¹ f by the banded direct solve at 0 Hz): checks the modal reduction with its static
+/// residual, the input/output maps at a moving-load position between nodes, and the stepper.
+/// Reference: the full FE static solution; tolerance 0.5 % (transient left after 0.6 s).
+/// Also: a wheel force reaches the wheelset only, and the system is bit-identical on rerun.
+#[test]
+fn static_limit_and_determinism() {
+    let (track, ws, mut sys) = system(1e-4);
+    let x = track.middle_midspan_x_m() + 0.071;
+    let p = track.rail_point(0, x).expect("point");
+    let load = [RailLoad {
+        rail: 0,
+        x_m: x,
+        vertical_n: 5e4,
+        lateral_n: 1e4,
+    }];
+    let wl = [WheelLoad {
+        wheelset: 1,
+        wheel: 0,
+        longitudinal_n: 0.0,
+        lateral_n: 0.0,
+        vertical_n: 1e3,
+    }];
+    let mut trace = Vec::new();
+    for _ in 0..6000 {
+        sys.step(&load, &wl).expect("step");
+        trace.push(sys.rail_motion(0, x).expect("motion").vertical_m);
+    }
+    for (dir, f) in [
+        (TrackDirection::Vertical, 5e4),
+        (TrackDirection::Lateral, 1e4),
+    ] {
+        let stat = track.receptance_full(dir, &p, &p, &[0.0]).expect("full")[0].re * f;
+        let m = sys.rail_motion(0, x).expect("motion");
+        let got = match dir {
+            TrackDirection::Vertical => m.vertical_m,
+            TrackDirection::Lateral => m.lateral_m,
+        };
+        assert!(
+            (got - stat).abs() / stat.abs() < 5e-3,
+            "{dir:?} static deflection {got:e} m vs full FE {stat:e} m (tol 0.5 %)"
+        );
+    }
+    // The other wheelset saw no load; wheelset 1 moved down.
+    let w0 = sys.wheel_motion(0, 0).expect("w");
+    let w1 = sys.wheel_motion(1, 0).expect("w");
+    assert!(
+        w0.vertical_m == 0.0 && w1.vertical_m > 0.0,
+        "wheel loads reach only their wheelset"
+    );
+    // Wheelset static receptance (modal + residual at 0 Hz) equals K⁻¹ by a dense solve.
+    let h0 = ws
+        .receptance(
+            (0, WheelDirection::Vertical),
+            (0, WheelDirection::Vertical),
+            0.0,
+        )
+        .expect("h");
+    let k = ws.stiffness();
+    let n = k.nrows();
+    let cp = ws.contact_point(0, WheelDirection::Vertical).expect("cp");
+    let mut rhs = faer::Mat::<f64>::zeros(n, 1);
+    for (d, w) in cp.iter() {
+        rhs[(d, 0)] += w;
+    }
+    let x_static = faer::linalg::solvers::Solve::solve(&k.partial_piv_lu(), &rhs);
+    let kinv: f64 = cp.iter().map(|(d, w)| w * x_static[(d, 0)]).sum();
+    assert!(
+        (h0.re - kinv).abs() / kinv < 1e-6,
+        "wheelset static receptance {} vs K⁻¹ {kinv} (tol 1e-6)",
+        h0.re
+    );
+    // Determinism: the same inputs give bit-identical output.
+    sys.reset();
+    for (k, want) in trace.iter().enumerate().take(500) {
+        sys.step(&load, &wl).expect("step");
+        let got = sys.rail_motion(0, x).expect("motion").vertical_m;
+        assert!(
+            got.to_bits() == want.to_bits(),
+            "step {k}: {got} != {want} after reset"
+        );
+    }
+    // Out-of-range positions are typed errors, not panics.
+    assert!(sys.rail_motion(0, -1.0).is_err());
+    assert!(sys.rail_motion(2, x).is_err());
+    assert!(sys.wheel_motion(5, 0).is_err());
+}
