@@ -391,8 +391,8 @@ pub fn bench() -> anyhow::Result<ExitCode> {
     println!(
         "  track bv50-ballasted-metro build: {:.2} s ({} + {} real modes kept <= {} Hz)",
         t_track.as_secs_f64(),
-        track.plane(TrackDirection::Vertical).kept_freq_hz.len(),
-        track.plane(TrackDirection::Lateral).kept_freq_hz.len(),
+        track.kept_modes(TrackDirection::Vertical),
+        track.kept_modes(TrackDirection::Lateral),
         track.params().modal_cutoff_hz
     );
     println!(

@@ -18,7 +18,9 @@ use std::sync::Arc;
 
 use super::FemError;
 use super::modal::{ModalStepper, PointMap};
-use crate::engine::track::{RailPoint, TrackDirection, TrackError, TrackModel};
+use crate::engine::track::{
+    RailPhase, RailPoint, TrackDirection, TrackError, TrackModel, dir_index, phase_index,
+};
 use crate::engine::wheelset::{WheelDirection, WheelsetError, WheelsetModel};
 
 /// A force on a rail at position `x_m` (acting on the rail), N.
@@ -84,13 +86,15 @@ struct WheelsetState {
 /// Track plus wheelsets, stepped together. Built once; `step` does not allocate.
 pub struct StructureSystem {
     track: Arc<TrackModel>,
-    vertical: ModalStepper,
-    lateral: ModalStepper,
+    /// Track half models [direction][phase] (see [`crate::engine::track::RailPhase`]).
+    rails: [[ModalStepper; 2]; 2],
     wheelsets: Vec<WheelsetState>,
-    scratch_v: Vec<(PointMap, f64)>,
-    scratch_l: Vec<(PointMap, f64)>,
+    scratch: [[Vec<(PointMap, f64)>; 2]; 2],
     scratch_w: Vec<(PointMap, f64)>,
 }
+
+const DIRS: [TrackDirection; 2] = [TrackDirection::Vertical, TrackDirection::Lateral];
+const PHASES: [RailPhase; 2] = [RailPhase::InPhase, RailPhase::AntiPhase];
 
 const WDIRS: [WheelDirection; 3] = [
     WheelDirection::Longitudinal,
@@ -105,9 +109,17 @@ impl StructureSystem {
         wheelsets: &[Arc<WheelsetModel>],
         dt_s: f64,
     ) -> Result<StructureSystem, SystemError> {
-        let vertical =
-            ModalStepper::new(track.plane(TrackDirection::Vertical).modal.clone(), dt_s)?;
-        let lateral = ModalStepper::new(track.plane(TrackDirection::Lateral).modal.clone(), dt_s)?;
+        let mk = |d, p| ModalStepper::new(track.half(d, p).modal.clone(), dt_s);
+        let rails = [
+            [
+                mk(TrackDirection::Vertical, RailPhase::InPhase)?,
+                mk(TrackDirection::Vertical, RailPhase::AntiPhase)?,
+            ],
+            [
+                mk(TrackDirection::Lateral, RailPhase::InPhase)?,
+                mk(TrackDirection::Lateral, RailPhase::AntiPhase)?,
+            ],
+        ];
         let mut ws = Vec::with_capacity(wheelsets.len());
         for w in wheelsets {
             let mut points = [[PointMap::empty(); 3]; 2];
@@ -121,14 +133,13 @@ impl StructureSystem {
                 points,
             });
         }
+        let sc = || Vec::with_capacity(16);
         Ok(StructureSystem {
             track,
-            vertical,
-            lateral,
+            rails,
             wheelsets: ws,
-            scratch_v: Vec::with_capacity(16),
-            scratch_l: Vec::with_capacity(16),
-            scratch_w: Vec::with_capacity(16),
+            scratch: [[sc(), sc()], [sc(), sc()]],
+            scratch_w: sc(),
         })
     }
 
@@ -139,18 +150,21 @@ impl StructureSystem {
 
     /// Time step, s.
     pub fn dt_s(&self) -> f64 {
-        self.vertical.dt_s()
+        self.rails[0][0].dt_s()
     }
 
     /// Time since start, s.
     pub fn time_s(&self) -> f64 {
-        self.vertical.time_s()
+        self.rails[0][0].time_s()
     }
 
     /// Number of complex modes stepped in total (a cost measure).
     pub fn n_complex_modes(&self) -> usize {
-        self.vertical.model().n_complex_modes()
-            + self.lateral.model().n_complex_modes()
+        self.rails
+            .iter()
+            .flatten()
+            .map(|s| s.model().n_complex_modes())
+            .sum::<usize>()
             + self
                 .wheelsets
                 .iter()
@@ -160,8 +174,7 @@ impl StructureSystem {
 
     /// Back to rest at t = 0.
     pub fn reset(&mut self) {
-        self.vertical.reset();
-        self.lateral.reset();
+        self.rails.iter_mut().flatten().for_each(|s| s.reset());
         for w in &mut self.wheelsets {
             w.stepper.reset();
         }
@@ -169,12 +182,20 @@ impl StructureSystem {
 
     /// Advances one step with the loads held constant over it.
     pub fn step(&mut self, rail: &[RailLoad], wheel: &[WheelLoad]) -> Result<(), SystemError> {
-        self.scratch_v.clear();
-        self.scratch_l.clear();
+        self.scratch.iter_mut().flatten().for_each(|v| v.clear());
         for l in rail {
             let p = self.track.rail_point(l.rail, l.x_m)?;
-            self.scratch_v.push((p.vertical, l.vertical_n));
-            self.scratch_l.push((p.lateral, l.lateral_n));
+            for d in DIRS {
+                let f = match d {
+                    TrackDirection::Vertical => l.vertical_n,
+                    TrackDirection::Lateral => l.lateral_n,
+                };
+                for ph in PHASES {
+                    // the half model of `ph` is driven by (f₀ ± f₁)/2
+                    self.scratch[dir_index(d)][phase_index(ph)]
+                        .push((*p.map(d, ph), 0.5 * f * p.phase_sign(ph)));
+                }
+            }
         }
         for l in wheel {
             if l.wheelset >= self.wheelsets.len() {
@@ -187,8 +208,11 @@ impl StructureSystem {
                 return Err(WheelsetError::WheelIndex { wheel: l.wheel }.into());
             }
         }
-        self.vertical.step(&self.scratch_v);
-        self.lateral.step(&self.scratch_l);
+        for (steppers, loads) in self.rails.iter_mut().zip(&self.scratch) {
+            for (st, l) in steppers.iter_mut().zip(loads) {
+                st.step(l);
+            }
+        }
         for (i, ws) in self.wheelsets.iter_mut().enumerate() {
             self.scratch_w.clear();
             for l in wheel.iter().filter(|l| l.wheelset == i) {
@@ -212,11 +236,21 @@ impl StructureSystem {
 
     /// Motion at a prepared rail point.
     pub fn rail_motion_at(&self, p: &RailPoint) -> RailMotion {
+        let mut out = [[0.0; 2]; 2]; // [dir][disp, vel]
+        for d in DIRS {
+            for ph in PHASES {
+                let st = &self.rails[dir_index(d)][phase_index(ph)];
+                let m = p.map(d, ph);
+                let s = p.phase_sign(ph);
+                out[dir_index(d)][0] += s * st.displacement(m);
+                out[dir_index(d)][1] += s * st.velocity(m);
+            }
+        }
         RailMotion {
-            vertical_m: self.vertical.displacement(&p.vertical),
-            lateral_m: self.lateral.displacement(&p.lateral),
-            vertical_m_s: self.vertical.velocity(&p.vertical),
-            lateral_m_s: self.lateral.velocity(&p.lateral),
+            vertical_m: out[0][0],
+            lateral_m: out[1][0],
+            vertical_m_s: out[0][1],
+            lateral_m_s: out[1][1],
         }
     }
 
@@ -249,11 +283,15 @@ impl StructureSystem {
         resp: &RailPoint,
         exc: &RailPoint,
     ) -> f64 {
-        let s = match dir {
-            TrackDirection::Vertical => &self.vertical,
-            TrackDirection::Lateral => &self.lateral,
-        };
-        s.step_flexibility(resp.map(dir), exc.map(dir))
+        PHASES
+            .iter()
+            .map(|&ph| {
+                let st = &self.rails[dir_index(dir)][phase_index(ph)];
+                0.5 * resp.phase_sign(ph)
+                    * exc.phase_sign(ph)
+                    * st.step_flexibility(resp.map(dir, ph), exc.map(dir, ph))
+            })
+            .sum()
     }
 
     /// Same for wheel contact points of one wheelset, m/N.

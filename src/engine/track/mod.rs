@@ -3,7 +3,9 @@
 //! (vertical) or sliding (lateral), ballast spring–dampers per rail seat, `n_bays` sleeper
 //! bays with both rail ends clamped. Vertical and lateral motions are separate FE systems
 //! (rail torsion and the vertical–lateral coupling of an inclined contact are left to the
-//! contact geometry), each reduced to complex modes up to `modal_cutoff_hz`.
+//! contact geometry). Each plane splits exactly into in-phase and anti-phase single-rail
+//! half models ([`RailPhase`]), each reduced to complex modes up to `modal_cutoff_hz` plus
+//! the static residual of the modes above.
 //!
 //! Axes: x along the track from the left clamped end (0 ≤ x ≤ `length_m`), y lateral
 //! (rail 0 at y < 0, rail 1 at y > 0), z vertical positive DOWN. A force on a rail is the
@@ -156,7 +158,7 @@ pub struct TrackParams {
     pub elements_per_bay: usize,
     /// Mass of the whole sleeper, kg; range 20–800.
     pub sleeper_mass_kg: f64,
-    /// Roll inertia of the sleeper about its centre, kg·m²; range 0–1000.
+    /// Roll inertia of the sleeper about its centre, kg·m²; range 1–1000.
     pub sleeper_roll_inertia_kg_m2: f64,
     /// Half the distance between the two rail seats, m; range 0.5–1.0.
     pub rail_seat_half_distance_m: f64,
@@ -180,8 +182,10 @@ pub struct TrackParams {
     /// exact at this frequency (ζ = η/2 there); 500 Hz is the middle of the corrugation
     /// band 50–1200 Hz (Grassie 2009). Range 10–5000 Hz.
     pub rail_damping_ref_hz: f64,
-    /// Highest real mode kept in the reduction, Hz; range 200–20000. 3000 Hz keeps the
-    /// receptance within 1 dB of the full model up to 1 kHz (tests/structures_track.rs).
+    /// Highest real mode kept in the reduction, Hz; range 200–20000. The static residual of
+    /// the truncated modes is always added. 2500 Hz keeps same-rail point and transfer
+    /// receptances within 0.4 dB of the full model up to 1 kHz (1500 Hz: 1.5 dB, 3000 Hz:
+    /// 0.15 dB; tests/structures_track.rs), at a step cost proportional to the mode count.
     pub modal_cutoff_hz: f64,
 }
 
@@ -222,7 +226,7 @@ impl TrackParams {
                 ballast_lateral_n_m: 35e6,
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
-                modal_cutoff_hz: 3000.0,
+                modal_cutoff_hz: 2500.0,
             }),
             "60e1-ballasted" => Ok(TrackParams {
                 rail: RailSection::uic60(),
@@ -241,7 +245,7 @@ impl TrackParams {
                 ballast_lateral_n_m: 35e6,
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
-                modal_cutoff_hz: 3000.0,
+                modal_cutoff_hz: 2500.0,
             }),
             _ => Err(TrackError::UnknownPreset {
                 name: name.to_string(),
@@ -275,7 +279,7 @@ impl TrackParams {
         check_range(
             "sleeper_roll_inertia_kg_m2",
             self.sleeper_roll_inertia_kg_m2,
-            0.0,
+            1.0,
             1000.0,
         )?;
         check_range(
@@ -313,7 +317,24 @@ impl TrackParams {
     }
 }
 
-/// Full FE matrices of one plane (vertical or lateral) of the track, with its DOF map.
+/// In-phase (w₀ = w₁) or anti-phase (w₀ = −w₁) motion of the two rails. The two rails are
+/// identical and the sleeper is symmetric, so each plane splits exactly into two uncoupled
+/// single-rail half models: with a = (w₀ + w₁)/2 and b = (w₀ − w₁)/2, the in-phase half is
+/// driven by (f₀ + f₁)/2 and the anti-phase half by (f₀ − f₁)/2, and w₀ = a + b,
+/// w₁ = a − b. Per rail seat the sleeper then carries: vertical in-phase m/2 (heave),
+/// vertical anti-phase I/(2a²) (roll), lateral in-phase m/2 (sliding); in lateral anti-phase
+/// (gauge spreading) the sleeper does not move and the pad acts to ground. This halves the
+/// eigenproblems (4× less work than the coupled two-rail model) without approximation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RailPhase {
+    InPhase,
+    AntiPhase,
+}
+
+const PHASES: [RailPhase; 2] = [RailPhase::InPhase, RailPhase::AntiPhase];
+const DIRS: [TrackDirection; 2] = [TrackDirection::Vertical, TrackDirection::Lateral];
+
+/// Full FE matrices of one half model (one rail, one plane, one phase), with its DOF map.
 #[derive(Debug, Clone)]
 pub struct TrackFe {
     /// Stiffness, N/m.
@@ -322,9 +343,9 @@ pub struct TrackFe {
     pub m: Mat<f64>,
     /// Damping, N·s/m.
     pub c: Mat<f64>,
-    /// For each rail and each rail node 0..=n_el: index of its (w, θ) DOF pair, or None at
-    /// the clamped ends.
-    pub rail_dof: [Vec<Option<usize>>; 2],
+    /// For each rail node 0..=n_el: index of its (w, θ) DOF pair, or None at the clamped
+    /// ends.
+    pub rail_dof: Vec<Option<usize>>,
     /// Element length, m.
     pub element_m: f64,
     /// Shear parameter Φ of the rail element.
@@ -358,32 +379,31 @@ fn add_link(mat: &mut Mat<f64>, a: Option<usize>, b: Option<usize>, v: f64) {
 }
 
 impl TrackFe {
-    /// Assembles one plane. DOFs are numbered node by node along x (rail 0 w, θ; rail 1 w,
-    /// θ; then the sleeper DOFs at that node), so the matrices are banded.
-    pub fn assemble(p: &TrackParams, dir: TrackDirection) -> TrackFe {
+    /// Assembles one half model. DOFs are numbered node by node along x (rail w, θ, then
+    /// the seat DOF at a sleeper node), so the matrices are banded.
+    pub fn assemble(p: &TrackParams, dir: TrackDirection, phase: RailPhase) -> TrackFe {
         let ne = p.elements_per_bay;
         let n_el = p.n_bays * ne;
         let h = p.sleeper_spacing_m / ne as f64;
         let sec = p.rail.section(dir);
-        let mut rail_dof: [Vec<Option<usize>>; 2] = [vec![None; n_el + 1], vec![None; n_el + 1]];
-        let mut sleeper_dof: Vec<Option<(usize, usize)>> = vec![None; n_el + 1];
+        let a2 = p.rail_seat_half_distance_m * p.rail_seat_half_distance_m;
+        let seat_mass = match (dir, phase) {
+            (TrackDirection::Vertical, RailPhase::InPhase) => Some(p.sleeper_mass_kg / 2.0),
+            (TrackDirection::Vertical, RailPhase::AntiPhase) => {
+                Some(p.sleeper_roll_inertia_kg_m2 / (2.0 * a2))
+            }
+            (TrackDirection::Lateral, RailPhase::InPhase) => Some(p.sleeper_mass_kg / 2.0),
+            (TrackDirection::Lateral, RailPhase::AntiPhase) => None,
+        };
+        let mut rail_dof: Vec<Option<usize>> = vec![None; n_el + 1];
+        let mut seat_dof: Vec<Option<usize>> = vec![None; n_el + 1];
         let mut n = 0;
         for node in 1..n_el {
-            for rd in rail_dof.iter_mut() {
-                rd[node] = Some(n);
-                n += 2;
-            }
-            if node % ne == 0 {
-                match dir {
-                    TrackDirection::Vertical => {
-                        sleeper_dof[node] = Some((n, n + 1));
-                        n += 2;
-                    }
-                    TrackDirection::Lateral => {
-                        sleeper_dof[node] = Some((n, n));
-                        n += 1;
-                    }
-                }
+            rail_dof[node] = Some(n);
+            n += 2;
+            if node % ne == 0 && seat_mass.is_some() {
+                seat_dof[node] = Some(n);
+                n += 1;
             }
         }
         let mut k = Mat::<f64>::zeros(n, n);
@@ -392,15 +412,13 @@ impl TrackFe {
         let ke = beam::timoshenko_stiffness(&sec, h);
         let me = beam::timoshenko_mass(&sec, h);
         let beta = p.rail.loss_factor / (2.0 * std::f64::consts::PI * p.rail_damping_ref_hz);
-        for rd in &rail_dof {
-            for e in 0..n_el {
-                let a = rd[e];
-                let b = rd[e + 1];
-                let dofs = [a, a.map(|x| x + 1), b, b.map(|x| x + 1)];
-                add4(&mut k, dofs, &ke, 1.0);
-                add4(&mut m, dofs, &me, 1.0);
-                add4(&mut c, dofs, &ke, beta);
-            }
+        for e in 0..n_el {
+            let a = rail_dof[e];
+            let b = rail_dof[e + 1];
+            let dofs = [a, a.map(|x| x + 1), b, b.map(|x| x + 1)];
+            add4(&mut k, dofs, &ke, 1.0);
+            add4(&mut m, dofs, &me, 1.0);
+            add4(&mut c, dofs, &ke, beta);
         }
         let (kp, cp, kb, cb) = match dir {
             TrackDirection::Vertical => (
@@ -416,33 +434,14 @@ impl TrackFe {
                 p.ballast_lateral_ns_m,
             ),
         };
-        let ms = p.sleeper_mass_kg;
-        let a2 = p.rail_seat_half_distance_m * p.rail_seat_half_distance_m;
-        for node in 1..n_el {
-            let Some((s0, s1)) = sleeper_dof[node] else {
-                continue;
-            };
-            for (r, rd) in rail_dof.iter().enumerate() {
-                let seat = if r == 0 { s0 } else { s1 };
-                add_link(&mut k, rd[node], Some(seat), kp);
-                add_link(&mut c, rd[node], Some(seat), cp);
-                add_link(&mut k, Some(seat), None, kb);
-                add_link(&mut c, Some(seat), None, cb);
-            }
-            match dir {
-                TrackDirection::Vertical => {
-                    // Rigid sleeper with heave and roll in rail-seat coordinates:
-                    // M = m/4 [[1,1],[1,1]] + I/(4a²) [[1,−1],[−1,1]].
-                    let t = ms / 4.0;
-                    let r = p.sleeper_roll_inertia_kg_m2 / (4.0 * a2);
-                    m[(s0, s0)] += t + r;
-                    m[(s1, s1)] += t + r;
-                    m[(s0, s1)] += t - r;
-                    m[(s1, s0)] += t - r;
-                }
-                TrackDirection::Lateral => {
-                    m[(s0, s0)] += ms;
-                }
+        for node in (ne..n_el).step_by(ne) {
+            let seat = seat_dof[node];
+            add_link(&mut k, rail_dof[node], seat, kp);
+            add_link(&mut c, rail_dof[node], seat, cp);
+            if let (Some(sd), Some(ms)) = (seat, seat_mass) {
+                add_link(&mut k, Some(sd), None, kb);
+                add_link(&mut c, Some(sd), None, cb);
+                m[(sd, sd)] += ms;
             }
         }
         TrackFe {
@@ -460,16 +459,16 @@ impl TrackFe {
         self.k.nrows()
     }
 
-    /// The rail deflection at `x_m` on `rail` as a combination of DOFs (IIE shape functions).
-    pub fn point(&self, rail: usize, x_m: f64) -> PointMap {
-        let n_el = self.rail_dof[0].len() - 1;
+    /// The rail deflection at `x_m` as a combination of DOFs (IIE shape functions).
+    pub fn point(&self, x_m: f64) -> PointMap {
+        let n_el = self.rail_dof.len() - 1;
         let s = x_m / self.element_m;
         let e = (s.floor().max(0.0) as usize).min(n_el - 1);
         let xi = (s - e as f64).clamp(0.0, 1.0);
         let nsh = beam::timoshenko_shape(self.phi, self.element_m, xi);
         let mut p = PointMap::empty();
         for (k, node) in [e, e + 1].into_iter().enumerate() {
-            if let Some(d) = self.rail_dof[rail][node] {
+            if let Some(d) = self.rail_dof[node] {
                 if nsh[2 * k] != 0.0 {
                     p.push(d, nsh[2 * k]);
                 }
@@ -482,39 +481,64 @@ impl TrackFe {
     }
 }
 
-/// One plane of the track, reduced.
+/// One half model of the track, reduced.
 #[derive(Debug, Clone)]
-pub struct TrackPlane {
+pub struct TrackHalf {
     /// Full FE matrices and DOF map.
     pub fe: TrackFe,
     /// Banded full system for direct frequency responses.
     pub band: BandedSystem,
-    /// Complex modal model (modes up to the cutoff).
+    /// Complex modal model (modes up to the cutoff, plus the static residual).
     pub modal: Arc<ComplexModalModel>,
     /// Undamped frequencies of the kept real modes, Hz.
     pub kept_freq_hz: Vec<f64>,
 }
 
-/// A point on a rail at position x, for both planes.
+/// A point on a rail at position x, mapped into the four half models.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RailPoint {
     /// 0 or 1.
     pub rail: usize,
     /// Position along the track, m.
     pub x_m: f64,
-    /// Vertical deflection as DOF combination of the vertical plane.
-    pub vertical: PointMap,
-    /// Lateral deflection as DOF combination of the lateral plane.
-    pub lateral: PointMap,
+    /// [direction][phase] DOF combinations.
+    pub maps: [[PointMap; 2]; 2],
 }
 
 impl RailPoint {
-    /// The map for one direction.
-    pub fn map(&self, dir: TrackDirection) -> &PointMap {
-        match dir {
-            TrackDirection::Vertical => &self.vertical,
-            TrackDirection::Lateral => &self.lateral,
+    /// The map in one half model.
+    pub fn map(&self, dir: TrackDirection, phase: RailPhase) -> &PointMap {
+        &self.maps[dir_index(dir)][phase_index(phase)]
+    }
+
+    /// +1 for rail 0, −1 for rail 1: the anti-phase coordinate's sign on this rail.
+    pub fn sign(&self) -> f64 {
+        if self.rail == 0 { 1.0 } else { -1.0 }
+    }
+
+    /// Weight of this rail's force (or displacement) in the half model of `phase`:
+    /// force: in-phase ½, anti-phase ±½; displacement: in-phase 1, anti-phase ±1.
+    pub fn phase_sign(&self, phase: RailPhase) -> f64 {
+        match phase {
+            RailPhase::InPhase => 1.0,
+            RailPhase::AntiPhase => self.sign(),
         }
+    }
+}
+
+/// Index 0/1 of a direction.
+pub fn dir_index(d: TrackDirection) -> usize {
+    match d {
+        TrackDirection::Vertical => 0,
+        TrackDirection::Lateral => 1,
+    }
+}
+
+/// Index 0/1 of a phase.
+pub fn phase_index(p: RailPhase) -> usize {
+    match p {
+        RailPhase::InPhase => 0,
+        RailPhase::AntiPhase => 1,
     }
 }
 
@@ -522,8 +546,8 @@ impl RailPoint {
 #[derive(Debug, Clone)]
 pub struct TrackModel {
     params: TrackParams,
-    vertical: TrackPlane,
-    lateral: TrackPlane,
+    /// [direction][phase]
+    halves: [[TrackHalf; 2]; 2],
 }
 
 impl TrackModel {
@@ -532,27 +556,32 @@ impl TrackModel {
         TrackModel::new(TrackParams::preset(name)?)
     }
 
-    /// Validates, assembles both planes, solves the eigenproblems and reduces.
+    /// Validates, assembles the four half models, solves the eigenproblems and reduces.
     pub fn new(params: TrackParams) -> Result<TrackModel, TrackError> {
         params.validate()?;
-        let build = |dir| -> Result<TrackPlane, TrackError> {
-            let fe = TrackFe::assemble(&params, dir);
+        let build = |dir, phase| -> Result<TrackHalf, TrackError> {
+            let fe = TrackFe::assemble(&params, dir, phase);
             let modes = generalized_modes(&fe.k, &fe.m)?.truncate_hz(params.modal_cutoff_hz);
             let modal = ComplexModalModel::new(&modes, &fe.c, &[], Some(&fe.k))?;
             let band = BandedSystem::from_dense(&fe.k, &fe.m, &fe.c);
-            Ok(TrackPlane {
+            Ok(TrackHalf {
                 kept_freq_hz: modes.freq_hz(),
                 band,
                 modal: Arc::new(modal),
                 fe,
             })
         };
-        let vertical = build(TrackDirection::Vertical)?;
-        let lateral = build(TrackDirection::Lateral)?;
+        let v = [
+            build(TrackDirection::Vertical, RailPhase::InPhase)?,
+            build(TrackDirection::Vertical, RailPhase::AntiPhase)?,
+        ];
+        let l = [
+            build(TrackDirection::Lateral, RailPhase::InPhase)?,
+            build(TrackDirection::Lateral, RailPhase::AntiPhase)?,
+        ];
         Ok(TrackModel {
             params,
-            vertical,
-            lateral,
+            halves: [v, l],
         })
     }
 
@@ -561,12 +590,17 @@ impl TrackModel {
         &self.params
     }
 
-    /// One plane.
-    pub fn plane(&self, dir: TrackDirection) -> &TrackPlane {
-        match dir {
-            TrackDirection::Vertical => &self.vertical,
-            TrackDirection::Lateral => &self.lateral,
-        }
+    /// One half model.
+    pub fn half(&self, dir: TrackDirection, phase: RailPhase) -> &TrackHalf {
+        &self.halves[dir_index(dir)][phase_index(phase)]
+    }
+
+    /// Number of real modes kept in one plane (both halves).
+    pub fn kept_modes(&self, dir: TrackDirection) -> usize {
+        PHASES
+            .iter()
+            .map(|p| self.half(dir, *p).kept_freq_hz.len())
+            .sum()
     }
 
     /// Length between the clamped ends, m.
@@ -598,16 +632,17 @@ impl TrackModel {
         if !(x_m.is_finite() && (0.0..=len).contains(&x_m)) {
             return Err(TrackError::PositionOutOfRange { x_m, length_m: len });
         }
-        Ok(RailPoint {
-            rail,
-            x_m,
-            vertical: self.vertical.fe.point(rail, x_m),
-            lateral: self.lateral.fe.point(rail, x_m),
-        })
+        let mut maps = [[PointMap::empty(); 2]; 2];
+        for d in DIRS {
+            for ph in PHASES {
+                maps[dir_index(d)][phase_index(ph)] = self.half(d, ph).fe.point(x_m);
+            }
+        }
+        Ok(RailPoint { rail, x_m, maps })
     }
 
     /// Receptance of the reduced (modal) model: displacement at `response` per unit force
-    /// at `excitation`, m/N.
+    /// at `excitation`, m/N: ½ (H_in + s_r s_e H_anti).
     pub fn receptance(
         &self,
         dir: TrackDirection,
@@ -615,10 +650,16 @@ impl TrackModel {
         excitation: &RailPoint,
         freq_hz: f64,
     ) -> Result<c64, TrackError> {
-        Ok(self
-            .plane(dir)
-            .modal
-            .receptance(response.map(dir), excitation.map(dir), freq_hz)?)
+        let mut h = c64::new(0.0, 0.0);
+        for ph in PHASES {
+            let s = response.phase_sign(ph) * excitation.phase_sign(ph);
+            h += self.half(dir, ph).modal.receptance(
+                response.map(dir, ph),
+                excitation.map(dir, ph),
+                freq_hz,
+            )? * (0.5 * s);
+        }
+        Ok(h)
     }
 
     /// Receptance of the full FE model by a direct banded solve per frequency, m/N.
@@ -629,14 +670,21 @@ impl TrackModel {
         excitation: &RailPoint,
         freqs_hz: &[f64],
     ) -> Result<Vec<c64>, TrackError> {
-        let plane = self.plane(dir);
-        full_receptance(
-            &plane.band,
-            response.map(dir),
-            excitation.map(dir),
-            freqs_hz,
-        )
-        .map_err(TrackError::from)
+        let mut out = vec![c64::new(0.0, 0.0); freqs_hz.len()];
+        for ph in PHASES {
+            let s = response.phase_sign(ph) * excitation.phase_sign(ph);
+            let half = self.half(dir, ph);
+            let h = full_receptance(
+                &half.band,
+                response.map(dir, ph),
+                excitation.map(dir, ph),
+                freqs_hz,
+            )?;
+            for (o, v) in out.iter_mut().zip(h) {
+                *o += v * (0.5 * s);
+            }
+        }
+        Ok(out)
     }
 }
 
