@@ -101,3 +101,62 @@ fn static_limit_and_determinism() {
     assert!(sys.rail_motion(2, x).is_err());
     assert!(sys.wheel_motion(5, 0).is_err());
 }
+
+/// A harmonic 100 Hz force on rail 0 at a moving-load position between nodes (vertical and
+/// lateral at once; dt = 2e-5 s, force sampled at mid-step for the zero-order hold) settles
+/// to the response predicted by the track receptance of the same reduced model: complex
+/// amplitude error < 1 % (amplitude and phase), at the load point and on the other rail.
+#[test]
+fn track_harmonic_force_reproduces_receptance() {
+    let track = Arc::new(TrackModel::from_preset("bv50-ballasted-metro").expect("track"));
+    let dt = 2e-5;
+    let mut sys = StructureSystem::new(track.clone(), &[], dt).expect("system");
+    let x = track.middle_midspan_x_m() - 0.1;
+    let f = 100.0;
+    let om = 2.0 * std::f64::consts::PI * f;
+    let n_steps = 30_000; // 0.6 s
+    let fit_from = n_steps - 5000; // 10 periods
+    let pts = [(0usize, x), (1usize, x + 0.3)];
+    let mut sums = [[0.0f64; 4]; 2]; // per point: vert sin, vert cos, lat sin, lat cos
+    let mut n = 0.0;
+    for k in 0..n_steps {
+        let s = (om * (k as f64 + 0.5) * dt).sin();
+        let load = [RailLoad {
+            rail: 0,
+            x_m: x,
+            vertical_n: 1e4 * s,
+            lateral_n: 1e4 * s,
+        }];
+        sys.step(&load, &[]).expect("step");
+        if k >= fit_from {
+            let t = (k as f64 + 1.0) * dt;
+            for (i, (r, xp)) in pts.iter().enumerate() {
+                let m = sys.rail_motion(*r, *xp).expect("m");
+                sums[i][0] += m.vertical_m * (om * t).sin();
+                sums[i][1] += m.vertical_m * (om * t).cos();
+                sums[i][2] += m.lateral_m * (om * t).sin();
+                sums[i][3] += m.lateral_m * (om * t).cos();
+            }
+            n += 1.0;
+        }
+    }
+    let exc = track.rail_point(0, x).expect("p");
+    for (i, (r, xp)) in pts.iter().enumerate() {
+        let resp = track.rail_point(*r, *xp).expect("p");
+        for (j, dir) in [TrackDirection::Vertical, TrackDirection::Lateral]
+            .into_iter()
+            .enumerate()
+        {
+            let fit = faer::c64::new(
+                2.0 * sums[i][2 * j] / (n * 1e4),
+                2.0 * sums[i][2 * j + 1] / (n * 1e4),
+            );
+            let h = track.receptance(dir, &resp, &exc, f).expect("h");
+            let e = (fit - h).norm() / h.norm();
+            assert!(
+                e < 0.01,
+                "rail {r} {dir:?}: stepped {fit} vs receptance {h} (error {e:.4}, tol 1 %)"
+            );
+        }
+    }
+}

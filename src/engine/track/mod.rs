@@ -154,7 +154,9 @@ pub struct TrackParams {
     pub sleeper_spacing_m: f64,
     /// Number of sleeper bays between the clamped rail ends; range 10–200 (design: 40–60).
     pub n_bays: usize,
-    /// Rail elements per bay; range 2–16. 4 gives < 0.1 % error at the pinned-pinned mode.
+    /// Rail elements per bay; range 2–16. Rail elements are short against the rail depth
+    /// (Φ ≫ 1), where the IIE element converges at second order: the pinned-pinned
+    /// frequency comes out +1.0 % high with 4 elements per bay, +0.45 % with 6 (default).
     pub elements_per_bay: usize,
     /// Mass of the whole sleeper, kg; range 20–800.
     pub sleeper_mass_kg: f64,
@@ -204,7 +206,7 @@ impl TrackParams {
     ///   [V]): 60E1, 0.6 m, B70 sleeper 280 kg, pad 200 MN/m / 28 kN·s/m, ballast
     ///   40 MN/m / 47 kN·s/m; lateral values as for BV50 [U].
     ///
-    /// Both: 60 bays, 4 elements per bay, sleeper 2.5 m long (roll inertia m·L²/12),
+    /// Both: 60 bays, 6 elements per bay, sleeper 2.5 m long (roll inertia m·L²/12),
     /// rail seats ±0.75 m (standard gauge 1435 mm plus the head half width).
     pub fn preset(name: &str) -> Result<TrackParams, TrackError> {
         let roll = |m: f64| m * 2.5 * 2.5 / 12.0;
@@ -213,7 +215,7 @@ impl TrackParams {
                 rail: RailSection::bv50(),
                 sleeper_spacing_m: 0.65,
                 n_bays: 60,
-                elements_per_bay: 4,
+                elements_per_bay: 6,
                 sleeper_mass_kg: 260.0,
                 sleeper_roll_inertia_kg_m2: roll(260.0),
                 rail_seat_half_distance_m: 0.75,
@@ -232,7 +234,7 @@ impl TrackParams {
                 rail: RailSection::uic60(),
                 sleeper_spacing_m: 0.6,
                 n_bays: 60,
-                elements_per_bay: 4,
+                elements_per_bay: 6,
                 sleeper_mass_kg: 280.0,
                 sleeper_roll_inertia_kg_m2: roll(280.0),
                 rail_seat_half_distance_m: 0.75,

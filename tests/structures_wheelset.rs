@@ -1,0 +1,205 @@
+//! Wheelset checks of issue 4: the C20-like preset's bending modes near 110 / 180 Hz with
+//! shape-derived descriptions, the torsion mode reported, rigid-body modes on the primary
+//! suspension; exact modal stepping keeps the energy of a free undamped mode; a harmonic
+//! force reproduces the receptance.
+
+use std::sync::Arc;
+
+use corrugation::engine::fem::modal::ModalStepper;
+use corrugation::engine::wheelset::{ModeFamily, WheelDirection, WheelsetModel, WheelsetParams};
+
+/// Thesis (thesis-facts.md; published-tables.md §2.9): first symmetric and antisymmetric
+/// bending of the leading wheelset at ≈ 110 and ≈ 180 Hz. Tolerance 3 % each. The labels
+/// come from the shapes: the symmetric mode has mirror correlation > 0.9, the
+/// antisymmetric one < −0.9, both store > 90 % of their strain energy in the wheelset.
+#[test]
+fn c20_like_bending_modes_near_110_and_180_hz() {
+    let w = WheelsetModel::c20_like().expect("preset");
+    let sym = w.find_mode("symmetric vertical bending").expect("sym mode");
+    let anti = w
+        .find_mode("antisymmetric vertical bending")
+        .expect("antisym mode");
+    eprintln!("sym {:.1} Hz, antisym {:.1} Hz", sym.freq_hz, anti.freq_hz);
+    assert!(
+        (sym.freq_hz - 110.0).abs() / 110.0 < 0.03,
+        "1st sym bending {} Hz vs 110 (3 %)",
+        sym.freq_hz
+    );
+    assert!(
+        (anti.freq_hz - 180.0).abs() / 180.0 < 0.03,
+        "1st antisym bending {} Hz vs 180 (3 %)",
+        anti.freq_hz
+    );
+    assert!(
+        sym.symmetry_index > 0.9 && sym.elastic_fraction > 0.9,
+        "{sym:?}"
+    );
+    assert!(
+        anti.symmetry_index < -0.9 && anti.elastic_fraction > 0.9,
+        "{anti:?}"
+    );
+    assert_eq!(sym.family, ModeFamily::VerticalBending);
+    // The first torsion mode is reported, wheels in antiphase, in the [U] 60–100 Hz band.
+    let tors = w
+        .find_mode("torsion (wheels in antiphase)")
+        .expect("torsion mode");
+    assert!(
+        tors.symmetry_index < -0.9,
+        "torsion: wheels in antiphase {tors:?}"
+    );
+    assert!(
+        (60.0..=100.0).contains(&tors.freq_hz),
+        "torsion {} Hz outside 60–100",
+        tors.freq_hz
+    );
+    // Six rigid-body modes on the primary suspension and drive spring, all below 50 Hz,
+    // with < 20 % strain energy in the wheelset; then only elastic modes.
+    let rigid: Vec<_> = w
+        .modes()
+        .iter()
+        .filter(|m| m.description.contains("rigid-body"))
+        .collect();
+    assert_eq!(rigid.len(), 6, "rigid-body modes: {rigid:?}");
+    for m in &rigid {
+        assert!(m.freq_hz < 50.0 && m.elastic_fraction < 0.2, "{m:?}");
+    }
+    // Unsprung mass within presets.md §7 range 1.2–1.6 t.
+    let mass = w.total_mass_kg();
+    assert!((1200.0..=1600.0).contains(&mass), "wheelset mass {mass} kg");
+}
+
+/// The descriptions follow the shapes, not a fixed list: stiffening the web and the axle
+/// body raises the bending modes and keeps their labels attached to the shapes (sym stays
+/// below antisym, each label appears once as "1st").
+#[test]
+fn descriptions_follow_the_shapes() {
+    let mut p = WheelsetParams::c20_like();
+    p.segments[3].diameter_m = 0.22;
+    p.wheel_web_n_m_rad = 1e9;
+    let w = WheelsetModel::new(p).expect("stiff wheelset");
+    let base = WheelsetModel::c20_like().expect("preset");
+    let s = w.find_mode("symmetric vertical bending").expect("sym");
+    let a = w.find_mode("antisymmetric vertical bending").expect("anti");
+    let s0 = base.find_mode("symmetric vertical bending").expect("sym");
+    assert!(
+        s.freq_hz > s0.freq_hz && a.freq_hz > s.freq_hz,
+        "{s:?} {a:?}"
+    );
+    let firsts = w
+        .modes()
+        .iter()
+        .filter(|m| m.description == s.description)
+        .count();
+    assert_eq!(firsts, 1, "each description is unique");
+}
+
+fn undamped_c20() -> Arc<WheelsetModel> {
+    let mut p = WheelsetParams::c20_like();
+    p.modal_damping_ratio = 0.0;
+    p.primary_ns_m = [0.0; 3];
+    Arc::new(WheelsetModel::new(p).expect("undamped"))
+}
+
+/// Free vibration of one undamped mode (1st symmetric bending) with exact modal
+/// propagation, 40 steps per period over 1000 periods: the energy ½(q̇² + ω²q²) changes by
+/// less than 1e-6 of its value per period (the issue's bound; exact propagation gives
+/// round-off only), and no other mode picks up more than 1e-12 of it.
+#[test]
+fn free_undamped_mode_keeps_energy() {
+    let w = undamped_c20();
+    let model = w.modal().clone();
+    let omegas = model.real_omega_rad_s().to_vec();
+    let target = w
+        .find_mode("symmetric vertical bending")
+        .expect("mode")
+        .freq_hz;
+    let r = omegas
+        .iter()
+        .position(|o| (o / (2.0 * std::f64::consts::PI) - target).abs() < 1e-6)
+        .expect("mode index");
+    let period = 2.0 * std::f64::consts::PI / omegas[r];
+    let mut st = ModalStepper::new(model, period / 40.0).expect("stepper");
+    let mut q0 = vec![0.0; omegas.len()];
+    q0[r] = 1e-4;
+    st.set_real_modal_state(&q0, &vec![0.0; omegas.len()]);
+    let energy =
+        |q: &[f64], v: &[f64], j: usize| 0.5 * (v[j] * v[j] + omegas[j] * omegas[j] * q[j] * q[j]);
+    let (q, v) = st.real_modal_state();
+    let e0 = energy(&q, &v, r);
+    for period_n in 1..=1000 {
+        for _ in 0..40 {
+            st.step(&[]);
+        }
+        let (q, v) = st.real_modal_state();
+        let e = energy(&q, &v, r);
+        let drift = (e - e0).abs() / e0;
+        assert!(
+            drift < 1e-6 * period_n as f64,
+            "energy drift {drift:e} after {period_n} periods"
+        );
+        if period_n % 250 == 0 {
+            let others: f64 = (0..omegas.len())
+                .filter(|j| *j != r)
+                .map(|j| energy(&q, &v, j))
+                .sum();
+            assert!(
+                others < 1e-12 * e0,
+                "energy leaked to other modes: {others:e} of {e0:e}"
+            );
+        }
+    }
+}
+
+/// A harmonic vertical force of 100 Hz at wheel 0 (damped preset, dt = 2e-5 s, force
+/// sampled at mid-step for the zero-order hold) settles to the response predicted by the
+/// receptance of the same model: complex amplitude error < 1 % (amplitude and phase).
+/// Also the lateral response at wheel 1 (transfer through the axle bending).
+#[test]
+fn harmonic_force_reproduces_receptance() {
+    let w = WheelsetModel::c20_like().expect("preset");
+    let dt = 2e-5;
+    let f = 100.0;
+    let mut st = ModalStepper::new(w.modal().clone(), dt).expect("stepper");
+    let exc = w.contact_point(0, WheelDirection::Vertical).expect("p");
+    let resp = [
+        (
+            w.contact_point(0, WheelDirection::Vertical).expect("p"),
+            (0, WheelDirection::Vertical),
+        ),
+        (
+            w.contact_point(1, WheelDirection::Lateral).expect("p"),
+            (1, WheelDirection::Lateral),
+        ),
+    ];
+    let om = 2.0 * std::f64::consts::PI * f;
+    let n_steps = 60_000; // 1.2 s: > 10 time constants of the 1.5 %-damped 110 Hz mode
+    let fit_from = n_steps - 5000; // last 0.1 s = 10 periods
+    let mut sums = [[0.0f64; 3]; 2]; // Σ u sin, Σ u cos, count
+    for k in 0..n_steps {
+        let t_mid = (k as f64 + 0.5) * dt;
+        st.step(&[(exc, 1e3 * (om * t_mid).sin())]);
+        if k >= fit_from {
+            let t = (k as f64 + 1.0) * dt;
+            for (i, (p, _)) in resp.iter().enumerate() {
+                let u = st.displacement(p);
+                sums[i][0] += u * (om * t).sin();
+                sums[i][1] += u * (om * t).cos();
+                sums[i][2] += 1.0;
+            }
+        }
+    }
+    for (i, (_, which)) in resp.iter().enumerate() {
+        // u = Re(H F e^{iωt}) with F e^{iωt} = −i·1e3·e^{iωt} for a sine force:
+        // u = 1e3 (Re H sin ωt + Im H cos ωt), so Re H = 2 Σ u sin / (n·1e3), Im H likewise.
+        let n = sums[i][2];
+        let h_fit = faer::c64::new(2.0 * sums[i][0] / (n * 1e3), 2.0 * sums[i][1] / (n * 1e3));
+        let h = w
+            .receptance(*which, (0, WheelDirection::Vertical), f)
+            .expect("h");
+        let e = (h_fit - h).norm() / h.norm();
+        assert!(
+            e < 0.01,
+            "{which:?}: stepped {h_fit} vs receptance {h} (error {e:.4}, tol 1 %)"
+        );
+    }
+}
