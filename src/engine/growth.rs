@@ -7,11 +7,26 @@
 //! every completed iteration is handed to `Observer::on_iteration` as an [`IterationRecord`]
 //! whose `state` is enough to resume after it; [`output_axes`] gives the band centres and
 //! transfer-function wavelengths once per run.
+//!
+//! The loop (DESIGN.md §3.7): per iteration and rail, the passage model gives the wear of one
+//! passage w(x) for the current irregularity r(x); its mean (uniform wear) is kept apart and
+//! only the irregular part changes the roughness. The wear step N (passages) is the proposed
+//! step bounded so that (a) the RMS of N·w stays below `max_change_fraction` of the RMS of r
+//! and (b) no wavenumber grows by more than that fraction; the proposal for the next step is
+//! min(2N, max). For the linear passage, whose wear is H(k)·r(k) with H fixed over the run,
+//! the update over N passages is integrated exactly per wavenumber, r ← exp(-N H) r (the
+//! limit of N explicit single-passage updates), which cannot go unstable for strongly damped
+//! short wavelengths; plastic flow (if on) then flattens crests. Everything is a function of
+//! the scenario and the [`GrowthState`], so a resumed run is bit-identical.
 
+use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use super::observer::{Control, Observer, Progress};
+use super::passage::LinearPassage;
+use super::roughness;
 use super::scenario::Scenario;
+use super::spectrum::{self, SpectrumPlan};
 
 /// Which rail of the curve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -129,17 +144,174 @@ pub enum EngineError {
 /// The axes for a scenario's outputs.
 pub fn output_axes(_scenario: &Scenario) -> OutputAxes {
     OutputAxes {
-        band_centres_m: super::spectrum::third_octave_centres_m(),
-        transfer_wavelengths_m: (0..=48 * 5 / 2)
-            .map(|i| 0.25 * 2f64.powf(-(i as f64) / 24.0))
-            .collect(),
+        band_centres_m: spectrum::third_octave_centres_m(),
+        transfer_wavelengths_m: spectrum::transfer_wavelengths_m(),
     }
 }
 
+/// Everything planned once per run: FFT plan, passage models and their transfer per bin.
+struct Plan {
+    fft: SpectrumPlan,
+    rails: Vec<RailPlan>,
+}
+
+struct RailPlan {
+    model: LinearPassage,
+    /// H per DFT bin (bin 0, the uniform part, is zero).
+    h: Vec<Complex64>,
+    /// Largest growth rate over the bins, max(-Re H) (≥ 0).
+    max_growth: f64,
+}
+
+fn segment_samples(scenario: &Scenario) -> (usize, f64) {
+    let n = &scenario.spec().numerics;
+    let samples = (n.segment_length_m / n.dx_m).round().max(16.0) as usize;
+    (samples, n.dx_m)
+}
+
+fn plan(scenario: &Scenario) -> Result<Plan, EngineError> {
+    let (n, dx) = segment_samples(scenario);
+    let fft = SpectrumPlan::new(n, dx);
+    let mut rails = Vec::new();
+    for rail in scenario.rails() {
+        let model = LinearPassage::new(scenario, rail).map_err(|e| EngineError::Numerical {
+            iteration: 0,
+            what: e.to_string(),
+        })?;
+        let mut h = vec![Complex64::new(0.0, 0.0); n];
+        for j in 1..=n / 2 {
+            let hj = model.transfer(fft.wavenumber_per_m(j));
+            if !(hj.re.is_finite() && hj.im.is_finite()) {
+                return Err(EngineError::Numerical {
+                    iteration: 0,
+                    what: format!(
+                        "transfer function of the {rail:?} rail is not finite at λ = {} m",
+                        1.0 / fft.wavenumber_per_m(j)
+                    ),
+                });
+            }
+            h[j] = hj;
+            h[n - j] = hj.conj();
+        }
+        if n % 2 == 0 {
+            // The Nyquist bin of a real record must stay real.
+            h[n / 2] = Complex64::new(h[n / 2].re, 0.0);
+        }
+        let max_growth = h.iter().map(|c| -c.re).fold(0.0, f64::max);
+        rails.push(RailPlan {
+            model,
+            h,
+            max_growth,
+        });
+    }
+    Ok(Plan { fft, rails })
+}
+
+fn rms(z: &[f64]) -> f64 {
+    (z.iter().map(|x| x * x).sum::<f64>() / z.len().max(1) as f64).sqrt()
+}
+
+fn peak_to_peak(z: &[f64]) -> f64 {
+    let max = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let min = z.iter().copied().fold(f64::INFINITY, f64::min);
+    if z.is_empty() { 0.0 } else { max - min }
+}
+
+fn decimate(z: &[f64], dx: f64, target_dx: f64) -> DecimatedProfile {
+    let m = ((target_dx / dx).round() as usize).max(1);
+    let z_m = z
+        .chunks(m)
+        .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+        .collect();
+    DecimatedProfile {
+        dx_m: dx * m as f64,
+        z_m,
+    }
+}
+
+/// Initial state of a run (iteration 0): the initial roughness of each evaluated rail.
+pub fn initial_state(scenario: &Scenario) -> Result<GrowthState, EngineError> {
+    let (n, dx) = segment_samples(scenario);
+    let fft = SpectrumPlan::new(n, dx);
+    let mut rails = Vec::new();
+    for rail in scenario.rails() {
+        let index = match rail {
+            Rail::Low => 0,
+            Rail::High => 1,
+        };
+        let z = roughness::initial_profile(
+            &scenario.spec().initial_roughness,
+            &fft,
+            scenario.seed(),
+            index,
+        )
+        .map_err(|e| EngineError::Numerical {
+            iteration: 0,
+            what: e.to_string(),
+        })?;
+        rails.push((rail, z));
+    }
+    Ok(GrowthState {
+        iteration: 0,
+        passages: 0.0,
+        dx_m: dx,
+        rails,
+        next_wear_step_passages: scenario.spec().iterations.initial_wear_step_passages,
+    })
+}
+
+fn check_resume(scenario: &Scenario, s: &GrowthState) -> Result<(), EngineError> {
+    let (n, dx) = segment_samples(scenario);
+    let bad = |reason: String| Err(EngineError::BadResumeState { reason });
+    if s.dx_m.to_bits() != dx.to_bits() {
+        return bad(format!("dx_m {} != scenario {}", s.dx_m, dx));
+    }
+    let want = scenario.rails();
+    if s.rails.len() != want.len() || s.rails.iter().zip(&want).any(|((r, _), w)| r != w) {
+        return bad(format!(
+            "rails {:?} != scenario {:?}",
+            s.rails.iter().map(|r| r.0).collect::<Vec<_>>(),
+            want
+        ));
+    }
+    if let Some((r, z)) = s.rails.iter().find(|(_, z)| z.len() != n) {
+        return bad(format!("{r:?} rail has {} samples, scenario {n}", z.len()));
+    }
+    if s.rails
+        .iter()
+        .any(|(_, z)| z.iter().any(|x| !x.is_finite()))
+    {
+        return bad("irregularity holds non-finite samples".into());
+    }
+    if !(s.passages.is_finite() && s.passages >= 0.0 && s.next_wear_step_passages > 0.0) {
+        return bad(format!(
+            "passages {} / next step {}",
+            s.passages, s.next_wear_step_passages
+        ));
+    }
+    if s.iteration > scenario.planned_iterations() {
+        return bad(format!(
+            "iteration {} beyond the planned {}",
+            s.iteration,
+            scenario.planned_iterations()
+        ));
+    }
+    Ok(())
+}
+
+/// Crest flattening by plastic flow: crests above the saturation height are pulled towards
+/// it smoothly, z -> z_s·tanh(z/z_s) for z > 0 (troughs untouched); the mean is removed after.
+fn plastic_flow(z: &mut [f64], saturation_m: f64) {
+    for x in z.iter_mut() {
+        if *x > 0.0 {
+            *x = saturation_m * (*x / saturation_m).tanh();
+        }
+    }
+    let mean = z.iter().sum::<f64>() / z.len().max(1) as f64;
+    z.iter_mut().for_each(|x| *x -= mean);
+}
+
 /// Run (or resume) the growth loop.
-///
-/// PLACEHOLDER BODY until the growth-loop issue lands: a deterministic model with the right
-/// shapes so the service shell can be built against the contract.
 pub fn run(
     scenario: &Scenario,
     resume: Option<GrowthState>,
@@ -147,58 +319,160 @@ pub fn run(
 ) -> Result<RunOutcome, EngineError> {
     let axes = output_axes(scenario);
     let planned = scenario.planned_iterations();
-    let mut state = resume.unwrap_or(GrowthState {
-        iteration: 0,
-        passages: 0.0,
-        dx_m: 1e-3,
-        rails: vec![(Rail::Low, vec![0.0; 16])],
-        next_wear_step_passages: 1000.0,
-    });
+    let spec = scenario.spec();
+    let it = &spec.iterations;
+    let target_passages = it.days.map(|d| d * spec.passages_per_day);
+    let mut state = match resume {
+        Some(s) => {
+            check_resume(scenario, &s)?;
+            s
+        }
+        None => initial_state(scenario)?,
+    };
+    let cancelled = |state: &GrowthState| {
+        Ok(RunOutcome {
+            termination: TerminationReason::Cancelled,
+            iterations: state.iteration,
+        })
+    };
+    let progress = |k: u32, fraction: f64, stage: &'static str| Progress {
+        iteration: k,
+        planned_iterations: planned,
+        fraction_of_iteration: fraction,
+        stage,
+    };
+    if observer.on_progress(&progress(state.iteration + 1, 0.0, "plan")) == Control::Stop {
+        return cancelled(&state);
+    }
+    let plan = plan(scenario)?;
+    let fft = &plan.fft;
+    let saturation = scenario
+        .effect("plastic_flow")
+        .map(|e| e.get("saturation_amplitude_m"));
+
     while state.iteration < planned {
-        let k = state.iteration + 1;
-        let p = Progress {
-            iteration: k,
-            planned_iterations: planned,
-            fraction_of_iteration: 0.0,
-            stage: "passage",
-        };
-        if observer.on_progress(&p) == Control::Stop {
+        if let Some(t) = target_passages
+            && state.passages >= t
+        {
             return Ok(RunOutcome {
-                termination: TerminationReason::Cancelled,
+                termination: TerminationReason::Completed,
                 iterations: state.iteration,
             });
         }
-        state.iteration = k;
-        state.passages += state.next_wear_step_passages;
-        let levels: Vec<f64> = axes
-            .band_centres_m
-            .iter()
-            .map(|l| (l * 100.0).ln() + 0.1 * k as f64 + (scenario.seed() % 7) as f64)
-            .collect();
+        let k = state.iteration + 1;
+        if observer.on_progress(&progress(k, 0.0, "passage")) == Control::Stop {
+            return cancelled(&state);
+        }
+        // Wear of one passage per rail, and the step bound.
+        let mut spectra = Vec::with_capacity(plan.rails.len());
+        let mut bound = it.max_wear_step_passages.min(state.next_wear_step_passages);
+        for (rp, (_, z)) in plan.rails.iter().zip(&state.rails) {
+            let r_hat = fft.forward(z);
+            let w_hat: Vec<Complex64> = r_hat.iter().zip(&rp.h).map(|(r, h)| r * h).collect();
+            let w_irr = fft.inverse_real(&w_hat);
+            let rms_w = rms(&w_irr);
+            let rms_r = rms(z);
+            if rms_w > 0.0 && rms_r > 0.0 {
+                bound = bound.min(it.max_change_fraction * rms_r / rms_w);
+            }
+            if rp.max_growth > 0.0 {
+                bound = bound.min((1.0 + it.max_change_fraction).ln() / rp.max_growth);
+            }
+            spectra.push((r_hat, rms_w));
+        }
+        let mut step = bound.max(1.0);
+        let mut last = k == planned;
+        if let Some(t) = target_passages
+            && state.passages + step >= t
+        {
+            step = (t - state.passages).max(0.0);
+            last = true;
+        }
+        if !step.is_finite() {
+            return Err(EngineError::Numerical {
+                iteration: k,
+                what: format!("wear step {step} is not finite"),
+            });
+        }
+        if observer.on_progress(&progress(k, 0.5, "wear")) == Control::Stop {
+            return cancelled(&state);
+        }
+        let mut rails_out = Vec::with_capacity(plan.rails.len());
+        let mut new_rails = Vec::with_capacity(plan.rails.len());
+        for ((rp, (rail, _)), (r_hat, rms_w)) in plan.rails.iter().zip(&state.rails).zip(spectra) {
+            let before = fft.band_levels_db_of_spectrum(&r_hat);
+            let mut next_hat: Vec<Complex64> = r_hat
+                .iter()
+                .zip(&rp.h)
+                .map(|(r, h)| r * (-step * h).exp())
+                .collect();
+            next_hat[0] = Complex64::new(0.0, 0.0);
+            let mut z_new = fft.inverse_real(&next_hat);
+            if let Some(sat) = saturation {
+                plastic_flow(&mut z_new, sat);
+            }
+            if z_new.iter().any(|x| !x.is_finite()) {
+                return Err(EngineError::Numerical {
+                    iteration: k,
+                    what: format!("{rail:?} rail irregularity is not finite after the update"),
+                });
+            }
+            let after = fft.band_levels_db(&z_new);
+            let rate = spectrum::growth_rate_db_per_1e5(&before, &after, step);
+            let (mag, phase): (Vec<f64>, Vec<f64>) = axes
+                .transfer_wavelengths_m
+                .iter()
+                .map(|l| {
+                    let h = rp.model.transfer(1.0 / l);
+                    (h.norm(), h.arg())
+                })
+                .unzip();
+            let profile = if k % spec.outputs.profiles_every == 0 || last {
+                Some(decimate(&z_new, fft.dx_m(), spec.outputs.profile_dx_m))
+            } else {
+                None
+            };
+            rails_out.push(RailIteration {
+                rail: *rail,
+                roughness_level_db: after,
+                transfer_magnitude: mag,
+                transfer_phase_rad: phase,
+                dominant_wavelengths_m: spectrum::dominant_wavelengths(
+                    &axes.band_centres_m,
+                    &rate,
+                    3,
+                ),
+                growth_rate_db_per_1e5_passages: rate,
+                wear: WearStats {
+                    mean_depth_per_passage_m: rp.model.mean_wear_per_passage_m(),
+                    rms_irregular_per_passage_m: rms_w,
+                    irregularity_peak_to_peak_m: peak_to_peak(&z_new),
+                },
+                profile,
+            });
+            new_rails.push((*rail, z_new));
+        }
+        state = GrowthState {
+            iteration: k,
+            passages: state.passages + step,
+            dx_m: fft.dx_m(),
+            rails: new_rails,
+            next_wear_step_passages: (2.0 * step.max(1.0)).min(it.max_wear_step_passages),
+        };
         let rec = IterationRecord {
             index: k,
             passages: state.passages,
-            days: state.passages / scenario.spec().passages_per_day,
-            wear_step_passages: state.next_wear_step_passages,
-            rails: vec![RailIteration {
-                rail: Rail::Low,
-                growth_rate_db_per_1e5_passages: vec![0.0; levels.len()],
-                roughness_level_db: levels,
-                transfer_magnitude: vec![1.0; axes.transfer_wavelengths_m.len()],
-                transfer_phase_rad: vec![0.0; axes.transfer_wavelengths_m.len()],
-                dominant_wavelengths_m: vec![0.05],
-                wear: WearStats {
-                    mean_depth_per_passage_m: 0.0,
-                    rms_irregular_per_passage_m: 0.0,
-                    irregularity_peak_to_peak_m: 0.0,
-                },
-                profile: None,
-            }],
+            days: state.passages / spec.passages_per_day,
+            wear_step_passages: step,
+            rails: rails_out,
             state: state.clone(),
         };
         if observer.on_iteration(&rec) == Control::Stop {
+            return cancelled(&state);
+        }
+        if last && target_passages.is_some() && k < planned {
             return Ok(RunOutcome {
-                termination: TerminationReason::Cancelled,
+                termination: TerminationReason::Completed,
                 iterations: state.iteration,
             });
         }
@@ -207,4 +481,10 @@ pub fn run(
         termination: TerminationReason::Completed,
         iterations: state.iteration,
     })
+}
+
+/// The passage models of a scenario (one per evaluated rail), for reports and validation:
+/// steady state, H(1/λ) and modal participation.
+pub fn passage_models(scenario: &Scenario) -> Result<Vec<LinearPassage>, EngineError> {
+    Ok(plan(scenario)?.rails.into_iter().map(|r| r.model).collect())
 }

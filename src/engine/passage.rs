@@ -1,1 +1,745 @@
-//! (module owned by the growth-loop issue)
+//! One passage of the bogie over the rail irregularity, and the wear it leaves (DESIGN.md §3.6).
+//!
+//! This file owns the passage models and the steady contact state they linearise about:
+//! - [`LinearPassage`] (`numerics.passage_model = "linear_frequency"`): the passage linearised
+//!   about the steady curving state and solved per wavenumber, in the tradition of the
+//!   frequency-domain corrugation models (Hempelmann & Knothe 1996, Wear 191; Grassie 2009).
+//!   Vertical wheel-rail dynamics (wheelset rigid body + flexible modes, rail on a two-layer
+//!   support, linearised Hertz spring), lateral slip dynamics driven by the saturated creep
+//!   force (wheelset modes + lateral rail receptance), a non-steady creep lag, the contact filter
+//!   and the geometric contact-point shift; wear from Archard's law written as frictional work.
+//!   The result is a transfer function H(k) = wear(k)/irregularity(k) per passage, built once
+//!   per run (plan once, solve many).
+//! - The time-domain passage (structures' stepper + contact pillars) is not in this build; the
+//!   scenario rejects it with a typed error naming `numerics.passage_model`.
+//!
+//! The steady state ([`SteadyContact`]) comes from [`steady_contacts`], a kinematic estimate of
+//! the leading wheelset's angle of attack and creepages (documented there) used until
+//! `bogie::curving::solve` is available. Must not do IO; pure functions of the scenario.
+
+use rustfft::num_complex::Complex64;
+use serde::Serialize;
+
+use super::contact::Material;
+use super::contact::hertz::HertzContact;
+use super::contact::kalker;
+use super::growth::Rail;
+use super::scenario::Scenario;
+
+/// Transverse crown radius of the rail head [m]: R300 crown (60E1 fit, published-tables.md
+/// §2.6; BV50 head radii assumed the same [U], presets.md §3).
+const RAIL_CROWN_RADIUS_M: f64 = 0.3;
+/// Lateral stiffness of a flange contact [N/m]: the order of a Hertz contact stiffness at the
+/// gauge corner (k_H = 1.5 N/δ ≈ 1e9 N/m for 50 kN) [U].
+const FLANGE_STIFFNESS_N_M: f64 = 1.0e9;
+/// Height of the car body's centre of mass above the rail [m] for the quasi-static load
+/// transfer on the curve [U: typical metro car].
+const CG_HEIGHT_M: f64 = 1.5;
+const GRAVITY_M_S2: f64 = 9.81;
+
+/// Which wheelset of the bogie.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Wheelset {
+    Leading,
+    Trailing,
+}
+
+/// Why a passage could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PassageError {
+    #[error("passage model `{0}` is not available in this build")]
+    Unavailable(String),
+    #[error("contact: {0}")]
+    Contact(String),
+    #[error("steady contact of the {wheelset:?} wheelset on the {rail:?} rail is invalid: {what}")]
+    Steady {
+        wheelset: Wheelset,
+        rail: Rail,
+        what: String,
+    },
+}
+
+/// The steady contact state of one wheel on one rail (the operating point of the linearised
+/// passage).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SteadyContact {
+    pub wheelset: Wheelset,
+    pub rail: Rail,
+    pub normal_force_n: f64,
+    pub friction: f64,
+    /// Longitudinal creepage ξ and lateral creepage η (rigid slip / rolling speed).
+    pub creepage_longitudinal: f64,
+    pub creepage_lateral: f64,
+    /// Angle of attack of the wheelset [rad].
+    pub angle_of_attack_rad: f64,
+    /// Hertz semi-axes [m] (a along the rail) and approach [m].
+    pub a_m: f64,
+    pub b_m: f64,
+    pub approach_m: f64,
+    /// Creep force magnitude / (µ N).
+    pub traction_ratio: f64,
+    pub full_sliding: bool,
+    /// Flange contact on this rail (two-point contact, lateral constraint).
+    pub flange_contact: bool,
+    /// Wear depth of one passage of this wheel [m] (uniform part).
+    pub wear_depth_per_passage_m: f64,
+}
+
+// ---------------------------------------------------------------------------------------
+// Contact: Hertz ellipse and Kalker coefficients from the contact pillar (`contact::hertz`,
+// `contact::kalker`), steel G = 82 GPa, ν = 0.28 (`Material::STEEL`).
+
+fn hertz(normal_force_n: f64, a_curv: f64, b_curv: f64) -> Result<HertzContact, PassageError> {
+    HertzContact::from_curvatures(a_curv, b_curv, normal_force_n, &Material::STEEL)
+        .map_err(|e| PassageError::Contact(e.to_string()))
+}
+
+fn shear_modulus() -> f64 {
+    Material::STEEL.shear_modulus_pa
+}
+
+fn kalker_c11_c22(a_over_b: f64) -> Result<(f64, f64), PassageError> {
+    let c = kalker::creep_coefficients(a_over_b, Material::STEEL.poisson)
+        .map_err(|e| PassageError::Contact(e.to_string()))?;
+    Ok((c.c11, c.c22))
+}
+
+/// Contact filter: the patch averages irregularity (and deposits wear) over its length. The
+/// elliptic weight √(1-u²) gives 2 J1(ka)/(ka) (Remington 1987), whose negative side lobes
+/// belong to the sharp ellipse edge and would flip the sign of short-wave wear; we use the
+/// Gaussian with the same curvature at k = 0, exp(-(ka)²/8) (2J1(x)/x = 1 - x²/8 + ...),
+/// positive and monotone like the magnitude filters of Remington & Webb 1996.
+fn contact_filter(ka: f64) -> f64 {
+    (-ka * ka / 8.0).exp()
+}
+
+// ---------------------------------------------------------------------------------------
+// Creep force and wear laws at the operating point.
+
+/// Operating-point laws of one wheel, as functions of (N, η) at fixed ξ.
+#[derive(Debug, Clone)]
+struct Laws {
+    n0: f64,
+    xi: f64,
+    eta0: f64,
+    mu0: f64,
+    speed_m_s: f64,
+    a_curv: f64,
+    b_curv: f64,
+    /// Polach slip-velocity friction (A, B) if switched on.
+    slip_friction: Option<(f64, f64)>,
+    archard_k: f64,
+    hardness_pa: f64,
+    /// Wear regimes (threshold N/mm², severe factor) if switched on.
+    regimes: Option<(f64, f64)>,
+}
+
+impl Laws {
+    fn mu(&self, gamma: f64) -> f64 {
+        match self.slip_friction {
+            Some((a, b)) => self.mu0 * ((1.0 - a) * (-b * gamma * self.speed_m_s).exp() + a),
+            None => self.mu0,
+        }
+    }
+    /// Creep force magnitude and its lateral direction cosine. Saturation by the cubic law
+    /// F/µN = 1 - (1-τ)³, τ = G ab |C·γ| / (3µN) (Johnson & Vermeulen 1964; Kalker's linear
+    /// theory for small τ, full sliding at τ ≥ 1).
+    fn force(&self, n: f64, eta: f64) -> Result<(f64, f64), PassageError> {
+        let h = hertz(n, self.a_curv, self.b_curv)?;
+        let (c11, c22) = kalker_c11_c22(h.a_m / h.b_m)?;
+        let fx = c11 * self.xi;
+        let fy = c22 * eta;
+        let norm = (fx * fx + fy * fy).sqrt();
+        let gamma = (self.xi * self.xi + eta * eta).sqrt();
+        let mu = self.mu(gamma);
+        let tau = shear_modulus() * h.a_m * h.b_m * norm / (3.0 * mu * n);
+        let ratio = if tau < 1.0 {
+            1.0 - (1.0 - tau).powi(3)
+        } else {
+            1.0
+        };
+        let cy = if norm > 0.0 { fy / norm } else { 0.0 };
+        Ok((mu * n * ratio, cy))
+    }
+    /// Wear depth per passage [m]: Archard, V = k N s / H, with the slip distance per
+    /// rolled length taken from the frictional work T·γ / (µN) (exact in full sliding;
+    /// frictional-work form in partial slip), spread over the running band 2b.
+    fn wear(&self, t: f64, n: f64, eta: f64) -> Result<f64, PassageError> {
+        let h = hertz(n, self.a_curv, self.b_curv)?;
+        let gamma = (self.xi * self.xi + eta * eta).sqrt();
+        let mu = self.mu(gamma);
+        let mut k = self.archard_k;
+        if let Some((threshold, factor)) = self.regimes {
+            let area_mm2 = std::f64::consts::PI * h.a_m * h.b_m * 1e6;
+            let x = t * gamma / area_mm2;
+            let s = 1.0 / (1.0 + (-(x - threshold) / (0.1 * threshold)).exp());
+            k *= 1.0 + (factor - 1.0) * s;
+        }
+        Ok(k * t * gamma / (mu * self.hardness_pa * 2.0 * h.b_m))
+    }
+}
+
+/// Linearisation of the laws (central differences, relative step 1e-6).
+#[derive(Debug, Clone)]
+struct Linearised {
+    t0: f64,
+    cy0: f64,
+    t_n: f64,
+    t_eta: f64,
+    cy_eta: f64,
+    w0: f64,
+    w_t: f64,
+    w_n: f64,
+    w_eta: f64,
+}
+
+fn linearise(l: &Laws) -> Result<Linearised, PassageError> {
+    let (n, e) = (l.n0, l.eta0);
+    let dn = 1e-6 * n;
+    let de = 1e-6 * e.abs().max(1e-4);
+    let (t0, cy0) = l.force(n, e)?;
+    let (tp, _) = l.force(n + dn, e)?;
+    let (tm, _) = l.force(n - dn, e)?;
+    let (tep, cyp) = l.force(n, e + de)?;
+    let (tem, cym) = l.force(n, e - de)?;
+    let w0 = l.wear(t0, n, e)?;
+    let dt = 1e-6 * t0.max(1.0);
+    Ok(Linearised {
+        t0,
+        cy0,
+        t_n: (tp - tm) / (2.0 * dn),
+        t_eta: (tep - tem) / (2.0 * de),
+        cy_eta: (cyp - cym) / (2.0 * de),
+        w0,
+        w_t: (l.wear(t0 + dt, n, e)? - l.wear(t0 - dt, n, e)?) / (2.0 * dt),
+        w_n: (l.wear(t0, n + dn, e)? - l.wear(t0, n - dn, e)?) / (2.0 * dn),
+        w_eta: (l.wear(t0, n, e + de)? - l.wear(t0, n, e - de)?) / (2.0 * de),
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Steady state.
+
+/// Steady contacts of the evaluated wheelsets on one rail.
+///
+/// Kinematic estimate (to be replaced by `bogie::curving::solve`): the leading wheelset runs
+/// in flange contact on the high rail with angle of attack ψ = (a/R)(0.2 + 0.6 s), where a is
+/// the wheelbase and s = k_ψ/(k_ψ + 2 f11 l0²) the share of the primary yaw stiffness
+/// k_ψ = 2 kx l0² against the creep yaw stiffness. The constants are chosen so that the
+/// thesis' soft bogie (kx × 0.01) has an angle of attack about three times smaller
+/// (thesis-facts.md, curving) and ψ lies between a/(2R) and a/R for a stiff bogie. Lateral
+/// creepage η = ψ; longitudinal creepage ξ = ±0.3 l0/R (the rolling-radius difference in
+/// flange contact makes up most of l0/R) plus the traction moment through Kalker's C11. The
+/// trailing wheelset is near radial (ψ/10) with ξ = ±l0/R (thesis: near radial, large
+/// longitudinal creep forces). Loads: quasi-static transfer from the cant deficiency.
+pub fn steady_contacts(
+    scenario: &Scenario,
+    rail: Rail,
+) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
+    let s = scenario.spec();
+    let v = scenario.speed_m_s();
+    let l0 = s.vehicle.contact_half_distance_m;
+    let r = s.radius_m;
+    let fm = scenario
+        .effect("friction_modifier")
+        .map(|e| e.get("friction"));
+    let mu = match rail {
+        Rail::Low => fm.unwrap_or(s.friction.low_rail),
+        Rail::High => fm.unwrap_or(s.friction.high_rail_crown),
+    };
+    let cant_deficiency_acc = v * v / r - GRAVITY_M_S2 * s.cant_mm * 1e-3 / (2.0 * l0);
+    let transfer = cant_deficiency_acc * CG_HEIGHT_M / (GRAVITY_M_S2 * 2.0 * l0);
+    let n = s.vehicle.wheel_load_n
+        * match rail {
+            Rail::Low => 1.0 - transfer,
+            Rail::High => 1.0 + transfer,
+        };
+    let a_curv = 1.0 / (2.0 * s.vehicle.wheel_radius_m);
+    let b_curv = 1.0 / (2.0 * RAIL_CROWN_RADIUS_M);
+    let h = hertz(n, a_curv, b_curv)?;
+    let (c11, _) = kalker_c11_c22(h.a_m / h.b_m)?;
+    let f11 = shear_modulus() * h.a_m * h.b_m * c11;
+    let k_psi = 2.0 * s.vehicle.primary.kx_n_m * l0 * l0;
+    let share = k_psi / (k_psi + 2.0 * f11 * l0 * l0);
+    let psi_lead = s.vehicle.wheelbase_m / r * (0.2 + 0.6 * share);
+    let sign = match rail {
+        Rail::Low => -1.0,
+        Rail::High => 1.0,
+    };
+    let xi_traction = s.vehicle.traction_moment_nm / (2.0 * s.vehicle.wheel_radius_m * f11);
+    let mut wheelsets = Vec::new();
+    let trailing_on = scenario.effect("trailing_wheelset").is_some()
+        || s.evaluate.wheelsets.iter().any(|w| w == "trailing");
+    if s.evaluate.wheelsets.iter().any(|w| w == "leading") {
+        wheelsets.push((Wheelset::Leading, psi_lead, sign * 0.3 * l0 / r));
+    }
+    if trailing_on {
+        wheelsets.push((Wheelset::Trailing, psi_lead / 10.0, sign * l0 / r));
+    }
+    let mut out = Vec::new();
+    for (ws, psi, xi_geo) in wheelsets {
+        let laws = laws_for(
+            scenario,
+            n,
+            xi_geo + xi_traction,
+            psi,
+            mu,
+            a_curv,
+            b_curv,
+            v,
+        );
+        let (t, _) = laws.force(laws.n0, laws.eta0)?;
+        let w = laws.wear(t, laws.n0, laws.eta0)?;
+        let gamma = laws.xi.hypot(laws.eta0);
+        out.push((
+            ws,
+            SteadyContact {
+                wheelset: ws,
+                rail,
+                normal_force_n: n,
+                friction: mu,
+                creepage_longitudinal: laws.xi,
+                creepage_lateral: psi,
+                angle_of_attack_rad: psi,
+                a_m: h.a_m,
+                b_m: h.b_m,
+                approach_m: h.approach_m,
+                traction_ratio: t / (laws.mu(gamma) * n),
+                full_sliding: t >= laws.mu(gamma) * n * (1.0 - 1e-12),
+                flange_contact: ws == Wheelset::Leading && rail == Rail::High,
+                wear_depth_per_passage_m: w,
+            },
+        ));
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn laws_for(
+    scenario: &Scenario,
+    n: f64,
+    xi: f64,
+    eta: f64,
+    mu: f64,
+    a_curv: f64,
+    b_curv: f64,
+    v: f64,
+) -> Laws {
+    let s = scenario.spec();
+    Laws {
+        n0: n,
+        xi,
+        eta0: eta,
+        mu0: mu,
+        speed_m_s: v,
+        a_curv,
+        b_curv,
+        slip_friction: scenario
+            .effect("slip_velocity_friction")
+            .map(|e| (e.get("ratio_at_infinite_slip"), e.get("decay_s_per_m"))),
+        archard_k: s.wear.archard_k,
+        hardness_pa: s.wear.hardness_pa,
+        regimes: scenario
+            .effect("wear_regimes")
+            .map(|e| (e.get("threshold_n_per_mm2"), e.get("severe_factor"))),
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Receptances.
+
+/// A wheelset mode as seen at one contact.
+#[derive(Debug, Clone, Serialize)]
+pub struct ContactMode {
+    pub name: String,
+    pub frequency_hz: f64,
+    pub modal_mass_kg: f64,
+    pub damping_ratio: f64,
+    /// Lateral and vertical modal displacement at this contact.
+    pub phi_y: f64,
+    pub phi_z: f64,
+}
+
+/// Receptance of an infinite Euler-Bernoulli beam on a continuous two-layer support (pad,
+/// sleeper mass, ballast smeared over the sleeper spacing), point force at x = 0:
+/// α = 1/(EI · 2√2 · b^(3/4)), b = (s(ω) - m ω²)/EI — the inverse Fourier integral of
+/// 1/(EI k⁴ + s - m ω²), principal branch (Im b > 0 with damping, e^{iωt} convention). The
+/// static limit is 1/(8 EI β³), the formula used in presets.md §4.
+fn beam_receptance(
+    omega: f64,
+    ei: f64,
+    mass_per_m: f64,
+    pad: Complex64,
+    sleeper_mass: f64,
+    ballast: Complex64,
+    spacing: f64,
+) -> Complex64 {
+    let kp = pad / spacing;
+    let kb = ballast / spacing;
+    let ms = sleeper_mass / spacing;
+    let lower = kb - ms * omega * omega;
+    let s = kp * lower / (kp + lower);
+    let b = (s - mass_per_m * omega * omega) / ei;
+    1.0 / (ei * 2.0 * std::f64::consts::SQRT_2 * b.powf(0.75))
+}
+
+/// The linear frequency-domain passage model of one rail.
+#[derive(Debug, Clone)]
+pub struct LinearPassage {
+    rail: Rail,
+    cases: Vec<Case>,
+}
+
+#[derive(Debug, Clone)]
+struct Case {
+    weight: f64,
+    speed_m_s: f64,
+    steady: SteadyContact,
+    lin: Linearised,
+    modes: Vec<ContactMode>,
+    unsprung_mass_kg: f64,
+    roll_inertia: f64,
+    l0: f64,
+    wheel_radius_m: f64,
+    kz: f64,
+    cz: f64,
+    ky: f64,
+    rail_ei_z: f64,
+    rail_ei_y: f64,
+    rail_mass: f64,
+    pad_k: f64,
+    pad_lat_k: f64,
+    pad_c: f64,
+    sleeper_mass: f64,
+    ballast_k: f64,
+    ballast_c: f64,
+    spacing: f64,
+    lag_factor: Option<f64>,
+    filter: bool,
+    contact_point_shift: bool,
+}
+
+impl LinearPassage {
+    /// Build the model for one rail (steady state, linearisation, modal data).
+    pub fn new(scenario: &Scenario, rail: Rail) -> Result<Self, PassageError> {
+        let s = scenario.spec();
+        let steady = steady_contacts(scenario, rail)?;
+        let pad_scale = scenario
+            .effect("rail_pad_stiffness")
+            .map(|e| e.get("scale"))
+            .unwrap_or(1.0);
+        let v0 = scenario.speed_m_s();
+        // Traffic speed spread: equally spaced nodes over ±2σ with Gaussian weights
+        // (normalised), a simple quadrature of the speed distribution.
+        let speeds: Vec<(f64, f64)> = match scenario.effect("traffic_speed_spread") {
+            Some(e) => {
+                let sd = e.get("speed_std_km_h") / 3.6;
+                let m = e.get("samples").round().max(1.0) as usize;
+                let nodes: Vec<(f64, f64)> = (0..m)
+                    .map(|i| {
+                        let z = if m == 1 {
+                            0.0
+                        } else {
+                            -2.0 + 4.0 * i as f64 / (m - 1) as f64
+                        };
+                        ((v0 + z * sd).max(0.5), (-0.5 * z * z).exp())
+                    })
+                    .collect();
+                let total: f64 = nodes.iter().map(|(_, w)| w).sum();
+                nodes.into_iter().map(|(v, w)| (v, w / total)).collect()
+            }
+            None => vec![(v0, 1.0)],
+        };
+        let gyro = scenario
+            .effect("wheel_rotation")
+            .map(|e| e.get("gyroscopic_factor"));
+        let trailing_weight = scenario
+            .effect("trailing_wheelset")
+            .map(|e| e.get("weight"))
+            .unwrap_or(1.0);
+        let mut cases = Vec::new();
+        for (ws, st) in steady {
+            if !(st.normal_force_n > 0.0 && st.a_m.is_finite() && st.a_m > 0.0) {
+                return Err(PassageError::Steady {
+                    wheelset: ws,
+                    rail,
+                    what: format!("normal force {} N", st.normal_force_n),
+                });
+            }
+            let a_curv = 1.0 / (2.0 * s.vehicle.wheel_radius_m);
+            let b_curv = 1.0 / (2.0 * RAIL_CROWN_RADIUS_M);
+            for &(v, w) in &speeds {
+                let laws = laws_for(
+                    scenario,
+                    st.normal_force_n,
+                    st.creepage_longitudinal,
+                    st.creepage_lateral,
+                    st.friction,
+                    a_curv,
+                    b_curv,
+                    v,
+                );
+                let lin = linearise(&laws)?;
+                let mut modes = Vec::new();
+                for m in &s.vehicle.wheelset_modes {
+                    let phi_y = match rail {
+                        Rail::Low => 1.0,
+                        Rail::High => m.high_rail_lateral_ratio,
+                    };
+                    let phi_z = m.vertical_participation * phi_y;
+                    let base = ContactMode {
+                        name: m.name.clone(),
+                        frequency_hz: m.frequency_hz,
+                        modal_mass_kg: m.modal_mass_kg,
+                        damping_ratio: m.damping_ratio,
+                        phi_y,
+                        phi_z,
+                    };
+                    match gyro {
+                        // Forward and backward whirl at f ± g·Ω/2π, each with half the
+                        // participation (modal mass doubled).
+                        Some(g) if g > 0.0 => {
+                            let df = g * v / s.vehicle.wheel_radius_m / std::f64::consts::TAU;
+                            for sgn in [-1.0, 1.0] {
+                                let mut mm = base.clone();
+                                mm.frequency_hz += sgn * df;
+                                mm.modal_mass_kg *= 2.0;
+                                modes.push(mm);
+                            }
+                        }
+                        _ => modes.push(base),
+                    }
+                }
+                let weight = w * if ws == Wheelset::Trailing {
+                    trailing_weight
+                } else {
+                    1.0
+                };
+                cases.push(Case {
+                    weight,
+                    speed_m_s: v,
+                    steady: st.clone(),
+                    lin,
+                    modes,
+                    unsprung_mass_kg: s.vehicle.unsprung_mass_kg,
+                    roll_inertia: s.vehicle.wheelset_roll_inertia_kg_m2,
+                    l0: s.vehicle.contact_half_distance_m,
+                    wheel_radius_m: s.vehicle.wheel_radius_m,
+                    kz: s.vehicle.primary.kz_n_m,
+                    cz: s.vehicle.primary.cz_n_s_m,
+                    ky: s.vehicle.primary.ky_n_m,
+                    rail_ei_z: s.track.rail_youngs_modulus_pa * s.track.rail_iy_m4,
+                    rail_ei_y: s.track.rail_youngs_modulus_pa * s.track.rail_iz_m4,
+                    rail_mass: s.track.rail_mass_kg_m,
+                    pad_k: pad_scale * s.track.pad_stiffness_n_m,
+                    pad_lat_k: pad_scale * s.track.pad_lateral_stiffness_n_m,
+                    pad_c: s.track.pad_damping_n_s_m,
+                    sleeper_mass: s.track.half_sleeper_mass_kg,
+                    ballast_k: s.track.ballast_stiffness_n_m,
+                    ballast_c: s.track.ballast_damping_n_s_m,
+                    spacing: s.track.sleeper_spacing_m,
+                    lag_factor: scenario
+                        .effect("non_steady_contact")
+                        .map(|e| e.get("relaxation_length_factor")),
+                    filter: scenario.effect("contact_filter").is_some(),
+                    contact_point_shift: scenario.effect("geometric_contact_point_shift").is_some(),
+                });
+            }
+        }
+        Ok(Self { rail, cases })
+    }
+
+    pub fn rail(&self) -> Rail {
+        self.rail
+    }
+
+    /// Steady contacts (one per wheelset, at the nominal speed).
+    pub fn steady(&self) -> Vec<SteadyContact> {
+        let mut out: Vec<SteadyContact> = Vec::new();
+        for c in &self.cases {
+            if !out.iter().any(|s| s.wheelset == c.steady.wheelset) {
+                out.push(c.steady.clone());
+            }
+        }
+        out
+    }
+
+    /// Uniform wear depth of one passage [m] (all evaluated wheelsets).
+    pub fn mean_wear_per_passage_m(&self) -> f64 {
+        self.cases.iter().map(|c| c.weight * c.lin.w0).sum()
+    }
+
+    /// H(1/λ) = wear / irregularity of one passage at wavenumber `k_per_m` = 1/λ [1/m].
+    pub fn transfer(&self, k_per_m: f64) -> Complex64 {
+        self.cases
+            .iter()
+            .map(|c| c.weight * c.at(k_per_m, None))
+            .sum()
+    }
+
+    /// H with one wheelset mode left out (modal participation: the change of H shows how
+    /// much of the response that mode carries).
+    pub fn transfer_without_mode(&self, k_per_m: f64, mode: &str) -> Complex64 {
+        self.cases
+            .iter()
+            .map(|c| c.weight * c.at(k_per_m, Some(mode)))
+            .sum()
+    }
+
+    /// Mode names of the model (after any gyroscopic split, deduplicated).
+    pub fn mode_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        if let Some(c) = self.cases.first() {
+            for m in &c.modes {
+                if !out.contains(&m.name) {
+                    out.push(m.name.clone());
+                }
+            }
+        }
+        out
+    }
+}
+
+impl Case {
+    /// Transfer function of this wheel at wavenumber 1/λ = `k_per_m`, optionally without one
+    /// named mode. See the module doc for the equations.
+    fn at(&self, k_per_m: f64, without: Option<&str>) -> Complex64 {
+        let i = Complex64::new(0.0, 1.0);
+        let k = std::f64::consts::TAU * k_per_m; // rad/m
+        let v = self.speed_m_s;
+        let w = k * v; // rad/s
+        let st = &self.steady;
+        let lin = &self.lin;
+        if k_per_m == 0.0 {
+            return Complex64::new(0.0, 0.0);
+        }
+        // Rail receptances (vertical; lateral with the sleeper held laterally by ballast).
+        let pad = Complex64::new(self.pad_k, w * self.pad_c);
+        let ballast = Complex64::new(self.ballast_k, w * self.ballast_c);
+        let a_rz = beam_receptance(
+            w,
+            self.rail_ei_z,
+            self.rail_mass,
+            pad,
+            self.sleeper_mass,
+            ballast,
+            self.spacing,
+        );
+        let pad_lat = Complex64::new(self.pad_lat_k, w * self.pad_c);
+        let a_ry = beam_receptance(
+            w,
+            self.rail_ei_y,
+            self.rail_mass,
+            pad_lat,
+            self.sleeper_mass,
+            Complex64::new(1e12, 0.0),
+            self.spacing,
+        );
+        // Wheelset rigid body: bounce + roll on the primary suspension, lateral mass.
+        let mu_ = self.unsprung_mass_kg;
+        let kb = 2.0 * Complex64::new(self.kz, w * self.cz) - mu_ * w * w;
+        let kr = 2.0 * Complex64::new(self.kz, w * self.cz) * self.l0 * self.l0
+            - self.roll_inertia * w * w;
+        let mut a_zz = 1.0 / kb + self.l0 * self.l0 / kr;
+        let mut a_yy = 1.0 / Complex64::new(2.0 * self.ky - mu_ * w * w, 0.0);
+        let mut a_zy = Complex64::new(0.0, 0.0);
+        for m in &self.modes {
+            if without == Some(m.name.as_str()) {
+                continue;
+            }
+            let wn = std::f64::consts::TAU * m.frequency_hz;
+            let d =
+                m.modal_mass_kg * Complex64::new(wn * wn - w * w, 2.0 * m.damping_ratio * wn * w);
+            a_zz += m.phi_z * m.phi_z / d;
+            a_yy += m.phi_y * m.phi_y / d;
+            a_zy += m.phi_z * m.phi_y / d;
+        }
+        let kh = 1.5 * st.normal_force_n / st.approach_m;
+        // Relative lateral receptance at the tread contact; a flange contact ties wheel and
+        // rail laterally (stiff spring in parallel).
+        let mut a_rel = a_yy + a_ry;
+        if st.flange_contact {
+            a_rel = 1.0 / (1.0 / a_rel + FLANGE_STIFFNESS_N_M);
+        }
+        let lag = match self.lag_factor {
+            Some(f) => 1.0 / (1.0 + i * k * f * st.a_m),
+            None => Complex64::new(1.0, 0.0),
+        };
+        let filt = if self.filter {
+            contact_filter(k * st.a_m)
+        } else {
+            1.0
+        };
+        // q_P, q_G: lateral force on the wheel Q = -(q_P P + q_G G).
+        let q_p = lin.cy0 * lin.t_n;
+        let q_g = lin.cy0 * lag * lin.t_eta + lin.t0 * lin.cy_eta;
+        let iwv = i * w / v;
+        let g_of_p = iwv * (a_zy - a_rel * q_p) / (1.0 + iwv * a_rel * q_g);
+        let d = 1.0 / kh + a_rz + a_zz - a_zy * q_p;
+        let p = filt / (d - a_zy * q_g * g_of_p);
+        let g = g_of_p * p;
+        let dt = lin.t_n * p + lag * lin.t_eta * g;
+        let mut dw = lin.w_t * dt + lin.w_n * p + lin.w_eta * g;
+        if self.contact_point_shift {
+            // Contact point dwells on crests: dz = -w0 R r'' -> +w0 R k² r.
+            dw += lin.w0 * self.wheel_radius_m * k * k;
+        }
+        dw * filt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Contact filter: 1 at k = 0, curvature of 2 J1(x)/x at 0 (1 - x²/8), monotone.
+    #[test]
+    fn contact_filter_shape() {
+        assert!((contact_filter(0.0) - 1.0).abs() < 1e-15);
+        let x = 1e-3;
+        assert!((contact_filter(x) - (1.0 - x * x / 8.0)).abs() < 1e-12);
+        assert!(contact_filter(2.0) > contact_filter(3.0) && contact_filter(3.0) > 0.0);
+    }
+
+    /// Static limit of the beam receptance: 1/(8 EI β³), β⁴ = k/(4EI) (Winkler beam, Hetényi
+    /// 1946), pad and ballast in series. ±1e-9 relative. presets.md §4 quotes a point
+    /// stiffness of 80 MN/m for this set [C]; ±10 %.
+    #[test]
+    fn beam_receptance_static_limit() {
+        let ei = 2.1e11 * 1.93e-5;
+        let (kp, kb, d): (f64, f64, f64) = (1.2e8, 5.0e7, 0.65);
+        let k = (kp * kb / (kp + kb)) / d;
+        let beta = (k / (4.0 * ei)).powf(0.25);
+        let want = 1.0 / (8.0 * ei * beta.powi(3));
+        let got = beam_receptance(
+            1e-9,
+            ei,
+            50.0,
+            Complex64::new(kp, 0.0),
+            130.0,
+            Complex64::new(kb, 0.0),
+            d,
+        );
+        assert!((got.re - want).abs() < 1e-9 * want, "{got} vs {want}");
+        let point = 1.0 / want;
+        assert!((point / 80e6 - 1.0).abs() < 0.1, "point stiffness {point}");
+    }
+
+    /// Above the support resonance the receptance is mass-like with losses: Re < 0, Im < 0
+    /// (e^{iωt} convention).
+    #[test]
+    fn beam_receptance_high_frequency_sign() {
+        let w = std::f64::consts::TAU * 1500.0;
+        let a = beam_receptance(
+            w,
+            2.1e11 * 1.93e-5,
+            50.0,
+            Complex64::new(1.2e8, w * 3e4),
+            130.0,
+            Complex64::new(5e7, w * 5e4),
+            0.65,
+        );
+        assert!(a.re < 0.0 && a.im < 0.0, "{a}");
+    }
+}
