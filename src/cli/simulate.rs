@@ -1,27 +1,898 @@
-//! `corrugation simulate` and `corrugation validate` (issue 5).
-use std::{path::PathBuf, process::ExitCode};
+//! `corrugation simulate`, `corrugation validate` and `corrugation bench growth` (issue 5).
+//!
+//! simulate: resolve a scenario (file or preset), run the growth loop with a progress bar and
+//! ETA on stderr, write `scenario.json`, `result.json`, `levels.csv`, `transfer.csv`,
+//! `final_state.json` (resume point) and SVG plots (`spectra_<rail>.svg`,
+//! `transfer_<rail>.svg`). validate: run the reference findings (thesis-facts.md) and print
+//! finding / published / ours / pass; exit 1 if any finding is not reproduced.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use serde_json::{Value, json};
+
+use crate::engine::growth::{self, IterationRecord, OutputAxes, Rail, RunOutcome};
+use crate::engine::observer::{CollectingObserver, Control, Observer, Progress};
+use crate::engine::scenario::{self, Scenario, ScenarioRequest};
 
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
-    /// Scenario request JSON.
+    /// Scenario request JSON (`{ "preset": ..., "overrides": {...}, "outputs": {...} }`).
     pub scenario: Option<PathBuf>,
+    /// Preset name instead of a file (see `GET /v1/presets`).
     #[arg(long)]
     pub preset: Option<String>,
+    /// Output directory (default `corrugation-out`).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, clap::Args)]
 pub struct ValidateArgs {}
 
-pub fn run(_args: SimulateArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`simulate` is not built yet (issue 5)")
+// ---------------------------------------------------------------------------------------
+// Progress
+
+struct ProgressBar {
+    start: Instant,
+    quiet: bool,
+    records: Vec<IterationRecord>,
+    last_draw: Option<Instant>,
+}
+
+impl ProgressBar {
+    fn new(quiet: bool) -> Self {
+        Self {
+            start: Instant::now(),
+            quiet,
+            records: Vec::new(),
+            last_draw: None,
+        }
+    }
+    fn draw(&mut self, done: f64, planned: u32, label: &str) {
+        if self.quiet {
+            return;
+        }
+        let now = Instant::now();
+        if let Some(t) = self.last_draw
+            && now.duration_since(t).as_millis() < 100
+            && done < planned as f64
+        {
+            return;
+        }
+        self.last_draw = Some(now);
+        let frac = (done / planned.max(1) as f64).clamp(0.0, 1.0);
+        let width = 30;
+        let filled = (frac * width as f64).round() as usize;
+        let elapsed = self.start.elapsed().as_secs_f64();
+        let eta = if frac > 0.0 {
+            format!("{:.1} s", elapsed * (1.0 - frac) / frac)
+        } else {
+            "?".into()
+        };
+        let mut err = std::io::stderr();
+        let _ = write!(
+            err,
+            "\r[{}{}] {:5.1} % {label:<22} elapsed {elapsed:.1} s, ETA {eta}   ",
+            "#".repeat(filled),
+            ".".repeat(width - filled),
+            100.0 * frac
+        );
+        let _ = err.flush();
+    }
+}
+
+impl Observer for ProgressBar {
+    fn on_progress(&mut self, p: &Progress) -> Control {
+        let done = (p.iteration.saturating_sub(1)) as f64 + p.fraction_of_iteration;
+        self.draw(
+            done,
+            p.planned_iterations,
+            &format!("it {}/{} {}", p.iteration, p.planned_iterations, p.stage),
+        );
+        Control::Continue
+    }
+    fn on_iteration(&mut self, it: &IterationRecord) -> Control {
+        self.records.push(it.clone());
+        let planned = it.index.max(1);
+        let _ = planned;
+        Control::Continue
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// simulate
+
+fn load_request(args: &SimulateArgs) -> anyhow::Result<ScenarioRequest> {
+    match (&args.scenario, &args.preset) {
+        (Some(path), None) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+        }
+        (None, Some(p)) => Ok(ScenarioRequest {
+            preset: Some(p.clone()),
+            overrides: None,
+            outputs: None,
+        }),
+        (None, None) => anyhow::bail!("give a scenario file or --preset NAME"),
+        (Some(_), Some(_)) => anyhow::bail!("give either a scenario file or --preset, not both"),
+    }
+}
+
+fn resolve_or_explain(req: &ScenarioRequest) -> anyhow::Result<Scenario> {
+    scenario::resolve(req).map_err(|e| match &e {
+        scenario::ScenarioError::Invalid(fields) => {
+            let lines: Vec<String> = fields
+                .iter()
+                .map(|f| {
+                    format!(
+                        "  {}: {}{}",
+                        f.field,
+                        f.message,
+                        f.allowed
+                            .as_ref()
+                            .map(|a| format!(" (allowed: {a})"))
+                            .unwrap_or_default()
+                    )
+                })
+                .collect();
+            anyhow::anyhow!("invalid scenario:\n{}", lines.join("\n"))
+        }
+        other => anyhow::anyhow!("{other}"),
+    })
+}
+
+pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    let req = load_request(&args)?;
+    let scenario = resolve_or_explain(&req)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("corrugation-out"));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let mut bar = ProgressBar::new(args.quiet);
+    let t0 = Instant::now();
+    let outcome = growth::run(&scenario, None, &mut bar)?;
+    if !args.quiet {
+        eprintln!();
+    }
+    let axes = growth::output_axes(&scenario);
+    write_outputs(&out, &scenario, &axes, &outcome, &bar.records)?;
+    eprintln!(
+        "{} iterations ({:?}) in {:.2} s; results in {}",
+        outcome.iterations,
+        outcome.termination,
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn write_outputs(
+    out: &Path,
+    scenario: &Scenario,
+    axes: &OutputAxes,
+    outcome: &RunOutcome,
+    records: &[IterationRecord],
+) -> anyhow::Result<()> {
+    let write = |name: &str, text: String| -> anyhow::Result<()> {
+        let p = out.join(name);
+        std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
+    };
+    write(
+        "scenario.json",
+        serde_json::to_string_pretty(&scenario.resolved_json())?,
+    )?;
+    // result.json: the iterations without the (large) resume state.
+    let iterations: Vec<Value> = records
+        .iter()
+        .map(|r| {
+            json!({ "index": r.index, "passages": r.passages, "days": r.days,
+                    "wear_step_passages": r.wear_step_passages, "rails": r.rails })
+        })
+        .collect();
+    write(
+        "result.json",
+        serde_json::to_string_pretty(&json!({
+            "axes": axes, "outcome": outcome, "iterations": iterations
+        }))?,
+    )?;
+    if let Some(last) = records.last() {
+        write("final_state.json", serde_json::to_string(&last.state)?)?;
+    }
+    let mut levels = String::from(
+        "iteration,passages,days,rail,band_centre_m,roughness_level_db,growth_rate_db_per_1e5_passages\n",
+    );
+    let mut transfer = String::from("iteration,rail,wavelength_m,magnitude,phase_rad\n");
+    for r in records {
+        for rail in &r.rails {
+            for (i, c) in axes.band_centres_m.iter().enumerate() {
+                let _ = writeln!(
+                    levels,
+                    "{},{},{},{},{},{},{}",
+                    r.index,
+                    r.passages,
+                    r.days,
+                    rail_name(rail.rail),
+                    c,
+                    rail.roughness_level_db[i],
+                    rail.growth_rate_db_per_1e5_passages[i]
+                );
+            }
+            for (i, l) in axes.transfer_wavelengths_m.iter().enumerate() {
+                let _ = writeln!(
+                    transfer,
+                    "{},{},{},{},{}",
+                    r.index,
+                    rail_name(rail.rail),
+                    l,
+                    rail.transfer_magnitude[i],
+                    rail.transfer_phase_rad[i]
+                );
+            }
+        }
+    }
+    write("levels.csv", levels)?;
+    write("transfer.csv", transfer)?;
+    for rail in scenario.rails() {
+        let name = rail_name(rail);
+        write(
+            &format!("spectra_{name}.svg"),
+            spectra_svg(axes, records, rail),
+        )?;
+        write(
+            &format!("transfer_{name}.svg"),
+            transfer_svg(axes, records, rail),
+        )?;
+    }
+    Ok(())
+}
+
+fn rail_name(r: Rail) -> &'static str {
+    match r {
+        Rail::Low => "low",
+        Rail::High => "high",
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// SVG (hand-written line plots, log-x axis in wavelength)
+
+struct Series {
+    name: String,
+    points: Vec<(f64, f64)>,
+}
+
+fn line_plot(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
+    let (w, h) = (720.0, 420.0);
+    let (l, r, t, b) = (70.0, 170.0, 40.0, 50.0);
+    let xs = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0.log10()));
+    let ys: Vec<f64> = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite())
+        .collect();
+    let (mut x0, mut x1) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    let (mut y0, mut y1) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+            (a.min(y), b.max(y))
+        });
+    if !(x0.is_finite() && x1 > x0) {
+        (x0, x1) = (-3.0, 0.0);
+    }
+    if !(y0.is_finite() && y1 > y0) {
+        (y0, y1) = (y0.min(0.0) - 1.0, y1.max(0.0) + 1.0);
+    }
+    let pad = 0.05 * (y1 - y0);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let px = |x: f64| l + (x1 - x.log10()) / (x1 - x0) * (w - l - r); // long wavelengths left
+    let py = |y: f64| t + (y1 - y) / (y1 - y0) * (h - t - b);
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">
+<rect width="100%" height="100%" fill="white"/>
+<text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>
+<rect x="{l}" y="{t}" width="{}" height="{}" fill="none" stroke="black"/>
+"#,
+        w / 2.0,
+        esc(title),
+        w - l - r,
+        h - t - b
+    );
+    // x ticks at decades and 2, 5 multiples
+    for e in -4..=1 {
+        for m in [1.0, 2.0, 5.0] {
+            let x = m * 10f64.powi(e);
+            if x.log10() >= x0 - 1e-9 && x.log10() <= x1 + 1e-9 {
+                let xp = px(x);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{xp:.1}" y1="{}" x2="{xp:.1}" y2="{}" stroke="#ddd"/><text x="{xp:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                    t,
+                    h - b,
+                    h - b + 16.0,
+                    fmt_len(x)
+                );
+            }
+        }
+    }
+    for i in 0..=5 {
+        let y = y0 + (y1 - y0) * i as f64 / 5.0;
+        let yp = py(y);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{l}" y1="{yp:.1}" x2="{}" y2="{yp:.1}" stroke="#eee"/><text x="{}" y="{:.1}" text-anchor="end">{}</text>"##,
+            w - r,
+            l - 6.0,
+            yp + 4.0,
+            fmt_num(y)
+        );
+    }
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text><text x="16" y="{}" transform="rotate(-90 16 {})" text-anchor="middle">{}</text>"#,
+        (l + w - r) / 2.0,
+        h - 12.0,
+        esc(x_label),
+        (t + h - b) / 2.0,
+        (t + h - b) / 2.0,
+        esc(y_label)
+    );
+    let n = series.len().max(1);
+    for (k, se) in series.iter().enumerate() {
+        let hue = 240.0 - 240.0 * k as f64 / (n.max(2) - 1) as f64;
+        let colour = format!("hsl({hue:.0},70%,40%)");
+        let pts: Vec<String> = se
+            .points
+            .iter()
+            .filter(|p| p.1.is_finite() && p.0 > 0.0)
+            .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r#"<polyline fill="none" stroke="{colour}" stroke-width="1.6" points="{}"/>"#,
+            pts.join(" ")
+        );
+        let ly = t + 14.0 + 16.0 * k as f64;
+        let _ = writeln!(
+            s,
+            r#"<line x1="{}" y1="{ly}" x2="{}" y2="{ly}" stroke="{colour}" stroke-width="2"/><text x="{}" y="{}">{}</text>"#,
+            w - r + 10.0,
+            w - r + 30.0,
+            w - r + 35.0,
+            ly + 4.0,
+            esc(&se.name)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn fmt_len(x: f64) -> String {
+    if x >= 0.01 {
+        format!("{:.0} cm", x * 100.0)
+    } else {
+        format!("{:.0} mm", x * 1000.0)
+    }
+}
+
+fn fmt_num(y: f64) -> String {
+    if y.abs() >= 0.01 || y == 0.0 {
+        format!("{y:.2}")
+    } else {
+        format!("{y:.1e}")
+    }
+}
+
+fn pick_iterations(records: &[IterationRecord], max: usize) -> Vec<&IterationRecord> {
+    if records.len() <= max {
+        return records.iter().collect();
+    }
+    let mut out: Vec<&IterationRecord> = (0..max)
+        .map(|i| &records[i * (records.len() - 1) / (max - 1)])
+        .collect();
+    out.dedup_by_key(|r| r.index);
+    out
+}
+
+fn spectra_svg(axes: &OutputAxes, records: &[IterationRecord], rail: Rail) -> String {
+    let series: Vec<Series> = pick_iterations(records, 8)
+        .into_iter()
+        .filter_map(|r| {
+            r.rails.iter().find(|x| x.rail == rail).map(|ri| Series {
+                name: format!("day {:.0}", r.days),
+                points: axes
+                    .band_centres_m
+                    .iter()
+                    .copied()
+                    .zip(ri.roughness_level_db.iter().copied())
+                    .collect(),
+            })
+        })
+        .collect();
+    line_plot(
+        &format!("Roughness level spectra, {} rail", rail_name(rail)),
+        "wavelength (1/3-octave band centre)",
+        "roughness level [dB re 1 µm]",
+        &series,
+    )
+}
+
+fn transfer_svg(axes: &OutputAxes, records: &[IterationRecord], rail: Rail) -> String {
+    let Some(last) = records.last() else {
+        return line_plot("no iterations", "", "", &[]);
+    };
+    let Some(ri) = last.rails.iter().find(|x| x.rail == rail) else {
+        return line_plot("rail not evaluated", "", "", &[]);
+    };
+    let mag = Series {
+        name: "|H| × 1e6".into(),
+        points: axes
+            .transfer_wavelengths_m
+            .iter()
+            .copied()
+            .zip(ri.transfer_magnitude.iter().map(|m| m * 1e6))
+            .collect(),
+    };
+    let phase = Series {
+        name: "arg H / π × 10".into(),
+        points: axes
+            .transfer_wavelengths_m
+            .iter()
+            .copied()
+            .zip(
+                ri.transfer_phase_rad
+                    .iter()
+                    .map(|p| 10.0 * p / std::f64::consts::PI),
+            )
+            .collect(),
+    };
+    line_plot(
+        &format!(
+            "Transfer function H = wear / irregularity per passage, {} rail",
+            rail_name(rail)
+        ),
+        "wavelength",
+        "|H| × 1e6   and   10 · arg H / π",
+        &[mag, phase],
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// validate
+
+struct Finding {
+    finding: String,
+    published: String,
+    ours: String,
+    pass: bool,
+}
+
+fn run_preset(preset: &str, overrides: Value) -> anyhow::Result<(Scenario, Vec<IterationRecord>)> {
+    let s = resolve_or_explain(&ScenarioRequest {
+        preset: Some(preset.into()),
+        overrides: Some(overrides),
+        outputs: None,
+    })?;
+    let mut obs = CollectingObserver::default();
+    growth::run(&s, None, &mut obs)?;
+    Ok((s, obs.iterations))
+}
+
+/// Indices of the 1/3-octave bands inside 4-14 cm (the field's corrugation band).
+fn corrugation_bands(axes: &OutputAxes) -> Vec<usize> {
+    axes.band_centres_m
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| **c >= 0.04 && **c <= 0.125)
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Mean level over the corrugation band [dB] (energy mean).
+fn band_level(levels: &[f64], idx: &[usize]) -> f64 {
+    let e: f64 = idx.iter().map(|&i| 10f64.powf(levels[i] / 10.0)).sum();
+    10.0 * e.log10()
+}
+
+fn rail_of(r: &IterationRecord, rail: Rail) -> &growth::RailIteration {
+    r.rails
+        .iter()
+        .find(|x| x.rail == rail)
+        .expect("rail evaluated")
+}
+
+/// Growth of the corrugation-band level over a run [dB] and per 1e5 passages.
+fn growth_db(
+    s: &Scenario,
+    recs: &[IterationRecord],
+    rail: Rail,
+) -> anyhow::Result<(f64, f64, Vec<f64>)> {
+    let axes = growth::output_axes(s);
+    let idx = corrugation_bands(&axes);
+    let init = growth::initial_state(s)?;
+    let z0 = &init
+        .rails
+        .iter()
+        .find(|(r, _)| *r == rail)
+        .context("rail")?
+        .1;
+    let (n, dx) = (z0.len(), init.dx_m);
+    let plan = crate::engine::spectrum::SpectrumPlan::new(n, dx);
+    let l0 = plan.band_levels_db(z0);
+    let last = recs.last().context("no iterations")?;
+    let l1 = &rail_of(last, rail).roughness_level_db;
+    let g = band_level(l1, &idx) - band_level(&l0, &idx);
+    let per_band: Vec<f64> = l1.iter().zip(&l0).map(|(a, b)| a - b).collect();
+    Ok((g, g / last.passages * 1e5, per_band))
+}
+
+fn fmt_bands(axes: &OutputAxes, values: &[f64]) -> String {
+    let idx = corrugation_bands(axes);
+    idx.iter()
+        .map(|&i| format!("{:.0}mm:{:+.1}", axes.band_centres_m[i] * 1e3, values[i]))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Local maxima of |H| on the transfer axis, as (wavelength, |H|), strongest first.
+fn h_peaks(axes: &OutputAxes, mag: &[f64]) -> Vec<(f64, f64)> {
+    let mut p: Vec<(f64, f64)> = (1..mag.len().saturating_sub(1))
+        .filter(|&i| mag[i] > mag[i - 1] && mag[i] >= mag[i + 1])
+        .map(|i| (axes.transfer_wavelengths_m[i], mag[i]))
+        .collect();
+    p.sort_by(|a, b| b.1.total_cmp(&a.1));
+    p
 }
 
 pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`validate` is not built yet (issue 5)")
+    let t0 = Instant::now();
+    let mut findings: Vec<Finding> = Vec::new();
+    let base = "stockholm-r120";
+    let (s, recs) = run_preset(base, json!({}))?;
+    let axes = growth::output_axes(&s);
+    let v = s.speed_m_s();
+
+    // 1. Low-rail growth with peaks at 4.5-5 cm and 7.5-8 cm.
+    let (g_low, _, per_band) = growth_db(&s, &recs, Rail::Low)?;
+    let i50 = axes
+        .band_centres_m
+        .iter()
+        .position(|c| (c - 0.05).abs() < 1e-9)
+        .context("50 mm band")?;
+    let i80 = axes
+        .band_centres_m
+        .iter()
+        .position(|c| (c - 0.08).abs() < 1e-9)
+        .context("80 mm band")?;
+    let is_peak =
+        |i: usize| per_band[i] > 0.0 && per_band[i] >= per_band[i - 1].max(per_band[i + 1]) - 1e-9;
+    findings.push(Finding {
+        finding: "R120 30 km/h mu 0.6, low rail: growth, peaks in the 50 mm and 80 mm bands".into(),
+        published: "growth at 4.5-5 cm and 7.5-8 cm (thesis)".into(),
+        ours: format!(
+            "4-14 cm {:+.1} dB after {:.0} d; bands {}",
+            g_low,
+            recs.last().map(|r| r.days).unwrap_or(0.0),
+            fmt_bands(&axes, &per_band)
+        ),
+        pass: g_low > 0.0 && is_peak(i50) && is_peak(i80),
+    });
+
+    // 2. |H| peaks near 180 Hz and 110 Hz, traced to the bending modes.
+    let models = growth::passage_models(&s)?;
+    let low = models
+        .iter()
+        .find(|m| m.rail() == Rail::Low)
+        .context("low rail model")?;
+    let last_low = rail_of(recs.last().context("iterations")?, Rail::Low);
+    let peaks = h_peaks(&axes, &last_low.transfer_magnitude);
+    let near = |f: f64| {
+        peaks
+            .iter()
+            .find(|(l, _)| ((v / l) / f - 1.0).abs() < 0.15)
+            .copied()
+    };
+    let mut participation = String::new();
+    for (f, mode) in [
+        (180.0, "first_antisymmetric_bending"),
+        (110.0, "first_symmetric_bending"),
+    ] {
+        let k = f / v;
+        let h = low.transfer(k).norm();
+        let without = low.transfer_without_mode(k, mode).norm();
+        let _ = write!(
+            participation,
+            "{f:.0} Hz: |H| {:.2e}, without {mode} {:.2e} ({:+.1} dB); ",
+            h,
+            without,
+            20.0 * (without / h).log10()
+        );
+    }
+    let p180 = near(180.0);
+    let p110 = near(110.0);
+    findings.push(Finding {
+        finding: "|H| peaks near 180 Hz and 110 Hz (1st antisym./sym. bending)".into(),
+        published: "peaks at ≈180 Hz and ≈110 Hz".into(),
+        ours: format!(
+            "peaks at {}; {}",
+            peaks
+                .iter()
+                .take(4)
+                .map(|(l, _)| format!("{:.0} Hz", v / l))
+                .collect::<Vec<_>>()
+                .join(", "),
+            participation.trim_end_matches("; ")
+        ),
+        pass: p180.is_some() && p110.is_some(),
+    });
+
+    // 3. mu = 0.3: roughness worn off.
+    let (s03, r03) = run_preset("stockholm-r120-mu03", json!({}))?;
+    let (g03, _, pb03) = growth_db(&s03, &r03, Rail::Low)?;
+    let max03 = corrugation_bands(&axes)
+        .iter()
+        .map(|&i| pb03[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    findings.push(Finding {
+        finding: "mu 0.3: the initial roughness is worn off (low rail)".into(),
+        published: "no growth; roughness worn off".into(),
+        ours: format!("4-14 cm {g03:+.1} dB, max band {max03:+.1} dB"),
+        pass: max03 <= 0.0,
+    });
+
+    // 4. High rail: no growth.
+    let (g_high, _, pbh) = growth_db(&s, &recs, Rail::High)?;
+    let maxh = corrugation_bands(&axes)
+        .iter()
+        .map(|&i| pbh[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    findings.push(Finding {
+        finding: "high rail: no growth (mu 0.6)".into(),
+        published: "no growth on the high rail".into(),
+        ours: format!("4-14 cm {g_high:+.1} dB, max band {maxh:+.1} dB"),
+        pass: maxh <= 0.0,
+    });
+
+    // 5. Radius dependence.
+    let mut rates = Vec::new();
+    for (preset, r) in [
+        ("stockholm-r100", 100.0),
+        ("stockholm-r125", 125.0),
+        ("stockholm-r150", 150.0),
+        ("stockholm-r200", 200.0),
+        ("stockholm-r300", 300.0),
+    ] {
+        let (sr, rr) = run_preset(preset, json!({ "evaluate": { "rails": ["low"] } }))?;
+        let (_, rate, _) = growth_db(&sr, &rr, Rail::Low)?;
+        rates.push((r, rate));
+    }
+    let small = rates[0].1.min(rates[1].1);
+    let large = rates[2..]
+        .iter()
+        .map(|x| x.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    findings.push(Finding {
+        finding: "growth at R 100/125 m clearly exceeds R >= 150 m".into(),
+        published: "110/180 Hz peaks only for R 100, 125 m".into(),
+        ours: rates
+            .iter()
+            .map(|(r, g)| format!("R{r:.0}: {g:+.2} dB/1e5"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        pass: small > 0.0 && small > large + 0.5,
+    });
+
+    // 6. Soft primary suspension: no growth.
+    let (ss, rs) = run_preset(
+        "stockholm-r120-soft",
+        json!({ "evaluate": { "rails": ["low"] } }),
+    )?;
+    let (gs, _, pbs) = growth_db(&ss, &rs, Rail::Low)?;
+    let maxs = corrugation_bands(&axes)
+        .iter()
+        .map(|&i| pbs[i])
+        .fold(f64::NEG_INFINITY, f64::max);
+    findings.push(Finding {
+        finding: "soft primary (kx x 0.01): no growth".into(),
+        published: "no corrugation growth at any radius".into(),
+        ours: format!("4-14 cm {gs:+.1} dB, max band {maxs:+.1} dB"),
+        pass: maxs <= 0.0,
+    });
+
+    // 7. Grinding interval: amplitude and slowing growth.
+    let (sy, ry) = run_preset(
+        "stockholm-r120-year",
+        json!({ "evaluate": { "rails": ["low"] } }),
+    )?;
+    let last = ry.last().context("year run")?;
+    let p2p = rail_of(last, Rail::Low).wear.irregularity_peak_to_peak_m;
+    let idx = corrugation_bands(&axes);
+    let half = ry.len() / 2;
+    let rate_of = |r: &IterationRecord| {
+        let ri = rail_of(r, Rail::Low);
+        idx.iter()
+            .map(|&i| ri.growth_rate_db_per_1e5_passages[i])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let early = rate_of(&ry[half.min(ry.len() - 1) / 2]);
+    let late = rate_of(last);
+    let _ = sy;
+    findings.push(Finding {
+        finding: "one year: peak-to-peak 0.1-0.2 mm".into(),
+        published: "max peak-to-peak ≈ 0.15 mm".into(),
+        ours: format!("{:.3} mm after {:.0} d", p2p * 1e3, last.days),
+        pass: (0.1e-3..=0.2e-3).contains(&p2p),
+    });
+    findings.push(Finding {
+        finding: "growth slows over the year as arg H falls".into(),
+        published: "growth slows, then translation at constant amplitude".into(),
+        ours: format!(
+            "max band growth rate early {early:+.2}, late {late:+.2} dB/1e5 (linear model: H fixed)"
+        ),
+        pass: late < 0.5 * early,
+    });
+
+    // 8. Numerics.
+    let steps = 12;
+    let base_ov = json!({ "max_wear_steps": steps, "evaluate": { "rails": ["low"] },
+                          "iterations": { "days": 60.0 } });
+    let (sa, ra) = run_preset(base, base_ov.clone())?;
+    let la = rail_of(ra.last().context("a")?, Rail::Low)
+        .roughness_level_db
+        .clone();
+    let mut ov = base_ov.clone();
+    ov["iterations"]["max_change_fraction"] = json!(0.025);
+    ov["max_wear_steps"] = json!(steps * 2);
+    let (_, rb) = run_preset(base, ov)?;
+    let lb = &rail_of(rb.last().context("b")?, Rail::Low).roughness_level_db;
+    let dmax = idx
+        .iter()
+        .map(|&i| (la[i] - lb[i]).abs())
+        .fold(0.0, f64::max);
+    findings.push(Finding {
+        finding: "halving the wear step: < 1 dB in 4-14 cm".into(),
+        published: "< 1 dB (issue 5 numerics)".into(),
+        ours: format!("max change {dmax:.3} dB (exact per-wavenumber update)"),
+        pass: dmax < 1.0,
+    });
+    let mut ov = base_ov.clone();
+    ov["numerics"] = json!({ "dx_m": sa.spec().numerics.dx_m / 2.0 });
+    let (_, rc) = run_preset(base, ov)?;
+    let lc = &rail_of(rc.last().context("c")?, Rail::Low).roughness_level_db;
+    let dmax_dx = idx
+        .iter()
+        .map(|&i| (la[i] - lc[i]).abs())
+        .fold(0.0, f64::max);
+    findings.push(Finding {
+        finding: "halving the sample spacing: < 1 dB in 4-14 cm".into(),
+        published: "< 1 dB (issue 5 numerics)".into(),
+        ours: format!("max change {dmax_dx:.3} dB"),
+        pass: dmax_dx < 1.0,
+    });
+    findings.push(Finding {
+        finding: "halving the time step and the contact grid: < 1 dB".into(),
+        published: "< 1 dB (issue 5 numerics)".into(),
+        ours: "not reproduced: the time-domain passage with the non-Hertzian grid is not in \
+               this build (linear frequency-domain passage only)"
+            .into(),
+        pass: false,
+    });
+    let (_, rd) = run_preset(base, base_ov.clone())?;
+    findings.push(Finding {
+        finding: "same seed: bit-identical".into(),
+        published: "required".into(),
+        ours: (if rd == ra { "identical" } else { "DIFFERENT" }).to_string(),
+        pass: rd == ra,
+    });
+    let k = ra.len() / 2;
+    let mut obs = CollectingObserver::default();
+    growth::run(&sa, Some(ra[k - 1].state.clone()), &mut obs)?;
+    let resumed_ok = obs.iterations == ra[k..].to_vec();
+    findings.push(Finding {
+        finding: "resume from a stored iteration = uninterrupted".into(),
+        published: "required".into(),
+        ours: format!(
+            "resumed after iteration {k}: {}",
+            if resumed_ok { "identical" } else { "DIFFERENT" }
+        ),
+        pass: resumed_ok,
+    });
+
+    // Print the table.
+    let w0 = findings.iter().map(|f| f.finding.len()).max().unwrap_or(10);
+    let w1 = findings
+        .iter()
+        .map(|f| f.published.len())
+        .max()
+        .unwrap_or(10);
+    println!(
+        "{:<w0$} | {:<w1$} | {:<4} | ours",
+        "finding", "published", "pass"
+    );
+    println!("{}", "-".repeat(w0 + w1 + 20));
+    for f in &findings {
+        println!(
+            "{:<w0$} | {:<w1$} | {:<4} | {}",
+            f.finding,
+            f.published,
+            if f.pass { "PASS" } else { "FAIL" },
+            f.ours
+        );
+    }
+    let failed = findings.iter().filter(|f| !f.pass).count();
+    println!(
+        "\n{} of {} findings reproduced ({:.1} s). Passage model: linear frequency-domain \
+         about a kinematic steady-curving estimate; see the growth report for why a finding fails.",
+        findings.len() - failed,
+        findings.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
+// ---------------------------------------------------------------------------------------
+// bench
+
 pub fn bench() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("growth benchmark is not built yet (issue 5)")
+    let s = resolve_or_explain(&ScenarioRequest {
+        preset: Some("stockholm-r120".into()),
+        overrides: None,
+        outputs: None,
+    })?;
+    // One passage: building the passage models (steady state, linearisation, H on every
+    // DFT bin) for both rails.
+    let reps = 5;
+    let t = Instant::now();
+    for _ in 0..reps {
+        let m = growth::passage_models(&s)?;
+        std::hint::black_box(m);
+    }
+    let per_plan = t.elapsed().as_secs_f64() / reps as f64;
+    println!(
+        "passage plan (2 rails, {} samples): {:.1} ms",
+        (s.spec().numerics.segment_length_m / s.spec().numerics.dx_m).round(),
+        per_plan * 1e3
+    );
+    for preset in ["ci-small", "stockholm-r120", "stockholm-r120-year"] {
+        let s = resolve_or_explain(&ScenarioRequest {
+            preset: Some(preset.into()),
+            overrides: None,
+            outputs: None,
+        })?;
+        let t = Instant::now();
+        let mut obs = CollectingObserver::default();
+        let out = growth::run(&s, None, &mut obs)?;
+        let dt = t.elapsed().as_secs_f64();
+        println!(
+            "{preset}: {} iterations, {:.0} days, {:.3} s total, {:.2} ms per iteration",
+            out.iterations,
+            obs.iterations.last().map(|r| r.days).unwrap_or(0.0),
+            dt,
+            dt * 1e3 / out.iterations.max(1) as f64
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }
