@@ -1,11 +1,270 @@
-//! `corrugation calibrate` (issue 7).
-use std::{path::PathBuf, process::ExitCode};
+//! `corrugation calibrate` (issue 7): calibrate against a measured campaign, run the data-only
+//! analysis of field data, generate synthetic campaigns, or run the statistical self-test.
+//!
+//! - `calibrate CAMPAIGN.json [--out DIR]`: report.json, report.md and SVG figures in DIR.
+//!   A file with a `series` array (e.g. reference/measured/niederwangen-sbb.json) gets the
+//!   data-only analysis.
+//! - `calibrate --generate [SPEC.json] [--hide EFFECT[:MDE]]... [--seed N] [--noise-db S]
+//!   [--out FILE]`: a synthetic campaign with hidden effects.
+//! - `calibrate --selftest [--seeds R]`: detection rate per effect, false-positive rate.
+
+use std::{path::PathBuf, process::ExitCode, time::Instant};
+
+use anyhow::Context;
+
+use crate::calibration::{
+    CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, calibrate,
+    data_only::{self, DataOnlyOptions, SeriesData},
+    generate::{GenerateSpec, HiddenEffect, generate},
+    selftest::{Scenario, run_scenario},
+    surrogate::{BaseParams, Extras},
+};
 
 #[derive(Debug, clap::Args)]
 pub struct CalibrateArgs {
+    /// Campaign JSON (DESIGN.md §6), measured-series JSON, or with --generate a GenerateSpec.
     pub campaign: Option<PathBuf>,
+    /// Output directory (calibration) or file (--generate; default stdout).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write a synthetic campaign instead of calibrating.
+    #[arg(long)]
+    pub generate: bool,
+    /// With --generate: hide EFFECT at a strength in MDE multiples (default 3), e.g. plastic_flow:3.
+    #[arg(long = "hide")]
+    pub hide: Vec<String>,
+    /// Seed (calibration bootstrap or generation).
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    /// With --generate: noise σ [dB].
+    #[arg(long = "noise-db", default_value_t = 1.5)]
+    pub noise_db: f64,
+    /// Bootstrap replicates B.
+    #[arg(long, default_value_t = 499)]
+    pub bootstrap: usize,
+    /// Run the statistical self-test over synthetic campaigns.
+    #[arg(long)]
+    pub selftest: bool,
+    /// Seeds per scenario for --selftest.
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
 }
 
-pub fn run(_args: CalibrateArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`calibrate` is not built yet (issue 7)")
+fn write_report(
+    dir: &std::path::Path,
+    json: &str,
+    md: &str,
+    svgs: &[(String, String)],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::write(dir.join("report.json"), json)?;
+    std::fs::write(dir.join("report.md"), md)?;
+    for (name, svg) in svgs {
+        std::fs::write(dir.join(name), svg)?;
+    }
+    Ok(())
+}
+
+pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
+    if args.selftest {
+        return selftest(&args);
+    }
+    if args.generate {
+        let mut spec = match &args.campaign {
+            Some(p) => serde_json::from_str::<GenerateSpec>(&std::fs::read_to_string(p)?)
+                .context("generate spec")?,
+            None => GenerateSpec::new("synthetic campaign", args.seed),
+        };
+        if args.campaign.is_none() {
+            spec.noise.sigma_db = args.noise_db;
+        }
+        for h in &args.hide {
+            let (name, strength) = h.split_once(':').unwrap_or((h, "3"));
+            let effect = EffectId::from_name(name).with_context(|| {
+                format!(
+                    "unknown effect `{name}` (known: {})",
+                    EffectId::ALL
+                        .iter()
+                        .map(|e| e.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })?;
+            let s: f64 = strength
+                .parse()
+                .with_context(|| format!("strength `{strength}`"))?;
+            spec.hidden.push(HiddenEffect {
+                effect,
+                value: None,
+                strength_mde: Some(s),
+                onset_day: None,
+            });
+        }
+        let (campaign, _) = generate(&spec)?;
+        let text = serde_json::to_string_pretty(&campaign.to_wire())?;
+        match &args.out {
+            Some(p) => std::fs::write(p, text)?,
+            None => println!("{text}"),
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    let path = args
+        .campaign
+        .as_ref()
+        .context("usage: corrugation calibrate CAMPAIGN.json [--out DIR]")?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("calibration-out"));
+    let value: serde_json::Value = serde_json::from_str(&text).context("campaign JSON")?;
+    let started = Instant::now();
+    if value.get("series").is_some() {
+        let set = MeasuredSeriesSet::from_json_str(&text)?;
+        let rep = data_only::analyse(
+            &SeriesData::from_set(&set),
+            &DataOnlyOptions {
+                seed: args.seed,
+                ..Default::default()
+            },
+        );
+        let json = serde_json::to_string_pretty(&rep)?;
+        let md = rep.to_markdown();
+        write_report(&out, &json, &md, &rep.figures_svg())?;
+        println!("{md}");
+        println!(
+            "wall time {:.2} s; report in {}",
+            started.elapsed().as_secs_f64(),
+            out.display()
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let campaign = Campaign::from_json_str(&text)?;
+    let opts = CalibrationOptions {
+        seed: args.seed,
+        bootstrap_replicates: args.bootstrap,
+        ..Default::default()
+    };
+    let mut last = 0.0;
+    let report = calibrate(&campaign, &opts, &mut |f| {
+        if f - last >= 0.2 || f >= 1.0 {
+            eprintln!("progress {:.0} %", 100.0 * f);
+            last = f;
+        }
+        true
+    })?;
+    let wall = started.elapsed().as_secs_f64();
+    let json = serde_json::to_string_pretty(&report)?;
+    write_report(&out, &json, &report.to_markdown(), &report.figures_svg())?;
+    println!("verdict: {}", report.verdict.label());
+    println!("{}", report.summary);
+    println!("\n| model | chi2_red | RMS dB | holdout RMS dB |");
+    for g in &report.gap_table {
+        println!(
+            "| {} | {:.2} | {:.2} | {} |",
+            g.model,
+            g.chi2_red,
+            g.rms_db_all,
+            g.holdout_rms_db
+                .map(|v| format!("{v:.2}"))
+                .unwrap_or_else(|| "-".into())
+        );
+    }
+    println!(
+        "\nwall time {wall:.2} s (not stored in report.json, which is byte-identical per input and seed); report in {}",
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
+    let opts = CalibrationOptions {
+        seed: args.seed,
+        bootstrap_replicates: args.bootstrap,
+        ..Default::default()
+    };
+    let r = 0..args.seeds;
+    let mut scenarios: Vec<Scenario> = EffectId::ALL
+        .iter()
+        .map(|&e| Scenario::single(e, 3.0))
+        .collect();
+    scenarios.push(Scenario::null());
+    let mut wear = Scenario::null();
+    wear.id = "T2b wear coefficient x2".into();
+    wear.base = Some(BaseParams {
+        ln_wear: 2f64.ln(),
+        ln_friction: 0.0,
+        ln_traffic: 0.0,
+    });
+    scenarios.push(wear);
+    let mut fric = Scenario::null();
+    fric.id = "T2b friction x0.7".into();
+    fric.base = Some(BaseParams {
+        ln_wear: 0.0,
+        ln_friction: 0.7f64.ln(),
+        ln_traffic: 0.0,
+    });
+    scenarios.push(fric);
+    let mut pair = Scenario::single(EffectId::PlasticFlow, 3.0);
+    pair.id = "T4 plastic_flow + speed_spread".into();
+    pair.hidden.push(HiddenEffect {
+        effect: EffectId::SpeedSpread,
+        value: None,
+        strength_mde: Some(3.0),
+        onset_day: None,
+    });
+    pair.expect = vec![EffectId::PlasticFlow, EffectId::SpeedSpread];
+    scenarios.push(pair);
+    let mut season = Scenario::null();
+    season.id = "T5 seasonal friction cycle (out of library)".into();
+    season.extras = Extras {
+        seasonal_amplitude: 0.6,
+        longitudinal_mode_weight: 0.0,
+    };
+    scenarios.push(season);
+    let mut longi = Scenario::null();
+    longi.id = "T5 longitudinal mode 350 Hz (out of library)".into();
+    longi.extras = Extras {
+        seasonal_amplitude: 0.0,
+        longitudinal_mode_weight: 0.6,
+    };
+    scenarios.push(longi);
+    for e in [
+        EffectId::PlasticFlow,
+        EffectId::SpeedSpread,
+        EffectId::TrailingWheelset,
+    ] {
+        let mut s = Scenario::single(e, 3.0);
+        s.id = format!("T5 leave-one-out {}", e.name());
+        s.library.retain(|&l| l != e);
+        s.expect = vec![];
+        scenarios.push(s);
+    }
+    println!(
+        "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio |\n|---|---|---|---|---|---|"
+    );
+    for sc in &scenarios {
+        let t0 = Instant::now();
+        let st = run_scenario(sc, r.clone(), &opts)?;
+        println!(
+            "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {:.1} s",
+            st.id,
+            st.runs,
+            st.correct,
+            100.0 * st.correct as f64 / st.runs as f64,
+            st.wrong,
+            100.0 * st.wrong as f64 / st.runs as f64,
+            st.verdicts
+                .iter()
+                .map(|v| format!("{} {}", v.0, v.1))
+                .collect::<Vec<_>>()
+                .join(", "),
+            st.median_gap_ratio
+                .map(|v| format!("{v:.2}"))
+                .unwrap_or_else(|| "-".into()),
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,372 @@
+//! Synthetic campaigns with hidden effects (`corrugation calibrate --generate`), for testing the
+//! workflow (CALIBRATION.md §6.1).
+//!
+//! Owns: truth generation. Avoids the inverse crime: the truth uses the alternative effect
+//! implementations (Airy contact filter, uniform speed distribution), finer numerics (block
+//! fraction 0.002, more quadrature nodes), its own initial-roughness realisation, and base
+//! parameters drawn from their priors. Must not: do IO or look at the fitting pipeline's output.
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::campaign::Campaign;
+use super::data_only::iso3095_limit_db;
+use super::fit::{Design, ModelSpec, Normals, Problem, norm, orth_basis, project_out};
+use super::pipeline::{CalibrationError, surrogate_config_from_scenario};
+use super::surrogate::{
+    BASE_PRIORS, BaseParams, EffectId, Extras, Implementation, ModelParams, Numerics,
+    REGIME_ONSET_SLOT, Surrogate, null_effects,
+};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum NoiseKind {
+    /// Gaussian in dB, AR(1)-correlated across adjacent bands.
+    #[default]
+    Gaussian,
+    /// Student-t (ν = 4), unit-variance scaled, same correlation.
+    StudentT,
+    /// Gaussian with σ rising from 0.6σ (shortest band) to 1.4σ (longest).
+    Heteroscedastic,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseModel {
+    #[serde(default)]
+    pub kind: NoiseKind,
+    /// σ [dB], 0.01..=10. Default 1.5 (CALIBRATION.md §6.1 middle level).
+    #[serde(default = "default_sigma")]
+    pub sigma_db: f64,
+    /// Adjacent-band correlation, [0, 0.9]. Default 0.3 (§6.1).
+    #[serde(default = "default_rho")]
+    pub band_correlation: f64,
+}
+
+fn default_sigma() -> f64 {
+    1.5
+}
+fn default_rho() -> f64 {
+    0.3
+}
+
+impl Default for NoiseModel {
+    fn default() -> Self {
+        NoiseModel {
+            kind: NoiseKind::Gaussian,
+            sigma_db: 1.5,
+            band_correlation: 0.3,
+        }
+    }
+}
+
+/// One hidden effect: an explicit value, or a strength in multiples of its MDE.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HiddenEffect {
+    pub effect: EffectId,
+    #[serde(default)]
+    pub value: Option<f64>,
+    /// Strength as a multiple of the MDE (weak 1, medium 3, strong 10; §6.2 T1).
+    #[serde(default)]
+    pub strength_mde: Option<f64>,
+    /// Onset day of the wear regime (default 200).
+    #[serde(default)]
+    pub onset_day: Option<f64>,
+}
+
+/// What to generate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSpec {
+    pub name: String,
+    pub seed: u64,
+    /// Measurement days; default {0, 30, 60, 139, 300, 469} (Stockholm-like, §6.1).
+    #[serde(default = "default_days")]
+    pub days: Vec<f64>,
+    /// Band centres [m]; default 1/3-octave 250 mm down to 10 mm.
+    #[serde(default = "default_bands")]
+    pub band_centres_m: Vec<f64>,
+    #[serde(default)]
+    pub scenario: Option<Value>,
+    #[serde(default = "default_ppd")]
+    pub passages_per_day: f64,
+    #[serde(default)]
+    pub hidden: Vec<HiddenEffect>,
+    #[serde(default)]
+    pub extras: Extras,
+    #[serde(default)]
+    pub noise: NoiseModel,
+    /// Truth base parameters; None: drawn from their priors (§6.1).
+    #[serde(default)]
+    pub base: Option<BaseParams>,
+    /// Fraction of cells (after day 0) left unmeasured, [0, 0.5].
+    #[serde(default)]
+    pub missing_fraction: f64,
+}
+
+fn default_days() -> Vec<f64> {
+    vec![0.0, 30.0, 60.0, 139.0, 300.0, 469.0]
+}
+/// Nominal 1/3-octave centres 250 mm … 10 mm (IEC 61260 base-10 series).
+pub fn default_bands() -> Vec<f64> {
+    (0..15)
+        .map(|i| 0.25 * 10f64.powf(-(i as f64) / 10.0))
+        .collect()
+}
+fn default_ppd() -> f64 {
+    3500.0
+}
+
+impl GenerateSpec {
+    /// A spec with defaults (Stockholm-like schedule, 1.5 dB noise).
+    pub fn new(name: &str, seed: u64) -> Self {
+        GenerateSpec {
+            name: name.into(),
+            seed,
+            days: default_days(),
+            band_centres_m: default_bands(),
+            scenario: None,
+            passages_per_day: default_ppd(),
+            hidden: vec![],
+            extras: Extras::default(),
+            noise: NoiseModel::default(),
+            base: None,
+            missing_fraction: 0.0,
+        }
+    }
+}
+
+/// The hidden truth written with the campaign.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct GeneratedTruth {
+    pub hidden: Vec<TruthEffect>,
+    pub base: BaseParams,
+    pub extras: Extras,
+    pub noise: NoiseModel,
+    pub seed: u64,
+    pub implementation: Implementation,
+    /// Noise-free truth levels `[day][band]` [dB].
+    pub noise_free_levels_db: Vec<Vec<f64>>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct TruthEffect {
+    pub effect: EffectId,
+    pub value: f64,
+    pub mde: f64,
+    pub onset_day: Option<f64>,
+}
+
+fn gerr(field: &str, v: impl std::fmt::Display, allowed: &str) -> CalibrationError {
+    CalibrationError::InvalidOption {
+        field: format!("generate.{field}"),
+        message: format!("{v} is out of range"),
+        allowed: allowed.into(),
+    }
+}
+
+/// MDE (§5.6 item 4) of `effect` at the null model `p`, for a design of given days/σ.
+pub fn minimal_detectable_effect(
+    sur: &Surrogate,
+    p: &ModelParams,
+    days: &[f64],
+    sigma_db: f64,
+    rho: f64,
+    effect: EffectId,
+    onset: Option<f64>,
+) -> f64 {
+    let nb = sur.band_centres_m.len();
+    let cells: Vec<(usize, usize)> = (0..days.len())
+        .flat_map(|k| (0..nb).map(move |b| (k, b)))
+        .collect();
+    let n = cells.len();
+    let design = Design::new(
+        days.to_vec(),
+        nb,
+        cells,
+        vec![0.0; n],
+        vec![(sigma_db * sigma_db + 0.09).sqrt(); n],
+        rho,
+    );
+    let spec = ModelSpec {
+        active: vec![],
+        fixed: p.effects,
+    };
+    let pr = Problem {
+        surrogate: sur,
+        design: &design,
+        spec: spec.clone(),
+    };
+    let x = super::fit::pack(&spec, p);
+    let pred = pr.predict(&x);
+    let mut ev = 0;
+    let q = orth_basis(&pr.jacobian(&x, &pred, &mut ev));
+    let ps = &effect.spec().param;
+    let mut p2 = p.clone();
+    p2.effects[effect.slot()] = ps.null + ps.probe;
+    if let Some(d) = onset {
+        p2.effects[REGIME_ONSET_SLOT] = d;
+    }
+    let l = sur.levels(&p2, days);
+    let diff: Vec<f64> = design
+        .cells
+        .iter()
+        .zip(&pred)
+        .map(|(&(k, b), f)| (l[k][b] - f) / ps.probe)
+        .collect();
+    let mut w = design.whiten(&diff);
+    w.extend([0.0; 3]);
+    let bt = project_out(&q, &w);
+    (2.326_347_874 + 0.841_621_234) / norm(&bt).max(1e-300)
+}
+
+/// Generate a synthetic campaign and its truth.
+pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), CalibrationError> {
+    if !(spec.noise.sigma_db.is_finite() && (0.01..=10.0).contains(&spec.noise.sigma_db)) {
+        return Err(gerr("noise.sigma_db", spec.noise.sigma_db, "0.01..=10 dB"));
+    }
+    if !(0.0..=0.9).contains(&spec.noise.band_correlation) {
+        return Err(gerr(
+            "noise.band_correlation",
+            spec.noise.band_correlation,
+            "[0, 0.9]",
+        ));
+    }
+    if !(0.0..=0.5).contains(&spec.missing_fraction) {
+        return Err(gerr("missing_fraction", spec.missing_fraction, "[0, 0.5]"));
+    }
+    if spec.days.len() < 2 || spec.days.windows(2).any(|w| w[1] <= w[0]) || spec.days[0] < 0.0 {
+        return Err(gerr(
+            "days",
+            format!("{:?}", spec.days),
+            "at least 2 strictly increasing days ≥ 0",
+        ));
+    }
+    let scenario = spec
+        .scenario
+        .clone()
+        .unwrap_or_else(|| json!({ "preset": "stockholm-r120" }));
+    let fit_cfg = surrogate_config_from_scenario(&scenario)?;
+    let mut rng = Normals::new(spec.seed);
+    let base = spec.base.unwrap_or_else(|| BaseParams {
+        ln_wear: BASE_PRIORS[0].mean + 0.3 * BASE_PRIORS[0].sd * rng.next(),
+        ln_friction: BASE_PRIORS[1].mean + 0.3 * BASE_PRIORS[1].sd * rng.next(),
+        ln_traffic: BASE_PRIORS[2].mean + BASE_PRIORS[2].sd * rng.next(),
+    });
+    let nb = spec.band_centres_m.len();
+    // A freshly ground rail: 3 dB below the ISO 3095 limit, ±1.5 dB per band (own realisation).
+    let l0: Vec<f64> = spec
+        .band_centres_m
+        .iter()
+        .map(|&l| iso3095_limit_db(l) - 3.0 + 1.5 * rng.next())
+        .collect();
+    let fit_sur = Surrogate::new(fit_cfg.clone(), spec.band_centres_m.clone());
+    let null_p = ModelParams {
+        l0_db: l0.clone(),
+        base,
+        effects: null_effects(),
+    };
+    let mut effects = null_effects();
+    let mut hidden = Vec::new();
+    for h in &spec.hidden {
+        let ps = &h.effect.spec().param;
+        let onset = if h.effect == EffectId::WearRegime {
+            Some(h.onset_day.unwrap_or(200.0))
+        } else {
+            None
+        };
+        let mde = minimal_detectable_effect(
+            &fit_sur,
+            &null_p,
+            &spec.days,
+            spec.noise.sigma_db,
+            spec.noise.band_correlation,
+            h.effect,
+            onset,
+        );
+        let value = match (h.value, h.strength_mde) {
+            (Some(v), _) => v,
+            (None, Some(s)) => ps.null + s * mde,
+            (None, None) => ps.null + 3.0 * mde,
+        };
+        let value = value.clamp(ps.lo, ps.null + 0.8 * (ps.hi - ps.null));
+        effects[h.effect.slot()] = value;
+        if let Some(d) = onset {
+            effects[REGIME_ONSET_SLOT] = d;
+        }
+        hidden.push(TruthEffect {
+            effect: h.effect,
+            value,
+            mde,
+            onset_day: onset,
+        });
+    }
+    let mut truth_cfg = fit_cfg;
+    truth_cfg.implementation = Implementation::Alternative;
+    truth_cfg.numerics = Numerics {
+        max_block_fraction: 0.002,
+        speed_nodes: 9,
+        band_points: 12,
+    };
+    let mut truth_sur = Surrogate::new(truth_cfg, spec.band_centres_m.clone());
+    truth_sur.extras = spec.extras;
+    let truth_p = ModelParams {
+        l0_db: l0,
+        base,
+        effects,
+    };
+    let clean = truth_sur.levels(&truth_p, &spec.days);
+    let rho = spec.noise.band_correlation;
+    let mut levels = Vec::new();
+    let mut unc = Vec::new();
+    for (k, row) in clean.iter().enumerate() {
+        let mut prev = 0.0;
+        let mut lrow = Vec::new();
+        let mut urow = Vec::new();
+        for (b, &v) in row.iter().enumerate() {
+            let sigma = match spec.noise.kind {
+                NoiseKind::Heteroscedastic => {
+                    spec.noise.sigma_db * (0.6 + 0.8 * (nb - 1 - b) as f64 / (nb - 1).max(1) as f64)
+                }
+                _ => spec.noise.sigma_db,
+            };
+            let xi = match spec.noise.kind {
+                NoiseKind::StudentT => rng.student_t_unit(4.0),
+                _ => rng.next(),
+            };
+            let e = if b == 0 {
+                xi
+            } else {
+                rho * prev + (1.0 - rho * rho).sqrt() * xi
+            };
+            prev = e;
+            let missing =
+                k > 0 && spec.missing_fraction > 0.0 && rng.uniform() < spec.missing_fraction;
+            lrow.push(if missing { None } else { Some(v + sigma * e) });
+            urow.push(sigma);
+        }
+        levels.push(lrow);
+        unc.push(urow);
+    }
+    let truth = GeneratedTruth {
+        hidden,
+        base,
+        extras: spec.extras,
+        noise: spec.noise,
+        seed: spec.seed,
+        implementation: Implementation::Alternative,
+        noise_free_levels_db: clean,
+    };
+    let campaign = Campaign {
+        name: spec.name.clone(),
+        scenario: Some(scenario),
+        passages_per_day: Some(spec.passages_per_day),
+        band_centres_m: spec.band_centres_m.clone(),
+        days: spec.days.clone(),
+        levels_db: levels,
+        uncertainty_db: unc,
+        truth: Some(serde_json::to_value(&truth).unwrap_or(Value::Null)),
+    };
+    Ok((campaign, truth))
+}

@@ -1,0 +1,1739 @@
+//! The calibration workflow (CALIBRATION.md §5.3–§5.7): numerical gate, base recalibration,
+//! adequacy test, localisation, screening by orthogonalised signatures, joint refits,
+//! acceptance gates, forward selection with a backward check, and the verdict.
+//!
+//! Owns: [`calibrate`] and [`CalibrationOptions`]. Must not: do IO, read clocks, or use a global
+//! RNG (every random draw comes from a ChaCha8 stream seeded from the options). Thresholds are
+//! the CALIBRATION.md starting points unless noted at the option.
+//!
+//! Bootstrap replicates use the Gauss–Newton linearisation around each fit (CALIBRATION.md §5.9):
+//! with whitened noise ε, the linearised LRT of candidate column u (unit, orthogonalised) is
+//! `(uᵀε)²` (sign-constrained for one-sided effects), so the max-T over the whole library,
+//! including the onset grid of the regime effect, is exact for the linearised model. A few
+//! replicates are re-run with full nonlinear refits and the agreement is reported.
+
+use nalgebra::DMatrix;
+use serde::Serialize;
+use serde_json::Value;
+use sha2::Digest;
+
+use super::campaign::{Campaign, CampaignError};
+use super::data_only::{self, DataOnlyOptions, SeriesData};
+use super::fit::{
+    self, Design, FitResult, ModelSpec, Normals, Problem, dot, norm, normal_cdf, orth_basis, pack,
+    project_out, unpack,
+};
+use super::report::*;
+use super::surrogate::{
+    BASE_PRIORS, EffectId, Numerics, REGIME_ONSET_SLOT, Surrogate, SurrogateConfig, null_effects,
+};
+
+/// Errors of a calibration (outcomes such as UNEXPLAINED are verdicts, not errors).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationError {
+    #[error(transparent)]
+    Campaign(#[from] CampaignError),
+    #[error("invalid option `{field}`: {message} (allowed {allowed})")]
+    InvalidOption {
+        field: String,
+        message: String,
+        allowed: String,
+    },
+    #[error("invalid scenario field `{field}`: {message} (allowed {allowed})")]
+    Scenario {
+        field: String,
+        message: String,
+        allowed: String,
+    },
+    #[error("campaign has {observed} observed cells; at least {needed} are needed")]
+    TooFewCells { observed: usize, needed: usize },
+    #[error("cancelled by the caller")]
+    Cancelled,
+}
+
+/// Options of a calibration. Defaults are the CALIBRATION.md starting points.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibrationOptions {
+    /// Seed of every random draw (stored in the audit).
+    pub seed: u64,
+    /// Max-T bootstrap replicates B, 99..=20000 (§5.6 item 6: 200–500; 499 gives p ≥ 0.002).
+    pub bootstrap_replicates: usize,
+    /// Block-bootstrap resamples for stability (gate f), 20..=2000.
+    pub stability_resamples: usize,
+    /// Family-wise level α of gate (b), (0, 0.2]. Default 0.01.
+    pub alpha: f64,
+    /// Level of the adequacy test, (0, 0.5]. Default 0.05: a wider net than α because naming
+    /// still needs gate (b); tuned with the null-control test.
+    pub adequacy_alpha: f64,
+    /// BH FDR level of flagged cells. Default 0.1 (§5.4).
+    pub fdr_q: f64,
+    /// Correlation of adjacent bands of one day, [0, 0.9]. Default 0.3 (§6.1 noise model).
+    pub band_correlation: f64,
+    /// Model-form floor σ_floor [dB] added in quadrature, [0, 5]. Default 0.3: the surrogate's
+    /// Euler-block bias at the default block fraction (≈ 0.3 dB over 469 days, surrogate tests).
+    pub model_floor_db: f64,
+    /// Cap of accepted effects, 0..=3 (§5.7).
+    pub max_effects: usize,
+    /// Short-list size K, 1..=10 (§5.6 item 5: 3–5).
+    pub shortlist: usize,
+    /// Effects available to be named (the library); default all.
+    pub library: Vec<EffectId>,
+    /// Numerics of the fitting surrogate.
+    pub numerics: Numerics,
+    /// Gate (d): minimum held-out RMS improvement [dB], [0, 5]. CALIBRATION.md proposes 0.5 dB;
+    /// 0.3 dB chosen after the T1 runs (holdout RMS includes the 1.5 dB noise, so a gap cut by
+    /// half moves it by only ~0.3–0.6 dB), together with the 10 % relative floor.
+    pub min_holdout_gain_db: f64,
+    /// Gate (c): ΔBIC must be ≤ this. Default −6.
+    pub max_delta_bic: f64,
+    /// Gate (f): minimum block-bootstrap inclusion. Default 0.8.
+    pub min_inclusion: f64,
+    /// Full-refit spot checks of the linearised bootstrap, 0..=20. Default 2.
+    pub spot_checks: usize,
+    /// Numerical gate threshold on max |ΔL|/σ_tot. Default 0.5 (§5.5).
+    pub numerical_gate_threshold: f64,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        CalibrationOptions {
+            seed: 7,
+            bootstrap_replicates: 499,
+            stability_resamples: 100,
+            alpha: 0.01,
+            adequacy_alpha: 0.05,
+            fdr_q: 0.1,
+            band_correlation: 0.3,
+            model_floor_db: 0.3,
+            max_effects: 3,
+            shortlist: 4,
+            library: EffectId::ALL.to_vec(),
+            numerics: Numerics::default(),
+            min_holdout_gain_db: 0.3,
+            max_delta_bic: -6.0,
+            min_inclusion: 0.8,
+            spot_checks: 2,
+            numerical_gate_threshold: 0.5,
+        }
+    }
+}
+
+fn opt_err(field: &str, v: impl std::fmt::Display, allowed: &str) -> CalibrationError {
+    CalibrationError::InvalidOption {
+        field: field.into(),
+        message: format!("{v} is out of range"),
+        allowed: allowed.into(),
+    }
+}
+
+impl CalibrationOptions {
+    pub fn validate(&self) -> Result<(), CalibrationError> {
+        let r = |field: &str, v: f64, lo: f64, hi: f64, allowed: &str| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(opt_err(field, v, allowed))
+            }
+        };
+        r(
+            "bootstrap_replicates",
+            self.bootstrap_replicates as f64,
+            99.0,
+            20000.0,
+            "99..=20000",
+        )?;
+        r(
+            "stability_resamples",
+            self.stability_resamples as f64,
+            20.0,
+            2000.0,
+            "20..=2000",
+        )?;
+        r("alpha", self.alpha, 1e-6, 0.2, "(0, 0.2]")?;
+        r("adequacy_alpha", self.adequacy_alpha, 1e-6, 0.5, "(0, 0.5]")?;
+        r("fdr_q", self.fdr_q, 1e-6, 0.5, "(0, 0.5]")?;
+        r(
+            "band_correlation",
+            self.band_correlation,
+            0.0,
+            0.9,
+            "[0, 0.9]",
+        )?;
+        r("model_floor_db", self.model_floor_db, 0.0, 5.0, "[0, 5] dB")?;
+        r("max_effects", self.max_effects as f64, 0.0, 3.0, "0..=3")?;
+        r("shortlist", self.shortlist as f64, 1.0, 10.0, "1..=10")?;
+        r(
+            "min_holdout_gain_db",
+            self.min_holdout_gain_db,
+            0.0,
+            5.0,
+            "[0, 5] dB",
+        )?;
+        r(
+            "max_delta_bic",
+            self.max_delta_bic,
+            -100.0,
+            0.0,
+            "[-100, 0]",
+        )?;
+        r("min_inclusion", self.min_inclusion, 0.0, 1.0, "[0, 1]")?;
+        r("spot_checks", self.spot_checks as f64, 0.0, 20.0, "0..=20")?;
+        r(
+            "numerical_gate_threshold",
+            self.numerical_gate_threshold,
+            0.01,
+            10.0,
+            "[0.01, 10]",
+        )?;
+        r(
+            "numerics.max_block_fraction",
+            self.numerics.max_block_fraction,
+            1e-4,
+            1.0,
+            "[1e-4, 1]",
+        )?;
+        r(
+            "numerics.speed_nodes",
+            self.numerics.speed_nodes as f64,
+            3.0,
+            15.0,
+            "3..=15",
+        )?;
+        r(
+            "numerics.band_points",
+            self.numerics.band_points as f64,
+            2.0,
+            32.0,
+            "2..=32",
+        )?;
+        Ok(())
+    }
+}
+
+fn scen_err(field: &str, v: f64, allowed: &str) -> CalibrationError {
+    CalibrationError::Scenario {
+        field: field.into(),
+        message: format!("{v} is out of range"),
+        allowed: allowed.into(),
+    }
+}
+
+/// The surrogate configuration implied by a campaign's scenario (speed and radius; the rest
+/// from the Stockholm reference). Reads `speed_km_h` and `radius_m` / `curve.radius_m` at top
+/// level or under `overrides`.
+pub fn surrogate_config_from_scenario(
+    scenario: &Value,
+) -> Result<SurrogateConfig, CalibrationError> {
+    let mut c = SurrogateConfig::reference();
+    let get = |path: &[&str]| -> Option<f64> {
+        let mut v = scenario;
+        for p in path {
+            v = v.get(*p)?;
+        }
+        v.as_f64()
+    };
+    let speed = get(&["overrides", "speed_km_h"]).or_else(|| get(&["speed_km_h"]));
+    if let Some(s) = speed {
+        if !(5.0..=160.0).contains(&s) {
+            return Err(scen_err("scenario.speed_km_h", s, "5..=160 km/h"));
+        }
+        c.speed_m_s = s / 3.6;
+    }
+    let radius = get(&["overrides", "curve", "radius_m"])
+        .or_else(|| get(&["overrides", "radius_m"]))
+        .or_else(|| get(&["radius_m"]))
+        .or_else(|| get(&["curve", "radius_m"]));
+    if let Some(r) = radius {
+        if !(50.0..=5000.0).contains(&r) {
+            return Err(scen_err("scenario.curve.radius_m", r, "50..=5000 m"));
+        }
+        c.radius_m = r;
+    }
+    Ok(c)
+}
+
+/// Critical value of Δχ² for a 95 % profile interval (χ²₁).
+const CHI2_1_95: f64 = 3.841_458_820_694_124;
+/// z_{0.99} + z_{0.8}: MDE factor (§5.6 item 4).
+const MDE_FACTOR: f64 = 2.326_347_874 + 0.841_621_234;
+
+struct Ctx<'a> {
+    sur: &'a Surrogate,
+    design: &'a Design,
+    opts: &'a CalibrationOptions,
+    evals: usize,
+    fits: usize,
+}
+
+#[derive(Clone)]
+struct Fitted {
+    spec: ModelSpec,
+    fit: FitResult,
+    pred: Vec<f64>,
+    r: Vec<f64>,
+    q: DMatrix<f64>,
+}
+
+impl Fitted {
+    fn npar(&self) -> usize {
+        self.fit.x.len()
+    }
+}
+
+impl Ctx<'_> {
+    fn problem(&self, spec: &ModelSpec) -> Problem<'_> {
+        Problem {
+            surrogate: self.sur,
+            design: self.design,
+            spec: spec.clone(),
+        }
+    }
+
+    fn fit(&mut self, spec: &ModelSpec, x0: &[f64]) -> Fitted {
+        let pr = Problem {
+            surrogate: self.sur,
+            design: self.design,
+            spec: spec.clone(),
+        };
+        let f = pr.fit(x0, 60);
+        self.evals += f.evaluations + 2;
+        self.fits += 1;
+        let pred = pr.predict(&f.x);
+        let r = pr.residual_from_pred(&f.x, &pred);
+        let mut ev = 0;
+        let j = pr.jacobian(&f.x, &pred, &mut ev);
+        self.evals += ev;
+        Fitted {
+            spec: spec.clone(),
+            q: orth_basis(&j),
+            fit: f,
+            pred,
+            r,
+        }
+    }
+
+    fn m(&self) -> usize {
+        self.design.n() + BASE_PRIORS.len()
+    }
+}
+
+/// One candidate signature column at a model.
+#[derive(Clone)]
+struct Column {
+    effect: EffectId,
+    b_norm: f64,
+    bt: Vec<f64>,
+    bt_norm: f64,
+    /// Implied Δφ of the linearised fit and its score S⁺.
+    implied: f64,
+    score: f64,
+}
+
+fn regime_grid(days: &[f64]) -> Vec<f64> {
+    days.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
+    let nb = ctx.design.nb;
+    let base = unpack(&m.spec, nb, &m.fit.x);
+    let mut out = Vec::new();
+    for &e in library {
+        if m.spec.active.contains(&e) {
+            continue;
+        }
+        let spec = e.spec();
+        let onsets: Vec<Option<f64>> = if e == EffectId::WearRegime {
+            regime_grid(&ctx.design.days)
+                .into_iter()
+                .map(Some)
+                .collect()
+        } else {
+            vec![None]
+        };
+        for onset in onsets {
+            let mut p = base.clone();
+            p.effects[e.slot()] = spec.param.null + spec.param.probe;
+            if let Some(d) = onset {
+                p.effects[REGIME_ONSET_SLOT] = d;
+            }
+            let l = ctx.sur.levels(&p, &ctx.design.days);
+            ctx.evals += 1;
+            let diff: Vec<f64> = ctx
+                .design
+                .cells
+                .iter()
+                .zip(&m.pred)
+                .map(|(&(k, b), f0)| (l[k][b] - f0) / spec.param.probe)
+                .collect();
+            let mut b = ctx.design.whiten(&diff);
+            b.extend([0.0; 3]);
+            let bt = project_out(&m.q, &b);
+            let bt_norm = norm(&bt);
+            let t = dot(&bt, &m.r);
+            let implied = if bt_norm > 0.0 {
+                -t / (bt_norm * bt_norm)
+            } else {
+                0.0
+            };
+            let s = if bt_norm > 0.0 {
+                t * t / (bt_norm * bt_norm)
+            } else {
+                0.0
+            };
+            let score = if spec.one_sided && implied <= 0.0 {
+                0.0
+            } else {
+                s
+            };
+            out.push(Column {
+                effect: e,
+                b_norm: norm(&b),
+                bt,
+                bt_norm,
+                implied,
+                score,
+            });
+        }
+    }
+    out
+}
+
+/// Best column per effect (the regime's best onset).
+fn best_per_effect(cols: &[Column]) -> Vec<Column> {
+    let mut out: Vec<Column> = Vec::new();
+    for c in cols {
+        match out.iter_mut().find(|o| o.effect == c.effect) {
+            Some(o) if c.score > o.score => *o = c.clone(),
+            Some(_) => {}
+            None => out.push(c.clone()),
+        }
+    }
+    out
+}
+
+fn cosine(a: &Column, b: &Column) -> f64 {
+    if a.bt_norm == 0.0 || b.bt_norm == 0.0 {
+        0.0
+    } else {
+        (dot(&a.bt, &b.bt) / (a.bt_norm * b.bt_norm)).abs()
+    }
+}
+
+/// Linearised max-T bootstrap and adequacy χ² at a model.
+struct Bootstrap {
+    t_max: Vec<f64>,
+    chi2: Vec<f64>,
+}
+
+fn unit_columns(cols: &[Column]) -> Vec<(Vec<f64>, bool)> {
+    cols.iter()
+        .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+        .map(|c| {
+            (
+                c.bt.iter().map(|v| v / c.bt_norm).collect(),
+                c.effect.spec().one_sided,
+            )
+        })
+        .collect()
+}
+
+fn linear_tmax(units: &[(Vec<f64>, bool)], eps: &[f64]) -> (f64, usize) {
+    let mut best = (0.0, usize::MAX);
+    for (i, (u, one_sided)) in units.iter().enumerate() {
+        let t = dot(u, eps);
+        let s = if *one_sided && t >= 0.0 { 0.0 } else { t * t };
+        if s > best.0 {
+            best = (s, i);
+        }
+    }
+    best
+}
+
+fn bootstrap(ctx: &Ctx, m: &Fitted, units: &[(Vec<f64>, bool)], seed: u64) -> Bootstrap {
+    let mut rng = Normals::new(seed);
+    let bn = ctx.opts.bootstrap_replicates;
+    let mut t_max = Vec::with_capacity(bn);
+    let mut chi2 = Vec::with_capacity(bn);
+    for _ in 0..bn {
+        let eps = rng.vec(ctx.m());
+        t_max.push(linear_tmax(units, &eps).0);
+        let pe = project_out(&m.q, &eps);
+        chi2.push(dot(&pe, &pe));
+    }
+    Bootstrap { t_max, chi2 }
+}
+
+fn p_value(null: &[f64], obs: f64) -> f64 {
+    (1 + null.iter().filter(|&&v| v >= obs).count()) as f64 / (null.len() + 1) as f64
+}
+
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    if s.is_empty() {
+        return f64::INFINITY;
+    }
+    s[((q * s.len() as f64).ceil() as usize).clamp(1, s.len()) - 1]
+}
+
+/// Forward validation: fit on all days but the last, predict the last.
+struct Holdout {
+    rms: f64,
+    lpd: Vec<f64>,
+    /// All band levels at the held-out day from the training-only fit.
+    pred_last: Vec<f64>,
+}
+
+fn holdout(ctx: &mut Ctx, m: &Fitted) -> Option<Holdout> {
+    let nd = ctx.design.days.len();
+    if nd < 3 {
+        return None;
+    }
+    let last = nd - 1;
+    let keep: Vec<usize> = (0..last).collect();
+    let (train, _) = ctx.design.subset_days(&keep);
+    let hold: Vec<usize> = (0..ctx.design.n())
+        .filter(|&i| ctx.design.cells[i].0 == last)
+        .collect();
+    if hold.is_empty() || train.n() < train.nb + 4 {
+        return None;
+    }
+    let pr = Problem {
+        surrogate: ctx.sur,
+        design: &train,
+        spec: m.spec.clone(),
+    };
+    let f = pr.fit(&m.fit.x, 60);
+    ctx.evals += f.evaluations;
+    ctx.fits += 1;
+    let pr_full = ctx.problem(&m.spec);
+    let pred = pr_full.predict(&f.x);
+    let pred_last = pr_full.predict_all(&f.x)[last].clone();
+    ctx.evals += 2;
+    let mut ss = 0.0;
+    let mut lpd = Vec::new();
+    for &i in &hold {
+        let d = pred[i] - ctx.design.y[i];
+        ss += d * d;
+        let s = ctx.design.sigma[i];
+        lpd.push(-0.5 * (d / s).powi(2) - (s * (2.0 * std::f64::consts::PI).sqrt()).ln());
+    }
+    Some(Holdout {
+        rms: (ss / hold.len() as f64).sqrt(),
+        lpd,
+        pred_last,
+    })
+}
+
+fn gap_row(
+    ctx: &Ctx,
+    name: &str,
+    m: &Fitted,
+    flagged_bands: &[usize],
+    hold: Option<&Holdout>,
+) -> GapRow {
+    let d = ctx.design;
+    let n = d.n();
+    let res: Vec<f64> = m.pred.iter().zip(&d.y).map(|(f, y)| y - f).collect();
+    let rms = (res.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
+    let fl: Vec<f64> = (0..n)
+        .filter(|&i| flagged_bands.contains(&d.cells[i].1))
+        .map(|i| res[i])
+        .collect();
+    let z: Vec<f64> = res.iter().zip(&d.sigma).map(|(r, s)| r / s).collect();
+    GapRow {
+        model: name.into(),
+        chi2_red: m.fit.chi2_data / (n as f64 - m.npar() as f64).max(1.0),
+        rms_db_all: rms,
+        rms_db_flagged: if fl.is_empty() {
+            None
+        } else {
+            Some((fl.iter().map(|v| v * v).sum::<f64>() / fl.len() as f64).sqrt())
+        },
+        max_abs_z: z.iter().fold(0.0, |a, v| a.max(v.abs())),
+        cells_abs_z_gt_3: z.iter().filter(|v| v.abs() > 3.0).count(),
+        holdout_rms_db: hold.map(|h| h.rms),
+    }
+}
+
+/// Standardised residual replicates z* of the linearised null at `m`.
+fn z_replicates(ctx: &Ctx, m: &Fitted, seed: u64, count: usize) -> Vec<Vec<f64>> {
+    let mut rng = Normals::new(seed);
+    let n = ctx.design.n();
+    (0..count)
+        .map(|_| {
+            let eps = rng.vec(ctx.m());
+            let pe = project_out(&m.q, &eps);
+            let e = ctx.design.colour(&pe[..n]);
+            e.iter()
+                .zip(&ctx.design.sigma)
+                .map(|(e, s)| e / s)
+                .collect()
+        })
+        .collect()
+}
+
+fn clusters_of(design: &Design, z: &[f64]) -> Vec<(usize, usize, usize, f64)> {
+    // (day, band from, band to, Σ|z|) over runs of adjacent observed bands with |z| > 2.
+    let mut out = Vec::new();
+    let mut i = 0;
+    let n = design.n();
+    while i < n {
+        if z[i].abs() > 2.0 {
+            let (k, b0) = design.cells[i];
+            let mut j = i;
+            let mut sum = z[i].abs();
+            while j + 1 < n
+                && design.cells[j + 1].0 == k
+                && design.cells[j + 1].1 == design.cells[j].1 + 1
+                && z[j + 1].abs() > 2.0
+                && z[j + 1].signum() == z[i].signum()
+            {
+                j += 1;
+                sum += z[j].abs();
+            }
+            out.push((k, b0, design.cells[j].1, sum));
+            i = j + 1;
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+fn change_point_stat(design: &Design, z: &[f64]) -> (f64, usize) {
+    let nd = design.days.len();
+    let mut best = (0.0, 0);
+    for m in 1..nd.saturating_sub(1) {
+        let tm = design.days[m];
+        let mut stat = 0.0;
+        for b in 0..design.nb {
+            let idx: Vec<usize> = (0..design.n())
+                .filter(|&i| design.cells[i].1 == b)
+                .collect();
+            if idx.len() < 3 {
+                continue;
+            }
+            let t: Vec<f64> = idx
+                .iter()
+                .map(|&i| design.days[design.cells[i].0])
+                .collect();
+            let h: Vec<f64> = t.iter().map(|t| (t - tm).max(0.0)).collect();
+            // Project h and z out of span{1, t}.
+            let nn = idx.len() as f64;
+            let tbar = t.iter().sum::<f64>() / nn;
+            let tc: Vec<f64> = t.iter().map(|v| v - tbar).collect();
+            let stt = dot(&tc, &tc).max(1e-12);
+            let proj = |v: &[f64]| -> Vec<f64> {
+                let vbar = v.iter().sum::<f64>() / nn;
+                let slope = dot(&tc, v) / stt;
+                v.iter()
+                    .zip(&tc)
+                    .map(|(v, tc)| v - vbar - slope * tc)
+                    .collect()
+            };
+            let ht = proj(&h);
+            let hh = dot(&ht, &ht);
+            if hh < 1e-12 {
+                continue;
+            }
+            let zb: Vec<f64> = idx.iter().map(|&i| z[i]).collect();
+            stat += dot(&ht, &zb).powi(2) / hh;
+        }
+        if stat > best.0 {
+            best = (stat, m);
+        }
+    }
+    best
+}
+
+fn localise(ctx: &Ctx, m: &Fitted, seed: u64) -> Localisation {
+    let d = ctx.design;
+    let n = d.n();
+    let z: Vec<f64> = (0..n).map(|i| (d.y[i] - m.pred[i]) / d.sigma[i]).collect();
+    let p: Vec<f64> = z
+        .iter()
+        .map(|z| 2.0 * (1.0 - normal_cdf(z.abs())))
+        .collect();
+    let flag = fit::benjamini_hochberg(&p, ctx.opts.fdr_q);
+    let flagged_cells: Vec<[usize; 2]> = (0..n)
+        .filter(|&i| flag[i])
+        .map(|i| [d.cells[i].0, d.cells[i].1])
+        .collect();
+    let mut fb: Vec<usize> = flagged_cells.iter().map(|c| c[1]).collect();
+    fb.sort();
+    fb.dedup();
+    let reps = z_replicates(ctx, m, seed ^ 0x5eed_c1u64, 199);
+    let max_cluster = |zz: &[f64]| clusters_of(d, zz).iter().map(|c| c.3).fold(0.0, f64::max);
+    let null_cl: Vec<f64> = reps.iter().map(|r| max_cluster(r)).collect();
+    let clusters = clusters_of(d, &z)
+        .into_iter()
+        .map(|(k, b0, b1, s)| Cluster {
+            day: d.days[k],
+            band_from_m: ctx.sur.band_centres_m[b0],
+            band_to_m: ctx.sur.band_centres_m[b1],
+            sum_abs_z: s,
+            p_value: p_value(&null_cl, s),
+        })
+        .filter(|c| c.p_value < 0.05)
+        .collect();
+    let (cp_stat, cp_m) = change_point_stat(d, &z);
+    let change_point = if d.days.len() >= 3 && cp_m > 0 {
+        let null_cp: Vec<f64> = reps.iter().map(|r| change_point_stat(d, r).0).collect();
+        let pv = p_value(&null_cp, cp_stat);
+        Some(ChangePoint {
+            after_day: d.days[cp_m],
+            statistic: cp_stat,
+            p_value: pv,
+            significant: pv < 0.05,
+        })
+    } else {
+        None
+    };
+    // Warp decomposition on the growth part (linearised, §5.4 item 4).
+    let p0 = unpack(&m.spec, d.nb, &m.fit.x);
+    let delta: f64 = 0.05;
+    let shifted = |f: f64| {
+        let mut s = ctx.sur.clone();
+        s.band_centres_m = ctx.sur.band_centres_m.iter().map(|l| l * f).collect();
+        s.growth_rate_db_per_day(&p0.base, &p0.effects)
+    };
+    let g0 = ctx.sur.growth_rate_db_per_day(&p0.base, &p0.effects);
+    let gp = shifted(delta.exp());
+    let gm = shifted((-delta).exp());
+    let lref = (ctx.sur.band_centres_m.iter().map(|l| l.ln()).sum::<f64>() / d.nb as f64).exp();
+    let tmax = d.days.last().copied().unwrap_or(1.0).max(1.0);
+    let comps: [(&str, Box<dyn Fn(usize, f64) -> f64>); 6] = [
+        ("level", Box::new(|_, t| t)),
+        (
+            "tilt",
+            Box::new(|b, t| t * (ctx.sur.band_centres_m[b] / lref).log2()),
+        ),
+        (
+            "shift",
+            Box::new(|b, t| t * (gp[b] - gm[b]) / (2.0 * delta)),
+        ),
+        (
+            "width",
+            Box::new(|b, t| t * 0.5 * (gp[b] - 2.0 * g0[b] + gm[b]) / (delta * delta)),
+        ),
+        ("growth", Box::new(|b, t| t * g0[b])),
+        ("curvature", Box::new(|b, t| g0[b] * t * t / tmax)),
+    ];
+    let rr = dot(&m.r, &m.r).max(1e-300);
+    let mut warp = Vec::new();
+    for (name, fnc) in comps.iter() {
+        let v: Vec<f64> = d.cells.iter().map(|&(k, b)| fnc(b, d.days[k])).collect();
+        let mut w = d.whiten(&v);
+        w.extend([0.0; 3]);
+        let wt = project_out(&m.q, &w);
+        let nw = norm(&w);
+        let nwt = norm(&wt);
+        let share = if nwt > 1e-9 * nw.max(1e-300) {
+            dot(&wt, &m.r).powi(2) / (nwt * nwt) / rr
+        } else {
+            0.0
+        };
+        warp.push(WarpShare {
+            component: (*name).into(),
+            share_of_chi2: share,
+            not_absorbed_by_base: if nw > 0.0 { nwt / nw } else { 0.0 },
+        });
+    }
+    let dominant = warp
+        .iter()
+        .max_by(|a, b| a.share_of_chi2.total_cmp(&b.share_of_chi2))
+        .map(|w| w.component.clone())
+        .unwrap_or_default();
+    Localisation {
+        flagged_cells,
+        flagged_bands_m: fb.iter().map(|&b| ctx.sur.band_centres_m[b]).collect(),
+        clusters,
+        change_point,
+        warp,
+        dominant_component: dominant,
+        phase: "not available: the campaign has no registered profiles".into(),
+    }
+}
+
+fn numerical_gate(ctx: &mut Ctx, m: &Fitted, cells: &[usize]) -> NumericalGate {
+    let fine = ctx.sur.with_numerics(ctx.sur.config.numerics.refined());
+    let p = unpack(&m.spec, ctx.design.nb, &m.fit.x);
+    let l = fine.levels(&p, &ctx.design.days);
+    ctx.evals += 1;
+    let mut worst: f64 = 0.0;
+    for &i in cells {
+        let (k, b) = ctx.design.cells[i];
+        worst = worst.max((l[k][b] - m.pred[i]).abs() / ctx.design.sigma[i]);
+    }
+    let n = ctx.sur.config.numerics;
+    let r = n.refined();
+    NumericalGate {
+        max_delta_over_sigma: worst,
+        threshold: ctx.opts.numerical_gate_threshold,
+        passed: worst <= ctx.opts.numerical_gate_threshold,
+        settings_tested: vec![
+            format!(
+                "wear block fraction {} -> {}",
+                n.max_block_fraction, r.max_block_fraction
+            ),
+            format!("speed nodes {} -> {}", n.speed_nodes, r.speed_nodes),
+            format!("band points {} -> {}", n.band_points, r.band_points),
+        ],
+    }
+}
+
+/// A refitted candidate with its evidence.
+struct Candidate {
+    row: EvidenceRow,
+    fitted: Fitted,
+    effect: EffectId,
+    t: f64,
+}
+
+fn add_effect_spec(m: &Fitted, e: EffectId, onset: Option<f64>) -> ModelSpec {
+    let mut s = m.spec.clone();
+    s.active.push(e);
+    if let Some(d) = onset {
+        s.fixed[REGIME_ONSET_SLOT] = d;
+    }
+    s
+}
+
+fn refit_candidate(ctx: &mut Ctx, m: &Fitted, col: &Column) -> (Fitted, Option<f64>) {
+    let e = col.effect;
+    let ps = &e.spec().param;
+    let range = ps.hi - ps.lo;
+    let start = if ps.lo < 0.0 || col.implied > 0.0 {
+        col.implied
+    } else {
+        ps.probe
+    };
+    let start = start.clamp(ps.lo + 0.01 * range, ps.hi - 0.01 * range);
+    let onsets: Vec<Option<f64>> = if e == EffectId::WearRegime {
+        regime_grid(&ctx.design.days)
+            .into_iter()
+            .map(Some)
+            .collect()
+    } else {
+        vec![None]
+    };
+    let mut best: Option<(Fitted, Option<f64>)> = None;
+    for onset in onsets {
+        let spec = add_effect_spec(m, e, onset);
+        let mut x0 = m.fit.x.clone();
+        x0.push(start);
+        let f = ctx.fit(&spec, &x0);
+        if best.as_ref().is_none_or(|b| f.fit.chi2 < b.0.fit.chi2) {
+            best = Some((f, onset));
+        }
+    }
+    best.unwrap_or_else(|| (m.clone(), None))
+}
+
+/// Linearised stability selection with circular block resampling of the alternative fit's
+/// whitened residuals (blocks of 3 adjacent cells within a day).
+fn stability(
+    ctx: &Ctx,
+    m: &Fitted,
+    alt: &Fitted,
+    units: &[(Vec<f64>, bool)],
+    unit_effects: &[EffectId],
+    target: EffectId,
+    partners: &[EffectId],
+    crit: f64,
+    seed: u64,
+) -> f64 {
+    let n = ctx.design.n();
+    let delta: Vec<f64> = {
+        let d: Vec<f64> = alt.pred.iter().zip(&m.pred).map(|(a, b)| a - b).collect();
+        let mut w = ctx.design.whiten(&d);
+        w.extend([0.0; 3]);
+        w
+    };
+    let resid = &alt.r;
+    let days: Vec<Vec<usize>> = (0..ctx.design.days.len())
+        .map(|k| (0..n).filter(|&i| ctx.design.cells[i].0 == k).collect())
+        .collect();
+    let mut rng = Normals::new(seed);
+    let mut hits = 0;
+    let rs = ctx.opts.stability_resamples;
+    for _ in 0..rs {
+        let mut rstar = vec![0.0; ctx.m()];
+        for idx in &days {
+            let len = idx.len();
+            if len == 0 {
+                continue;
+            }
+            let mut pos = 0;
+            while pos < len {
+                let start = rng.below(len);
+                for o in 0..3 {
+                    if pos + o >= len {
+                        break;
+                    }
+                    rstar[idx[pos + o]] = resid[idx[(start + o) % len]];
+                }
+                pos += 3;
+            }
+        }
+        for i in n..ctx.m() {
+            rstar[i] = resid[i];
+        }
+        for i in 0..ctx.m() {
+            rstar[i] -= delta[i];
+        }
+        let (s, which) = linear_tmax(units, &rstar);
+        if which < unit_effects.len()
+            && s >= crit
+            && (unit_effects[which] == target || partners.contains(&unit_effects[which]))
+        {
+            hits += 1;
+        }
+    }
+    hits as f64 / rs as f64
+}
+
+fn profile(ctx: &mut Ctx, m: &Fitted, e: EffectId) -> ([f64; 2], Vec<[f64; 2]>) {
+    let ps = &e.spec().param;
+    let pos = m.spec.active.iter().position(|&a| a == e).unwrap_or(0);
+    let nb = ctx.design.nb;
+    let est = m.fit.x[nb + 3 + pos];
+    let mut spec = m.spec.clone();
+    spec.active.remove(pos);
+    let mut pts = vec![[est, 0.0]];
+    let grid: Vec<f64> = (0..=8)
+        .map(|i| ps.lo + (ps.hi - ps.lo) * i as f64 / 8.0)
+        .filter(|v| (v - est).abs() > 1e-9)
+        .collect();
+    for v in grid {
+        let mut s = spec.clone();
+        s.fixed[e.slot()] = v;
+        let mut x0 = m.fit.x.clone();
+        x0.remove(nb + 3 + pos);
+        let f = ctx.fit(&s, &x0);
+        pts.push([v, (f.fit.chi2 - m.fit.chi2).max(0.0)]);
+    }
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let i0 = pts
+        .iter()
+        .position(|p| p[1] == 0.0 && (p[0] - est).abs() < 1e-12)
+        .unwrap_or(0);
+    let cross = |a: [f64; 2], b: [f64; 2]| {
+        a[0] + (CHI2_1_95 - a[1]) / (b[1] - a[1]).max(1e-12) * (b[0] - a[0])
+    };
+    let mut lo = ps.lo;
+    for i in (0..i0).rev() {
+        if pts[i][1] >= CHI2_1_95 {
+            lo = cross(pts[i + 1], pts[i]);
+            break;
+        }
+    }
+    let mut hi = ps.hi;
+    for i in i0 + 1..pts.len() {
+        if pts[i][1] >= CHI2_1_95 {
+            hi = cross(pts[i - 1], pts[i]);
+            break;
+        }
+    }
+    ([lo, hi], pts)
+}
+
+fn campaign_hash(c: &Campaign) -> String {
+    let text = serde_json::to_string(&c.to_wire()).unwrap_or_default();
+    hex::encode(sha2::Sha256::digest(text.as_bytes()))
+}
+
+fn audit(
+    c: &Campaign,
+    opts: &CalibrationOptions,
+    gate: NumericalGate,
+    evals: usize,
+    fits: usize,
+    spot: Vec<SpotCheck>,
+) -> Audit {
+    Audit {
+        engine_version: crate::engine::ENGINE_VERSION.into(),
+        simulator: "calibration::surrogate (spectral growth surrogate v1; real-engine refits not yet wired)".into(),
+        campaign_sha256: campaign_hash(c),
+        seed: opts.seed,
+        bootstrap_replicates: opts.bootstrap_replicates,
+        stability_resamples: opts.stability_resamples,
+        surrogate_evaluations: evals,
+        fits,
+        spot_checks: spot,
+        numerical_gate: gate,
+        wall_time_s: None,
+        library: opts.library.iter().map(|e| e.name().to_string()).collect(),
+        options: serde_json::to_value(opts).unwrap_or(Value::Null),
+    }
+}
+
+fn check(progress: &mut dyn FnMut(f64) -> bool, f: f64) -> Result<(), CalibrationError> {
+    if progress(f) {
+        Ok(())
+    } else {
+        Err(CalibrationError::Cancelled)
+    }
+}
+
+/// Calibrate the model against a measured campaign (the entry point; issue 7).
+///
+/// `progress` receives the completed fraction in [0, 1] and returns false to cancel.
+pub fn calibrate(
+    campaign: &Campaign,
+    opts: &CalibrationOptions,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<CalibrationReport, CalibrationError> {
+    opts.validate()?;
+    check(progress, 0.0)?;
+    let Some(scenario) = campaign.scenario.as_ref() else {
+        let d = data_only::analyse(
+            &SeriesData::from_campaign(campaign),
+            &DataOnlyOptions {
+                seed: opts.seed,
+                ..Default::default()
+            },
+        );
+        check(progress, 1.0)?;
+        let gate = NumericalGate {
+            max_delta_over_sigma: 0.0,
+            threshold: opts.numerical_gate_threshold,
+            passed: true,
+            settings_tested: vec!["no simulation (data-only)".into()],
+        };
+        return Ok(CalibrationReport {
+            campaign: campaign.name.clone(),
+            verdict: Verdict::Inconclusive {
+                reason: "no scenario given: data-only analysis, no physical effect can be named"
+                    .into(),
+            },
+            summary: format!(
+                "No scenario was given, so only the data-only analysis ran. {}",
+                d.findings.join(" ")
+            ),
+            adequacy_p_baseline: None,
+            adequacy_p_final: None,
+            gap_table: vec![],
+            smooth_discrepancy_share_closed: None,
+            evidence: vec![],
+            screening: vec![],
+            accepted: vec![],
+            backward_check: vec![],
+            base_parameters: vec![],
+            localisation: None,
+            warnings: vec![],
+            data_only: Some(d),
+            figures: None,
+            audit: audit(campaign, opts, gate, 0, 0, vec![]),
+        });
+    };
+    let mut config = surrogate_config_from_scenario(scenario)?;
+    config.numerics = opts.numerics;
+    let mut warnings = Vec::new();
+    // Bands never observed carry no information: leave them out of the model.
+    let kept: Vec<usize> = (0..campaign.band_centres_m.len())
+        .filter(|&b| campaign.levels_db.iter().any(|l| l[b].is_some()))
+        .collect();
+    if kept.len() < campaign.band_centres_m.len() {
+        warnings.push(format!(
+            "{} band(s) never measured were left out",
+            campaign.band_centres_m.len() - kept.len()
+        ));
+    }
+    let sur = Surrogate::new(
+        config,
+        kept.iter().map(|&b| campaign.band_centres_m[b]).collect(),
+    );
+    let mut cells = Vec::new();
+    let mut y = Vec::new();
+    let mut sigma = Vec::new();
+    for k in 0..campaign.days.len() {
+        for (bi, &b) in kept.iter().enumerate() {
+            if let Some(v) = campaign.levels_db[k][b] {
+                cells.push((k, bi));
+                y.push(v);
+                sigma.push(
+                    (campaign.uncertainty_db[k][b].powi(2) + opts.model_floor_db.powi(2)).sqrt(),
+                );
+            }
+        }
+    }
+    let needed = kept.len() + 5;
+    if cells.len() < needed {
+        return Err(CalibrationError::TooFewCells {
+            observed: cells.len(),
+            needed,
+        });
+    }
+    let design = Design::new(
+        campaign.days.clone(),
+        kept.len(),
+        cells,
+        y,
+        sigma,
+        opts.band_correlation,
+    );
+    let n = design.n();
+    let nb = design.nb;
+    let library: Vec<EffectId> = EffectId::ALL
+        .iter()
+        .copied()
+        .filter(|e| opts.library.contains(e))
+        .collect();
+    let mut ctx = Ctx {
+        sur: &sur,
+        design: &design,
+        opts,
+        evals: 0,
+        fits: 0,
+    };
+
+    // 1. Base recalibration (θ and initial levels).
+    let base_spec = ModelSpec {
+        active: vec![],
+        fixed: null_effects(),
+    };
+    let mut x0 = vec![0.0; nb];
+    for (i, &(_, b)) in design.cells.iter().enumerate().rev() {
+        x0[b] = design.y[i];
+    }
+    x0.extend([0.0; 3]);
+    let base = ctx.fit(&base_spec, &x0);
+    if !base.fit.converged {
+        warnings.push(format!(
+            "baseline fit did not converge in {} iterations (χ² {:.2})",
+            base.fit.iterations, base.fit.chi2
+        ));
+    }
+    check(progress, 0.1)?;
+
+    // 2. Localisation and numerical gate.
+    let loc = localise(&ctx, &base, opts.seed ^ 0x10ca);
+    let flagged_bands: Vec<usize> = loc.flagged_cells.iter().map(|c| c[1]).collect();
+    let gate_cells: Vec<usize> = if loc.flagged_cells.is_empty() {
+        (0..n).collect()
+    } else {
+        (0..n)
+            .filter(|&i| {
+                loc.flagged_cells
+                    .iter()
+                    .any(|c| c[0] == design.cells[i].0 && c[1] == design.cells[i].1)
+            })
+            .collect()
+    };
+    let mut gate = numerical_gate(&mut ctx, &base, &gate_cells);
+    check(progress, 0.2)?;
+
+    // 3. Adequacy at baseline.
+    let cols0 = columns(&mut ctx, &base, &library);
+    let units0 = unit_columns(&cols0);
+    let boot0 = bootstrap(&ctx, &base, &units0, opts.seed);
+    let p_adequacy = p_value(&boot0.chi2, base.fit.chi2);
+    let hold_base = holdout(&mut ctx, &base);
+    let hold_base_pred = hold_base.as_ref().map(|h| h.pred_last.clone());
+    let mut gap_table = vec![gap_row(
+        &ctx,
+        "baseline (θ recalibrated)",
+        &base,
+        &flagged_bands,
+        hold_base.as_ref(),
+    )];
+
+    let mut screening = Vec::new();
+    let mut evidence = Vec::new();
+    let mut accepted: Vec<(EffectId, Option<f64>)> = Vec::new();
+    let mut current = base.clone();
+    let mut current_hold = hold_base;
+    let mut spot = Vec::new();
+    let mut ambiguous: Option<(EffectId, EffectId)> = None;
+    let mut last_crit = f64::INFINITY;
+    let mut last_units = units0.clone();
+    let mut last_unit_effects: Vec<EffectId> = cols0
+        .iter()
+        .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+        .map(|c| c.effect)
+        .collect();
+    let adequate = p_adequacy >= opts.adequacy_alpha;
+    let mut last_cols = cols0.clone();
+
+    let heuristic: Vec<EffectId> = match loc.dominant_component.as_str() {
+        "curvature" => vec![EffectId::PlasticFlow, EffectId::WearRegime],
+        "shift" | "width" => vec![
+            EffectId::SpeedSpread,
+            EffectId::ContactPointShift,
+            EffectId::RailPadStiffness,
+        ],
+        "tilt" => vec![EffectId::ContactFilter, EffectId::NonSteadyContact],
+        _ => vec![],
+    };
+
+    let record_screening =
+        |step: usize, cols: &[Column], out: &mut Vec<ScreeningRow>, r: &[f64]| {
+            let best = best_per_effect(cols);
+            let rr = dot(r, r).max(1e-300);
+            for c in &best {
+                let (mut mc, mut with) = (0.0, None);
+                for o in &best {
+                    if o.effect != c.effect {
+                        let v = cosine(c, o);
+                        if v > mc {
+                            mc = v;
+                            with = Some(o.effect.name().to_string());
+                        }
+                    }
+                }
+                let ps = &c.effect.spec().param;
+                let extent = (ps.hi - ps.null).abs().max((ps.lo - ps.null).abs());
+                let mde = if c.bt_norm > 0.0 {
+                    MDE_FACTOR / c.bt_norm
+                } else {
+                    f64::INFINITY
+                };
+                out.push(ScreeningRow {
+                    effect: c.effect.name().into(),
+                    step,
+                    score: c.score,
+                    explained_fraction: c.score / rr,
+                    absorption_ratio: c.bt_norm / c.b_norm.max(1e-300),
+                    identifiable: c.bt_norm / c.b_norm.max(1e-300) >= 0.2,
+                    mde,
+                    detectable: mde < extent,
+                    implied_delta: c.implied,
+                    max_collinearity: mc,
+                    most_collinear_with: with,
+                });
+            }
+        };
+
+    record_screening(1, &cols0, &mut screening, &base.r);
+    if !adequate && gate.passed {
+        for step in 1..=opts.max_effects {
+            let cols = if step == 1 {
+                cols0.clone()
+            } else {
+                columns(&mut ctx, &current, &library)
+            };
+            if step > 1 {
+                record_screening(step, &cols, &mut screening, &current.r);
+            }
+            let units = unit_columns(&cols);
+            let unit_effects: Vec<EffectId> = cols
+                .iter()
+                .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+                .map(|c| c.effect)
+                .collect();
+            let boot = if step == 1 {
+                bootstrap(&ctx, &current, &units, opts.seed)
+            } else {
+                bootstrap(
+                    &ctx,
+                    &current,
+                    &units,
+                    opts.seed.wrapping_add(step as u64 * 7919),
+                )
+            };
+            let crit = quantile(&boot.t_max, 1.0 - opts.alpha);
+            let best = best_per_effect(&cols);
+            let mut order: Vec<&Column> = best
+                .iter()
+                .filter(|c| c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+                .collect();
+            order.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.effect.cmp(&b.effect)));
+            let mut short: Vec<&Column> = order.iter().take(opts.shortlist).copied().collect();
+            if step == 1 {
+                for h in &heuristic {
+                    if let Some(c) = order.iter().find(|c| c.effect == *h)
+                        && !short.iter().any(|s| s.effect == *h)
+                    {
+                        short.push(c);
+                    }
+                }
+            }
+            // Full-refit spot checks of the linearised bootstrap (first step only).
+            if step == 1 && opts.spot_checks > 0 {
+                let mut rng = Normals::new(opts.seed ^ 0x5b07);
+                for rep in 0..opts.spot_checks {
+                    let mut eps = rng.vec(ctx.m());
+                    for v in eps.iter_mut().skip(n) {
+                        *v = 0.0;
+                    }
+                    let lin = linear_tmax(&units, &eps).0;
+                    let noise = design.colour(&eps[..n]);
+                    let mut d2 = design.clone();
+                    for i in 0..n {
+                        d2.y[i] = current.pred[i] + noise[i];
+                    }
+                    let mut c2 = Ctx {
+                        sur: &sur,
+                        design: &d2,
+                        opts,
+                        evals: 0,
+                        fits: 0,
+                    };
+                    let m2 = c2.fit(&current.spec, &current.fit.x);
+                    let cols2 = best_per_effect(&columns(&mut c2, &m2, &library));
+                    let mut ord2: Vec<&Column> = cols2
+                        .iter()
+                        .filter(|c| c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+                        .collect();
+                    ord2.sort_by(|a, b| b.score.total_cmp(&a.score));
+                    let mut tfull: f64 = 0.0;
+                    for c in ord2.iter().take(opts.shortlist) {
+                        let (f, _) = refit_candidate(&mut c2, &m2, c);
+                        tfull = tfull.max(m2.fit.chi2 - f.fit.chi2);
+                    }
+                    ctx.evals += c2.evals;
+                    ctx.fits += c2.fits;
+                    spot.push(SpotCheck {
+                        replicate: rep,
+                        linearised_t_max: lin,
+                        full_refit_t_max: tfull,
+                    });
+                }
+            }
+            let mut cands: Vec<Candidate> = Vec::new();
+            for col in short {
+                let (f, onset) = refit_candidate(&mut ctx, &current, col);
+                let e = col.effect;
+                let q = if e == EffectId::WearRegime { 2 } else { 1 };
+                let t = (current.fit.chi2 - f.fit.chi2).max(0.0);
+                let pfw = p_value(&boot.t_max, t);
+                let ptot = f.npar() as f64;
+                let dbic = -t + q as f64 * (n as f64).ln();
+                let aicc = |k: f64| 2.0 * k + 2.0 * k * (k + 1.0) / (n as f64 - k - 1.0).max(1.0);
+                let daicc = -t + aicc(ptot) - aicc(ptot - q as f64);
+                let h = holdout(&mut ctx, &f);
+                let (dr, de, dse, fwd_ok) = match (&current_hold, &h) {
+                    (Some(h0), Some(h1)) => {
+                        let dr = h0.rms - h1.rms;
+                        let diffs: Vec<f64> =
+                            h1.lpd.iter().zip(&h0.lpd).map(|(a, b)| a - b).collect();
+                        let de: f64 = diffs.iter().sum();
+                        let mean = de / diffs.len() as f64;
+                        let var = diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+                            / (diffs.len().max(2) - 1) as f64;
+                        let se = (var * diffs.len() as f64).sqrt();
+                        (
+                            Some(dr),
+                            Some(de),
+                            Some(se),
+                            dr >= opts.min_holdout_gain_db.max(0.1 * h0.rms) && de > 2.0 * se,
+                        )
+                    }
+                    _ => (None, None, None, false),
+                };
+                let ps = &e.spec().param;
+                let est = f.fit.x[nb + 3 + f.spec.active.len() - 1];
+                let range = ps.hi - ps.lo;
+                let pinned = est >= ps.hi - 0.01 * range || est <= ps.lo + 0.01 * range;
+                let plausible = !pinned && t > CHI2_1_95;
+                let partners: Vec<EffectId> = best
+                    .iter()
+                    .filter(|o| o.effect != e && cosine(col, o) > 0.95)
+                    .map(|o| o.effect)
+                    .collect();
+                let incl = stability(
+                    &ctx,
+                    &current,
+                    &f,
+                    &units,
+                    &unit_effects,
+                    e,
+                    &partners,
+                    crit,
+                    opts.seed ^ (e.slot() as u64 + 1) * 104_729 ^ step as u64,
+                );
+                let mc = best
+                    .iter()
+                    .filter(|o| o.effect != e)
+                    .map(|o| cosine(col, o))
+                    .fold(0.0, f64::max);
+                let gates = Gates {
+                    numerical: gate.passed,
+                    familywise_p: pfw < opts.alpha,
+                    delta_bic: dbic <= opts.max_delta_bic,
+                    forward_validation: fwd_ok,
+                    plausible,
+                    stability: incl >= opts.min_inclusion,
+                };
+                let row = EvidenceRow {
+                    effect: e.name().into(),
+                    step,
+                    q,
+                    estimate: est,
+                    onset_day: onset,
+                    profile_ci95: None,
+                    delta_loglik: t / 2.0,
+                    delta_aicc: daicc,
+                    delta_bic: dbic,
+                    familywise_p: pfw,
+                    holdout_delta_rms_db: dr,
+                    delta_elpd: de,
+                    delta_elpd_se: dse,
+                    absorption_ratio: col.bt_norm / col.b_norm.max(1e-300),
+                    max_collinearity: mc,
+                    bootstrap_inclusion: incl,
+                    gates,
+                    accepted: false,
+                    fit_converged: f.fit.converged,
+                };
+                cands.push(Candidate {
+                    row,
+                    fitted: f,
+                    effect: e,
+                    t,
+                });
+            }
+            let mut passing: Vec<usize> = (0..cands.len())
+                .filter(|&i| cands[i].row.gates.all())
+                .collect();
+            passing.sort_by(|&a, &b| cands[b].t.total_cmp(&cands[a].t));
+            last_crit = crit;
+            last_units = units.clone();
+            last_unit_effects = unit_effects.clone();
+            last_cols = cols.clone();
+            let Some(&win) = passing.first() else {
+                evidence.extend(cands.into_iter().map(|c| c.row));
+                break;
+            };
+            if passing.len() >= 2 && cands[win].t - cands[passing[1]].t < 2.0 {
+                ambiguous = Some((cands[win].effect, cands[passing[1]].effect));
+                evidence.extend(cands.into_iter().map(|c| c.row));
+                break;
+            }
+            cands[win].row.accepted = true;
+            let e = cands[win].effect;
+            let onset = cands[win].row.onset_day;
+            current = cands[win].fitted.clone();
+            current_hold = holdout(&mut ctx, &current);
+            accepted.push((e, onset));
+            gap_table.push(gap_row(
+                &ctx,
+                &format!("+ {} ({})", e.name(), e.spec().param.name),
+                &current,
+                &flagged_bands,
+                current_hold.as_ref(),
+            ));
+            evidence.extend(cands.into_iter().map(|c| c.row));
+            check(
+                progress,
+                0.2 + 0.6 * step as f64 / opts.max_effects.max(1) as f64,
+            )?;
+            let cols_now = columns(&mut ctx, &current, &library);
+            let p_now = p_value(
+                &bootstrap(&ctx, &current, &unit_columns(&cols_now), opts.seed ^ 0xade9).chi2,
+                current.fit.chi2,
+            );
+            if p_now >= opts.adequacy_alpha {
+                break;
+            }
+        }
+    }
+    check(progress, 0.85)?;
+
+    // Backward check.
+    let mut backward = Vec::new();
+    if accepted.len() >= 2 {
+        for &(e, _) in accepted.clone().iter() {
+            let pos = current
+                .spec
+                .active
+                .iter()
+                .position(|&a| a == e)
+                .unwrap_or(0);
+            let mut spec = current.spec.clone();
+            spec.active.remove(pos);
+            let mut x0 = current.fit.x.clone();
+            x0.remove(nb + 3 + pos);
+            let f = ctx.fit(&spec, &x0);
+            let t = (f.fit.chi2 - current.fit.chi2).max(0.0);
+            let q = if e == EffectId::WearRegime { 2.0 } else { 1.0 };
+            let ok = t >= last_crit.min(f64::MAX) && -t + q * (n as f64).ln() <= opts.max_delta_bic;
+            backward.push(format!(
+                "drop {}: Δχ² = {:.1} (critical {:.1}), ΔBIC = {:.1} → {}",
+                e.name(),
+                t,
+                last_crit,
+                -t + q * (n as f64).ln(),
+                if ok { "kept" } else { "removed" }
+            ));
+            if !ok {
+                accepted.retain(|a| a.0 != e);
+                current = f;
+                current_hold = holdout(&mut ctx, &current);
+            }
+        }
+    }
+    let _ = (&last_units, &last_unit_effects);
+
+    // Profiles of accepted effects.
+    let mut accepted_rows = Vec::new();
+    for &(e, onset) in &accepted {
+        let (ci, pts) = profile(&mut ctx, &current, e);
+        let pos = current
+            .spec
+            .active
+            .iter()
+            .position(|&a| a == e)
+            .unwrap_or(0);
+        let ps = &e.spec().param;
+        accepted_rows.push(AcceptedEffect {
+            effect: e.name().into(),
+            parameter: ps.name.into(),
+            unit: ps.unit.into(),
+            estimate: current.fit.x[nb + 3 + pos],
+            onset_day: onset,
+            profile_ci95: ci,
+            profile: pts,
+        });
+        for ev in evidence.iter_mut() {
+            if ev.accepted && ev.effect == e.name() {
+                ev.profile_ci95 = Some(ci);
+            }
+        }
+    }
+    check(progress, 0.95)?;
+
+    // Final adequacy and numerical gate at the final model.
+    let final_cols = columns(&mut ctx, &current, &library);
+    let boot_f = bootstrap(
+        &ctx,
+        &current,
+        &unit_columns(&final_cols),
+        opts.seed ^ 0xf1a1,
+    );
+    let p_final = p_value(&boot_f.chi2, current.fit.chi2);
+    if !accepted.is_empty() {
+        let g2 = numerical_gate(&mut ctx, &current, &gate_cells);
+        if g2.max_delta_over_sigma > gate.max_delta_over_sigma {
+            gate = g2;
+        }
+    }
+
+    // Smooth discrepancy (per-band growth and curvature terms, linearised at baseline).
+    let smooth_share = {
+        let m = ctx.m();
+        let mut cols_m = DMatrix::<f64>::zeros(m, base.q.ncols() + 2 * nb);
+        cols_m
+            .view_mut((0, 0), (m, base.q.ncols()))
+            .copy_from(&base.q);
+        let tmax = design.days.last().copied().unwrap_or(1.0).max(1.0);
+        for b in 0..nb {
+            for (pw, off) in [(1, 0), (2, nb)] {
+                let v: Vec<f64> = design
+                    .cells
+                    .iter()
+                    .map(|&(k, bb)| {
+                        if bb == b {
+                            (design.days[k] / tmax).powi(pw)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                let w = design.whiten(&v);
+                for i in 0..n {
+                    cols_m[(i, base.q.ncols() + off + b)] = w[i];
+                }
+            }
+        }
+        let qs = orth_basis(&cols_m);
+        let rs = project_out(&qs, &base.r);
+        let gain = base.fit.chi2 - dot(&rs, &rs);
+        if accepted.is_empty() || gain <= 0.0 {
+            None
+        } else {
+            Some(((base.fit.chi2 - current.fit.chi2) / gain).clamp(0.0, 10.0))
+        }
+    };
+
+    // Verdict.
+    let rr = dot(&current.r, &current.r).max(1e-300);
+    let mut nearest: Vec<NearestSignature> = {
+        // Against the full catalogue (including effects left out of the library).
+        let all = best_per_effect(&columns(&mut ctx, &current, &EffectId::ALL));
+        all.iter()
+            .filter(|c| c.bt_norm > 0.0)
+            .map(|c| NearestSignature {
+                effect: c.effect.name().into(),
+                cosine: (dot(&c.bt, &current.r) / (c.bt_norm * rr.sqrt())).abs(),
+            })
+            .collect()
+    };
+    nearest.sort_by(|a, b| b.cosine.total_cmp(&a.cosine));
+    nearest.truncate(3);
+    let _ = &last_cols;
+    let any_detectable = screening
+        .iter()
+        .any(|s| s.step == 1 && s.identifiable && s.detectable);
+    let names: Vec<String> = accepted.iter().map(|a| a.0.name().to_string()).collect();
+    let verdict = if !gate.passed {
+        Verdict::NumericalSensitivity {
+            unstable_settings: gate.settings_tested.clone(),
+        }
+    } else if adequate {
+        Verdict::NoDiscrepancy
+    } else if let Some((a, b)) = ambiguous {
+        Verdict::Ambiguous {
+            candidates: {
+                let mut v = names.clone();
+                v.push(a.name().into());
+                v.push(b.name().into());
+                v
+            },
+            discriminating_measurement: format!(
+                "{} vs {}: {}; {}",
+                a.name(),
+                b.name(),
+                a.spec().discriminator,
+                b.spec().discriminator
+            ),
+        }
+    } else if !accepted.is_empty() {
+        if p_final >= opts.adequacy_alpha {
+            Verdict::Explained {
+                effects: names.clone(),
+            }
+        } else {
+            let l2 = localise(&ctx, &current, opts.seed ^ 0x2222);
+            Verdict::PartiallyExplained {
+                effects: names.clone(),
+                residual_signature: format!(
+                    "remaining misfit dominated by {} (χ² adequacy p = {:.3})",
+                    l2.dominant_component, p_final
+                ),
+            }
+        }
+    } else if any_detectable {
+        Verdict::Unexplained {
+            nearest_signatures: nearest.clone(),
+        }
+    } else {
+        Verdict::Inconclusive { reason: "no library effect is detectable within its plausible range with these data (MDE above range)".into() }
+    };
+
+    let base_x = &base.fit.x;
+    let fin_x = &current.fit.x;
+    let base_parameters: Vec<BaseParamRow> = BASE_PRIORS
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let fv = fin_x[nb + i];
+            let drift = (fv - p.mean).abs() > 1.96 * p.sd;
+            BaseParamRow {
+                name: p.name.into(),
+                prior_mean: p.mean,
+                prior_sd: p.sd,
+                baseline: base_x[nb + i],
+                final_value: fv,
+                drift_warning: drift,
+            }
+        })
+        .collect();
+    for b in &base_parameters {
+        if b.drift_warning {
+            warnings.push(format!("base parameter {} moved outside its prior 95 % band ({:.2}); possible compensation", b.name, b.final_value));
+        }
+    }
+
+    let g0 = &gap_table[0];
+    let gl = gap_table.last().unwrap_or(g0);
+    let summary = match &verdict {
+        Verdict::NoDiscrepancy => format!(
+            "After recalibrating the base parameters, the model agrees with the measurements within their uncertainty (χ²_red {:.2}, adequacy p = {:.3}); no missing effect is needed.",
+            g0.chi2_red, p_adequacy
+        ),
+        Verdict::Explained { effects } => format!(
+            "The recalibrated baseline disagreed with the measurements (χ²_red {:.2}, RMS gap {:.2} dB, adequacy p = {:.3}). Adding {} passes every acceptance gate and closes the gap (χ²_red {:.2}, RMS {:.2} dB; held-out RMS {} → {} dB).",
+            g0.chi2_red,
+            g0.rms_db_all,
+            p_adequacy,
+            effects.join(" and "),
+            gl.chi2_red,
+            gl.rms_db_all,
+            of(g0.holdout_rms_db, 2),
+            of(gl.holdout_rms_db, 2)
+        ),
+        Verdict::PartiallyExplained {
+            effects,
+            residual_signature,
+        } => format!(
+            "The baseline disagreed (χ²_red {:.2}). {} passed the gates and reduced the gap (χ²_red {:.2}), but a residual remains: {}.",
+            g0.chi2_red,
+            effects.join(" and "),
+            gl.chi2_red,
+            residual_signature
+        ),
+        Verdict::Ambiguous {
+            candidates,
+            discriminating_measurement,
+        } => format!(
+            "The baseline disagreed (χ²_red {:.2}). Several effects explain it about equally well ({}); these data cannot separate them. Measurement that would: {}.",
+            g0.chi2_red,
+            candidates.join(" | "),
+            discriminating_measurement
+        ),
+        Verdict::Unexplained { nearest_signatures } => format!(
+            "The baseline disagrees with the measurements (χ²_red {:.2}, adequacy p = {:.3}), but no library effect passes the acceptance gates. Nearest library signatures: {}.",
+            g0.chi2_red,
+            p_adequacy,
+            nearest_signatures
+                .iter()
+                .map(|s| format!("{} (cos {:.2})", s.effect, s.cosine))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Verdict::Inconclusive { reason } => format!("The data cannot tell: {reason}."),
+        Verdict::NumericalSensitivity { .. } => format!(
+            "The simulated levels change by up to {:.2} σ when the numerics are refined; no physics is blamed until the numerics are fixed.",
+            gate.max_delta_over_sigma
+        ),
+    };
+
+    let to_matrix = |pred: &Vec<Vec<f64>>| -> Vec<Vec<f64>> { pred.clone() };
+    let base_all = ctx.problem(&base.spec).predict_all(&base.fit.x);
+    let fin_all = ctx.problem(&current.spec).predict_all(&current.fit.x);
+    let nd = design.days.len();
+    let mut obs = vec![vec![None; nb]; nd];
+    let mut sig = vec![vec![f64::NAN; nb]; nd];
+    let mut zb = vec![vec![None; nb]; nd];
+    for (i, &(k, b)) in design.cells.iter().enumerate() {
+        obs[k][b] = Some(design.y[i]);
+        sig[k][b] = design.sigma[i];
+        zb[k][b] = Some((design.y[i] - base.pred[i]) / design.sigma[i]);
+    }
+    let figures = FigureData {
+        band_centres_m: sur.band_centres_m.clone(),
+        days: design.days.clone(),
+        observed_db: obs,
+        sigma_db: sig,
+        baseline_db: to_matrix(&base_all),
+        final_db: to_matrix(&fin_all),
+        z_baseline: zb,
+        holdout_baseline_db: hold_base_pred,
+        holdout_final_db: current_hold.as_ref().map(|h| h.pred_last.clone()),
+    };
+    let aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, spot);
+    check(progress, 1.0)?;
+    let _ = pack;
+    Ok(CalibrationReport {
+        campaign: campaign.name.clone(),
+        verdict,
+        summary,
+        adequacy_p_baseline: Some(p_adequacy),
+        adequacy_p_final: Some(p_final),
+        gap_table,
+        smooth_discrepancy_share_closed: smooth_share,
+        evidence,
+        screening,
+        accepted: accepted_rows,
+        backward_check: backward,
+        base_parameters,
+        localisation: Some(loc),
+        warnings,
+        data_only: None,
+        figures: Some(figures),
+        audit: aud,
+    })
+}

@@ -1,0 +1,171 @@
+//! Statistical self-test of the workflow on synthetic campaigns (CALIBRATION.md §6.2): detection
+//! rate per effect, false-positive rate with no effect hidden, mis-set base parameters, pairs,
+//! out-of-library effects. Used by the `calibration_*` tests at CI size and by
+//! `corrugation calibrate --selftest` at full size.
+//!
+//! Owns: trial bookkeeping. Must not: do IO or print (the CLI prints the summary).
+
+use serde::Serialize;
+
+use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, generate};
+use super::pipeline::{CalibrationError, CalibrationOptions, calibrate};
+use super::report::CalibrationReport;
+use super::surrogate::{BaseParams, EffectId, Extras};
+
+/// One calibrated synthetic campaign.
+#[derive(Debug, Clone, Serialize)]
+pub struct Trial {
+    pub verdict: String,
+    pub named: Vec<String>,
+    /// RMS of (held-out prediction − noise-free truth) at the last day [dB], baseline and final.
+    pub holdout_gap_baseline_db: Option<f64>,
+    pub holdout_gap_final_db: Option<f64>,
+}
+
+fn rms_vs(pred: &Option<Vec<f64>>, truth: &[f64]) -> Option<f64> {
+    pred.as_ref().map(|p| {
+        (p.iter()
+            .zip(truth)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / p.len().max(1) as f64)
+            .sqrt()
+    })
+}
+
+/// Generate and calibrate one campaign.
+pub fn run_trial(
+    spec: &GenerateSpec,
+    opts: &CalibrationOptions,
+) -> Result<(Trial, CalibrationReport, GeneratedTruth), CalibrationError> {
+    let (campaign, truth) = generate(spec)?;
+    let report = calibrate(&campaign, opts, &mut |_| true)?;
+    let last = truth
+        .noise_free_levels_db
+        .last()
+        .cloned()
+        .unwrap_or_default();
+    let fig = report.figures.as_ref();
+    let trial = Trial {
+        verdict: report.verdict.label().into(),
+        named: report.verdict.named_effects(),
+        holdout_gap_baseline_db: fig.and_then(|f| rms_vs(&f.holdout_baseline_db, &last)),
+        holdout_gap_final_db: fig.and_then(|f| rms_vs(&f.holdout_final_db, &last)),
+    };
+    Ok((trial, report, truth))
+}
+
+/// A scenario of the matrix: what is hidden and what the library holds.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub id: String,
+    pub hidden: Vec<HiddenEffect>,
+    pub extras: Extras,
+    pub base: Option<BaseParams>,
+    pub library: Vec<EffectId>,
+    /// Effects a correct answer names (empty: none may be named).
+    pub expect: Vec<EffectId>,
+    pub sigma_db: f64,
+}
+
+impl Scenario {
+    pub fn single(e: EffectId, strength_mde: f64) -> Scenario {
+        Scenario {
+            id: format!("T1 {}", e.name()),
+            hidden: vec![HiddenEffect {
+                effect: e,
+                value: None,
+                strength_mde: Some(strength_mde),
+                onset_day: None,
+            }],
+            extras: Extras::default(),
+            base: None,
+            library: EffectId::ALL.to_vec(),
+            expect: vec![e],
+            sigma_db: 1.5,
+        }
+    }
+    pub fn null() -> Scenario {
+        Scenario {
+            id: "T2 null".into(),
+            hidden: vec![],
+            extras: Extras::default(),
+            base: None,
+            library: EffectId::ALL.to_vec(),
+            expect: vec![],
+            sigma_db: 1.5,
+        }
+    }
+}
+
+/// Aggregate over seeds of one scenario.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioStats {
+    pub id: String,
+    pub runs: usize,
+    /// Runs whose first named effect is an expected one (top-1) — or, with nothing expected,
+    /// runs naming nothing.
+    pub correct: usize,
+    /// Runs naming an effect that is not expected.
+    pub wrong: usize,
+    pub verdicts: Vec<(String, usize)>,
+    pub median_gap_ratio: Option<f64>,
+}
+
+/// Run a scenario over `seeds`.
+pub fn run_scenario(
+    sc: &Scenario,
+    seeds: std::ops::Range<u64>,
+    opts: &CalibrationOptions,
+) -> Result<ScenarioStats, CalibrationError> {
+    let mut st = ScenarioStats {
+        id: sc.id.clone(),
+        runs: 0,
+        correct: 0,
+        wrong: 0,
+        verdicts: vec![],
+        median_gap_ratio: None,
+    };
+    let mut ratios = Vec::new();
+    for seed in seeds {
+        let mut spec = GenerateSpec::new(&format!("{} seed {seed}", sc.id), 1000 + seed);
+        spec.hidden = sc.hidden.clone();
+        spec.extras = sc.extras;
+        spec.base = sc.base;
+        spec.noise.sigma_db = sc.sigma_db;
+        let mut o = opts.clone();
+        o.library = sc.library.clone();
+        o.seed = opts.seed.wrapping_add(seed);
+        let (t, _, _) = run_trial(&spec, &o)?;
+        st.runs += 1;
+        let named: Vec<EffectId> = t
+            .named
+            .iter()
+            .filter_map(|n| EffectId::from_name(n))
+            .collect();
+        if sc.expect.is_empty() {
+            if named.is_empty() {
+                st.correct += 1;
+            }
+        } else if named.first().is_some_and(|e| sc.expect.contains(e)) {
+            st.correct += 1;
+        }
+        if named.iter().any(|e| !sc.expect.contains(e)) {
+            st.wrong += 1;
+        }
+        match st.verdicts.iter_mut().find(|v| v.0 == t.verdict) {
+            Some(v) => v.1 += 1,
+            None => st.verdicts.push((t.verdict.clone(), 1)),
+        }
+        if let (Some(b), Some(f)) = (t.holdout_gap_baseline_db, t.holdout_gap_final_db)
+            && b > 0.0
+        {
+            ratios.push(f / b);
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    if !ratios.is_empty() {
+        st.median_gap_ratio = Some(ratios[ratios.len() / 2]);
+    }
+    Ok(st)
+}
