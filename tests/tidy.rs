@@ -40,7 +40,9 @@ fn pure_modules_do_no_io() {
         rust_files(&root.join(module), &mut files);
         for f in files {
             let text = std::fs::read_to_string(&f).expect("read");
-            for (n, line) in text.lines().enumerate() {
+            // Unit tests at the end of a file (after `#[cfg(test)]`) may print what they measure.
+            let body = text.split("#[cfg(test)]").next().unwrap_or("");
+            for (n, line) in body.lines().enumerate() {
                 let code = line.split("//").next().unwrap_or("");
                 for word in forbidden {
                     if code.contains(word) {
