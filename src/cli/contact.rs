@@ -1,5 +1,20 @@
-//! `corrugation contact CASE.json` (issue 2).
-use std::{path::PathBuf, process::ExitCode};
+//! `corrugation contact CASE.json` (issue 2) and `corrugation bench contact`.
+//!
+//! Parses one contact case (DESIGN.md §8; unknown fields rejected), runs the chosen solver
+//! from `engine::contact`, prints one JSON result. SI units throughout.
+
+use std::{path::PathBuf, process::ExitCode, time::Instant};
+
+use anyhow::{Context, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::engine::contact::fastsim::{self, FastsimOptions, TractionBound};
+use crate::engine::contact::grid::Grid;
+use crate::engine::contact::hertz::HertzContact;
+use crate::engine::contact::normal::{Load, NormalSolver};
+use crate::engine::contact::tangential::{RollingState, TangentialSolution, TangentialSolver};
+use crate::engine::contact::wear::{WearCoefficient, WearLaw, WearMap, archard_depth};
+use crate::engine::contact::{Creepage, Friction, Material, polach};
 
 #[derive(Debug, clap::Args)]
 pub struct ContactArgs {
@@ -7,10 +22,496 @@ pub struct ContactArgs {
     pub case: PathBuf,
 }
 
-pub fn run(_args: ContactArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("`contact` is not built yet (issue 2)")
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+enum GeometryIn {
+    Ellipse { a_m: f64, b_m: f64 },
+    Curvatures { a1_per_m: f64, b1_per_m: f64 },
 }
 
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialIn {
+    shear_modulus_pa: f64,
+    poisson: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct CreepageIn {
+    longitudinal: f64,
+    lateral: f64,
+    spin_per_m: f64,
+}
+
+impl From<CreepageIn> for Creepage {
+    fn from(c: CreepageIn) -> Self {
+        Creepage {
+            longitudinal: c.longitudinal,
+            lateral: c.lateral,
+            spin_per_m: c.spin_per_m,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum FrictionIn {
+    Constant(f64),
+    Polach(PolachFrictionIn),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolachFrictionIn {
+    mu_static: f64,
+    a_ratio: f64,
+    b_s_per_m: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+enum SolverIn {
+    Hertz,
+    ExactSteady,
+    Fastsim,
+    Polach,
+    Transient,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridIn {
+    nx: usize,
+    ny: usize,
+    /// Half-extent of the grid over the Hertz semi-axes (default 1.1, CONTACT's SCALE).
+    #[serde(default)]
+    scale: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StepIn {
+    creepage: CreepageIn,
+    shift_m: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WearIn {
+    /// Constant Archard k, or absent when `map` is given.
+    #[serde(default)]
+    k: Option<f64>,
+    /// "jendel-2002".
+    #[serde(default)]
+    map: Option<String>,
+    hardness_pa: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseIn {
+    geometry: GeometryIn,
+    material: MaterialIn,
+    #[serde(default)]
+    normal_force_n: Option<f64>,
+    #[serde(default)]
+    approach_m: Option<f64>,
+    #[serde(default)]
+    creepage: Option<CreepageIn>,
+    #[serde(default)]
+    friction: Option<FrictionIn>,
+    solver: SolverIn,
+    #[serde(default)]
+    grid: Option<GridIn>,
+    /// Rolling speed [m/s]; slip velocities, falling friction and wear scale with it. When
+    /// absent, 1 m/s is used and reported (slip velocities are then per unit speed).
+    #[serde(default)]
+    speed_m_s: Option<f64>,
+    /// FASTSIM traction bound: "elliptic" (default) or "parabolic".
+    #[serde(default)]
+    bound: Option<String>,
+    #[serde(default)]
+    steps: Option<Vec<StepIn>>,
+    #[serde(default)]
+    wear: Option<WearIn>,
+}
+
+#[derive(Debug, Serialize, Default)]
+struct ContactOut {
+    solver: String,
+    normal_force_n: f64,
+    approach_m: f64,
+    p_max_pa: f64,
+    a_m: f64,
+    b_m: f64,
+    speed_m_s: f64,
+    fx_n: Option<f64>,
+    fy_n: Option<f64>,
+    mz_nm: Option<f64>,
+    slip_fraction: Option<f64>,
+    frictional_power_w: Option<f64>,
+    /// Worn volume per metre rolled [m³/m].
+    worn_volume_per_m_m3_per_m: Option<f64>,
+    /// Largest wear depth worn into the rail by one passage of this contact [m].
+    wear_depth_per_passage_m: Option<f64>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    steps: Vec<StepOut>,
+}
+
+#[derive(Debug, Serialize)]
+struct StepOut {
+    fx_n: f64,
+    fy_n: f64,
+    mz_nm: f64,
+    slip_fraction: f64,
+    frictional_power_w: f64,
+    /// Wear depth of this step summed over the grid times element area [m³].
+    worn_volume_m3: Option<f64>,
+}
+
+fn friction_of(f: &Option<FrictionIn>) -> anyhow::Result<Friction> {
+    let f = match f {
+        None => bail!("`friction` is required for a tangential solver"),
+        Some(FrictionIn::Constant(mu)) => Friction::Constant(*mu),
+        Some(FrictionIn::Polach(p)) => Friction::PolachExponential {
+            mu_static: p.mu_static,
+            a_ratio: p.a_ratio,
+            b_s_per_m: p.b_s_per_m,
+        },
+    };
+    f.validate()?;
+    Ok(f)
+}
+
+fn wear_law_of(w: &Option<WearIn>) -> anyhow::Result<Option<WearLaw>> {
+    let Some(w) = w else { return Ok(None) };
+    let coefficient = match (&w.k, w.map.as_deref()) {
+        (Some(k), None) => WearCoefficient::Constant(*k),
+        (None, Some("jendel-2002")) => WearCoefficient::Map(WearMap::jendel_2002()),
+        (None, Some(other)) => bail!("wear.map = {other:?}: the known map is \"jendel-2002\""),
+        _ => bail!("wear: give exactly one of `k` or `map`"),
+    };
+    let law = WearLaw {
+        coefficient,
+        hardness_pa: w.hardness_pa,
+    };
+    law.validate()?;
+    Ok(Some(law))
+}
+
+/// Solves one case; the JSON result.
+fn solve_case(case: &CaseIn) -> anyhow::Result<ContactOut> {
+    let material = Material::new(case.material.shear_modulus_pa, case.material.poisson)?;
+    let speed = case.speed_m_s.unwrap_or(1.0);
+    // Hertz ellipse: from the load, or (approach given) from the spring.
+    let hertz = match (&case.geometry, case.normal_force_n, case.approach_m) {
+        (GeometryIn::Ellipse { a_m, b_m }, Some(f), None) => {
+            HertzContact::from_semi_axes(*a_m, *b_m, f, &material)?
+        }
+        (GeometryIn::Curvatures { a1_per_m, b1_per_m }, Some(f), None) => {
+            HertzContact::from_curvatures(*a1_per_m, *b1_per_m, f, &material)?
+        }
+        (GeometryIn::Curvatures { a1_per_m, b1_per_m }, None, Some(d)) => {
+            crate::engine::contact::hertz::HertzSpring::new(*a1_per_m, *b1_per_m, &material)?
+                .contact_at_approach(d)?
+        }
+        (GeometryIn::Ellipse { .. }, None, Some(_)) => {
+            bail!(
+                "approach_m needs geometry.kind = \"curvatures\" (an ellipse is defined by its load)"
+            )
+        }
+        _ => bail!("give exactly one of `normal_force_n` or `approach_m`"),
+    };
+    let mut out = ContactOut {
+        normal_force_n: hertz.normal_force_n,
+        approach_m: hertz.approach_m,
+        p_max_pa: hertz.p_max_pa,
+        a_m: hertz.a_m,
+        b_m: hertz.b_m,
+        speed_m_s: speed,
+        ..Default::default()
+    };
+    let creepage: Creepage = match case.creepage {
+        Some(c) => c.into(),
+        None if matches!(case.solver, SolverIn::Hertz | SolverIn::Transient) => Creepage::default(),
+        None => bail!("`creepage` is required for solver {:?}", case.solver),
+    };
+    creepage.validate()?;
+    let wear = wear_law_of(&case.wear)?;
+    match case.solver {
+        SolverIn::Hertz => {
+            out.solver = "hertz".into();
+        }
+        SolverIn::Polach => {
+            out.solver = "polach".into();
+            let friction = friction_of(&case.friction)?;
+            let f = polach::creep_forces(&hertz, &material, &creepage, &friction, speed)?;
+            out.fx_n = Some(f.fx_n);
+            out.fy_n = Some(f.fy_n);
+            out.mz_nm = Some(f.mz_nm);
+        }
+        SolverIn::Fastsim => {
+            out.solver = "fastsim".into();
+            let friction = friction_of(&case.friction)?;
+            let bound = match case.bound.as_deref() {
+                None | Some("elliptic") => TractionBound::Elliptic,
+                Some("parabolic") => TractionBound::Parabolic,
+                Some(o) => bail!("bound = {o:?}: use \"elliptic\" or \"parabolic\""),
+            };
+            let (nx, ny) = case.grid.as_ref().map_or((40, 40), |g| (g.nx, g.ny));
+            let opts = FastsimOptions { nx, ny, bound };
+            let s = fastsim::solve(&hertz, &material, &creepage, &friction, speed, &opts)?;
+            out.fx_n = Some(s.forces.fx_n);
+            out.fy_n = Some(s.forces.fy_n);
+            out.mz_nm = Some(s.forces.mz_nm);
+            out.slip_fraction = Some(s.slip_fraction);
+            let mut power = 0.0;
+            let mut volume_per_m = 0.0;
+            for k in 0..s.x_m.len() {
+                let v = [s.slip[k][0] * speed, s.slip[k][1] * speed];
+                let t = s.traction_pa[k];
+                power += (t[0] * v[0] + t[1] * v[1]).abs() * s.area_m2[k];
+                if let Some(law) = &wear {
+                    let mut d = [0.0];
+                    archard_depth(&[s.pressure_pa[k]], &[v], 1.0 / speed, law, &mut d)?;
+                    volume_per_m += d[0] * s.area_m2[k];
+                }
+            }
+            out.frictional_power_w = Some(power);
+            if wear.is_some() {
+                out.worn_volume_per_m_m3_per_m = Some(volume_per_m);
+            }
+        }
+        SolverIn::ExactSteady | SolverIn::Transient => {
+            let g = case
+                .grid
+                .as_ref()
+                .context("`grid` {nx, ny} is required for the grid solvers")?;
+            let scale = g.scale.unwrap_or(1.1);
+            crate::engine::contact::check_scale(scale)?;
+            let grid = Grid::centred(g.nx, g.ny, scale * hertz.a_m, scale * hertz.b_m)?;
+            let gap = grid.quadratic_gap(hertz.a1_per_m, hertz.b1_per_m);
+            let mut normal = NormalSolver::plan(&grid, &material)?;
+            let load = match case.approach_m {
+                Some(d) => Load::Approach(d),
+                None => Load::Force(hertz.normal_force_n),
+            };
+            let n = normal.solve(&gap, load)?;
+            out.normal_force_n = n.normal_force_n;
+            out.approach_m = n.approach_m;
+            out.p_max_pa = n.p_max_pa;
+            let friction = friction_of(&case.friction)?;
+            let mut tang = TangentialSolver::plan(&grid, &material)?;
+            if case.solver == SolverIn::ExactSteady {
+                out.solver = "exact-steady".into();
+                let t = tang.steady(&n.pressure_pa, &creepage, &friction, speed)?;
+                fill_tangential(&mut out, &t);
+                if let Some(law) = &wear {
+                    let (vol, depth) = steady_wear(&grid, &n.pressure_pa, &t, speed, law)?;
+                    out.worn_volume_per_m_m3_per_m = Some(vol);
+                    out.wear_depth_per_passage_m = Some(depth);
+                }
+            } else {
+                out.solver = "transient".into();
+                let steps = case
+                    .steps
+                    .as_ref()
+                    .context("`steps` [{creepage, shift_m}] is required for solver transient")?;
+                let mut state = RollingState::at_rest(&grid);
+                let mut sol = TangentialSolution::default();
+                let mut depth = vec![0.0; grid.len()];
+                for st in steps {
+                    let c: Creepage = st.creepage.into();
+                    tang.step_into(
+                        &n.pressure_pa,
+                        &c,
+                        &friction,
+                        speed,
+                        st.shift_m,
+                        &mut state,
+                        &mut sol,
+                    )?;
+                    let worn = match &wear {
+                        Some(law) => {
+                            archard_depth(
+                                &n.pressure_pa,
+                                &sol.slip_velocity_m_s,
+                                st.shift_m / speed,
+                                law,
+                                &mut depth,
+                            )?;
+                            Some(depth.iter().sum::<f64>() * grid.element_area_m2())
+                        }
+                        None => None,
+                    };
+                    out.steps.push(StepOut {
+                        fx_n: sol.forces.fx_n,
+                        fy_n: sol.forces.fy_n,
+                        mz_nm: sol.forces.mz_nm,
+                        slip_fraction: sol.slip_fraction,
+                        frictional_power_w: sol.frictional_power_w,
+                        worn_volume_m3: worn,
+                    });
+                }
+                fill_tangential(&mut out, &sol);
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn fill_tangential(out: &mut ContactOut, t: &TangentialSolution) {
+    out.fx_n = Some(t.forces.fx_n);
+    out.fy_n = Some(t.forces.fy_n);
+    out.mz_nm = Some(t.forces.mz_nm);
+    out.slip_fraction = Some(t.slip_fraction);
+    out.frictional_power_w = Some(t.frictional_power_w);
+}
+
+/// Steady wear: volume per metre rolled, and the depth a rail point collects while the
+/// contact passes over it (Σ over its grid row of k p |ṡ| dx / (V H)), maximised across y.
+fn steady_wear(
+    grid: &Grid,
+    pressure: &[f64],
+    t: &TangentialSolution,
+    speed: f64,
+    law: &WearLaw,
+) -> anyhow::Result<(f64, f64)> {
+    let mut depth = vec![0.0; grid.len()];
+    archard_depth(
+        pressure,
+        &t.slip_velocity_m_s,
+        grid.dx_m / speed,
+        law,
+        &mut depth,
+    )?;
+    let volume_per_m = depth.iter().sum::<f64>() * grid.dy_m;
+    let mut best: f64 = 0.0;
+    for j in 0..grid.ny {
+        let row: f64 = depth[j * grid.nx..(j + 1) * grid.nx].iter().sum();
+        best = best.max(row);
+    }
+    Ok((volume_per_m, best))
+}
+
+pub fn run(args: ContactArgs) -> anyhow::Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.case)
+        .with_context(|| format!("reading {}", args.case.display()))?;
+    let case: CaseIn = serde_json::from_str(&text)
+        .with_context(|| format!("parsing {} (DESIGN.md §8)", args.case.display()))?;
+    let out = solve_case(&case)?;
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Per-solve timings (release build for the figures in the report).
 pub fn bench() -> anyhow::Result<ExitCode> {
-    anyhow::bail!("contact benchmark is not built yet (issue 2)")
+    let m = Material::STEEL;
+    let h = HertzContact::from_a1_and_ratio(0.8, 0.5, 106.7e3, &m)?;
+    let c = Creepage {
+        longitudinal: 1.2e-3,
+        lateral: 0.0,
+        spin_per_m: 0.0,
+    };
+    let mu = Friction::Constant(0.33);
+    let time = |label: &str, reps: usize, mut f: Box<dyn FnMut() -> anyhow::Result<()> + '_>| {
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            f()?;
+        }
+        let per = t0.elapsed().as_secs_f64() / reps as f64;
+        println!("{label:<48} {:>10.3} ms per solve ({reps} runs)", per * 1e3);
+        anyhow::Ok(per)
+    };
+    println!(
+        "corrugation bench contact — tractcurv geometry (a = 6.3, b = 12.6 mm, N = 106.7 kN, ξ = 1.2e-3, µ = 0.33)"
+    );
+    let opts = FastsimOptions {
+        nx: 40,
+        ny: 40,
+        bound: TractionBound::Parabolic,
+    };
+    time(
+        "FASTSIM 40x40",
+        200,
+        Box::new(|| {
+            fastsim::solve(&h, &m, &c, &mu, 10.0, &opts)?;
+            Ok(())
+        }),
+    )?;
+    time(
+        "Polach",
+        100_000,
+        Box::new(|| {
+            polach::creep_forces(&h, &m, &c, &mu, 10.0)?;
+            Ok(())
+        }),
+    )?;
+    for n in [32usize, 64] {
+        let grid = Grid::centred(n, n, 1.1 * h.a_m, 1.1 * h.b_m)?;
+        let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);
+        let t0 = Instant::now();
+        let mut normal = NormalSolver::plan(&grid, &m)?;
+        let mut tang = TangentialSolver::plan(&grid, &m)?;
+        println!(
+            "{:<48} {:>10.3} ms (once per grid)",
+            format!("plan normal + tangential {n}x{n}"),
+            t0.elapsed().as_secs_f64() * 1e3
+        );
+        let mut p = vec![0.0; grid.len()];
+        time(
+            &format!("non-Hertzian normal {n}x{n} (cold start)"),
+            20,
+            Box::new(|| {
+                normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, false)?;
+                Ok(())
+            }),
+        )?;
+        time(
+            &format!("non-Hertzian normal {n}x{n} (warm start)"),
+            20,
+            Box::new(|| {
+                normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, true)?;
+                Ok(())
+            }),
+        )?;
+        time(
+            &format!("exact steady tangential {n}x{n}"),
+            2,
+            Box::new(|| {
+                tang.steady(&p, &c, &mu, 10.0)?;
+                Ok(())
+            }),
+        )?;
+        // Transient: roll from rest for 2 passes, then time steps in the rolling state.
+        let mut state = RollingState::at_rest(&grid);
+        let mut sol = TangentialSolution::default();
+        for _ in 0..2 * n {
+            tang.step_into(&p, &c, &mu, 10.0, grid.dx_m, &mut state, &mut sol)?;
+        }
+        let steps = 200;
+        let mut k = 0usize;
+        let per = time(
+            &format!("transient step {n}x{n} (sinusoidal creepage)"),
+            steps,
+            Box::new(|| {
+                k += 1;
+                let phase = k as f64 * 0.1;
+                let ck = Creepage {
+                    longitudinal: 1.2e-3 * (1.0 + 0.2 * phase.sin()),
+                    ..c
+                };
+                tang.step_into(&p, &ck, &mu, 10.0, grid.dx_m, &mut state, &mut sol)?;
+                Ok(())
+            }),
+        )?;
+        println!(
+            "{:<48} {:>10.1} s for 30 000 steps (3 m at 0.1 mm), last step {} iterations",
+            format!("  => transient {n}x{n}"),
+            per * 30_000.0,
+            sol.iterations
+        );
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -6,8 +6,8 @@ use super::{ContactError, check_range};
 
 /// Largest number of elements per side accepted (the FFT works on 2n × 2n).
 pub const MAX_ELEMENTS_PER_SIDE: usize = 512;
-/// Smallest number of elements per side accepted.
-pub const MIN_ELEMENTS_PER_SIDE: usize = 2;
+/// Smallest number of elements per side accepted (1: a 2-D strip, as CONTACT with MY = 1).
+pub const MIN_ELEMENTS_PER_SIDE: usize = 1;
 
 /// Uniform grid of `nx × ny` elements of size `dx × dy`; element (i, j) has centre
 /// `(x0 + (i+½)dx, y0 + (j+½)dy)` and index `j*nx + i` (x fastest).
@@ -24,7 +24,7 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A validated grid: `nx, ny ∈ [2, 512]`, `dx, dy ∈ [1e-8, 1] m`.
+    /// A validated grid: `nx, ny ∈ [1, 512]`, `dx, dy ∈ [1e-8, 1] m`.
     pub fn new(
         nx: usize,
         ny: usize,
@@ -81,7 +81,7 @@ impl Grid {
         self.nx * self.ny
     }
 
-    /// Always false (a grid has at least 2×2 elements).
+    /// Always false (a grid has at least one element).
     pub fn is_empty(&self) -> bool {
         false
     }

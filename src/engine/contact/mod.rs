@@ -12,6 +12,10 @@
 //! relative to the rail over the rolling speed; forces and moment act on the wheel; in the
 //! linear limit `fx = −G·a·b·C11·ξ`.
 
+// Grid solvers walk several parallel per-element arrays by index; iterator zips of four or
+// five slices would hide the physics.
+#![allow(clippy::needless_range_loop)]
+
 pub mod fastsim;
 pub mod grid;
 pub mod hertz;
@@ -19,6 +23,8 @@ pub mod influence;
 pub mod kalker;
 pub mod normal;
 pub mod polach;
+pub mod tangential;
+pub mod wear;
 
 /// Elastic constants of the wheel–rail pair, combined: both bodies are the same steel, so the
 /// pair is quasi-identical (no coupling between normal and tangential problems, Kalker 1990 §1.4).
@@ -245,3 +251,9 @@ impl Friction {
 
 /// Range of rolling speed accepted [m/s]: 1 mm/s to 200 m/s.
 pub const SPEED_RANGE_M_S: (f64, f64) = (1e-3, 200.0);
+
+/// Range of the grid half-extent over the Hertz semi-axes accepted by case runners: the
+/// grid must contain the ellipse (≥ 1.0) and not waste most elements (≤ 4).
+pub fn check_scale(scale: f64) -> Result<(), ContactError> {
+    check_range("grid.scale", scale, 1.0, 4.0)
+}

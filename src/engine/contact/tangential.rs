@@ -1,0 +1,601 @@
+//! Tangential contact on the grid, Kalker's exact (half-space) theory: steady rolling,
+//! transient (non-steady) rolling with the previous traction carried along by the rolling
+//! shift, and the Cattaneo shift problem.
+//!
+//! Owns the per-step constrained minimisation and the bookkeeping of the rolling state.
+//! Must not: do IO, allocate per iteration, or iterate without a cap.
+//!
+//! Kinematics (Kalker 1990 §2.3, eq. 2.31; CONTACT user guide §3.2, "transient rolling"): the
+//! wheel rolls towards +x over a distance Δq = V·Δt per step; material points move by −Δq in
+//! contact coordinates, so the previous traction p′ seen at x comes from x + Δq. The slip of
+//! the wheel relative to the rail per unit rolled distance is
+//! `s(x) = w(x) + (u(x) − u″(x))/Δq`, `w = (ξ − φy, η + φx)`, `u = C p`, `u″ = C p″`,
+//! `p″(x) = p′(x + Δq)` (linear interpolation between elements). Coulomb's law with bound
+//! `g = µ p_n`: `|p| ≤ g`; `s = 0` where `|p| < g` (stick); `p = −g s/|s|` where sliding.
+//! Steady rolling is the fixed point p′ = p with Δq = dx (CONTACT's steady discretisation).
+//!
+//! Solver: the step problem is the convex programme (Kalker's variational principle for a
+//! quasi-identical pair, Kalker 1990 §5.2) `min ½ pᵀCp + pᵀ(Δq·w − C p″)` subject to
+//! `|p_i| ≤ g_i`, whose KKT conditions are exactly the friction law above. It is solved by
+//! accelerated projected gradient (FISTA, Beck & Teboulle 2009, with O'Donoghue & Candès 2015
+//! gradient restart), step 1/L with L the largest eigenvalue of C from its FFT symbol, and
+//! every product C·p by FFT. Slip-velocity dependent friction: an outer fixed point on µ_i.
+//! (An active-set CG in the style of Polonsky & Keer was tried and cycled between stick and
+//! slip at the adhesion boundary; FISTA is slower per digit but provably convergent.)
+
+use super::grid::Grid;
+use super::influence::TangentialInfluence;
+use super::{
+    ContactError, CreepForces, Creepage, Friction, Material, SPEED_RANGE_M_S, check_range,
+};
+
+/// Solver controls. `tolerance` bounds the largest traction change of one inner iteration,
+/// relative to the largest traction; default 1e-5: on the tractcurv case at ξ = 1.2e-3
+/// (32×32) it changes Fx by < 0.01 % against 1e-7 with ~120 instead of ~260 iterations per
+/// transient step. Caps: 20 000 inner iterations, 50 outer (friction) iterations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentialOptions {
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    pub max_friction_iterations: usize,
+    /// Minimum passes of the material through the grid for [`TangentialSolver::steady`].
+    pub steady_passes: usize,
+}
+
+impl Default for TangentialOptions {
+    fn default() -> Self {
+        TangentialOptions {
+            tolerance: 1e-5,
+            max_iterations: 20_000,
+            max_friction_iterations: 50,
+            steady_passes: 3,
+        }
+    }
+}
+
+/// Element state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ElementState {
+    /// No normal pressure.
+    Exterior,
+    /// Adhesion: no slip.
+    Stick,
+    /// Sliding at the traction bound.
+    Slip,
+}
+
+/// The traction carried from one step to the next (material-fixed history).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RollingState {
+    /// Tangential traction of the previous step on the wheel [Pa], `[x, y]` per element.
+    pub traction_pa: Vec<[f64; 2]>,
+}
+
+impl RollingState {
+    /// Zero traction (the bodies at rest, not yet rolled).
+    pub fn at_rest(grid: &Grid) -> RollingState {
+        RollingState {
+            traction_pa: vec![[0.0; 2]; grid.len()],
+        }
+    }
+}
+
+/// Result of one tangential solve (steady or one transient step).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TangentialSolution {
+    /// Traction on the wheel [Pa], `[x, y]` per element.
+    pub traction_pa: Vec<[f64; 2]>,
+    /// Local slip velocity of the wheel relative to the rail [m/s] (zero in stick).
+    pub slip_velocity_m_s: Vec<[f64; 2]>,
+    /// Element states.
+    pub state: Vec<ElementState>,
+    /// Local coefficient of friction used.
+    pub mu: Vec<f64>,
+    /// Forces on the wheel (moment about the grid origin).
+    pub forces: CreepForces,
+    /// Fraction of the contact area (p_n > 0) in slip.
+    pub slip_fraction: f64,
+    /// Frictional power Σ |p·ṡ| ΔA [W].
+    pub frictional_power_w: f64,
+    /// Total inner iterations.
+    pub iterations: usize,
+    /// Final inner residual (traction change over the largest bound).
+    pub residual: f64,
+}
+
+/// Planned tangential solver: influence spectra and FFT built once per grid and material.
+#[derive(Debug, Clone)]
+pub struct TangentialSolver {
+    grid: Grid,
+    influence: TangentialInfluence,
+    options: TangentialOptions,
+    bound: Vec<f64>,
+    rhs: Vec<[f64; 2]>,
+    shifted: Vec<[f64; 2]>,
+    work_u: Vec<[f64; 2]>,
+    y: Vec<[f64; 2]>,
+    p_old: Vec<[f64; 2]>,
+    grad: Vec<[f64; 2]>,
+}
+
+impl TangentialSolver {
+    /// Plans the solver for `grid` and `material`.
+    pub fn plan(grid: &Grid, material: &Material) -> Result<TangentialSolver, ContactError> {
+        material.validate()?;
+        let grid = Grid::new(grid.nx, grid.ny, grid.dx_m, grid.dy_m, grid.x0_m, grid.y0_m)?;
+        let n = grid.len();
+        Ok(TangentialSolver {
+            grid,
+            influence: TangentialInfluence::plan(&grid, material),
+            options: TangentialOptions::default(),
+            bound: vec![0.0; n],
+            rhs: vec![[0.0; 2]; n],
+            shifted: vec![[0.0; 2]; n],
+            work_u: vec![[0.0; 2]; n],
+            y: vec![[0.0; 2]; n],
+            p_old: vec![[0.0; 2]; n],
+            grad: vec![[0.0; 2]; n],
+        })
+    }
+
+    /// Replaces the controls (tolerance in [1e-14, 1e-2], caps ≥ 1).
+    pub fn with_options(mut self, options: TangentialOptions) -> Result<Self, ContactError> {
+        check_range("tangential.tolerance", options.tolerance, 1e-14, 1e-2)?;
+        for (field, v) in [
+            ("tangential.max_iterations", options.max_iterations),
+            (
+                "tangential.max_friction_iterations",
+                options.max_friction_iterations,
+            ),
+            ("tangential.steady_passes", options.steady_passes),
+        ] {
+            if v == 0 || v > 10_000_000 {
+                return Err(ContactError::GridSize {
+                    field,
+                    value: v,
+                    min: 1,
+                    max: 10_000_000,
+                });
+            }
+        }
+        self.options = options;
+        Ok(self)
+    }
+
+    /// The grid this solver was planned for.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// One transient rolling step over `shift_m` (Δq > 0): uses and updates `state`.
+    pub fn step(
+        &mut self,
+        pressure_pa: &[f64],
+        creepage: &Creepage,
+        friction: &Friction,
+        speed_m_s: f64,
+        shift_m: f64,
+        state: &mut RollingState,
+    ) -> Result<TangentialSolution, ContactError> {
+        let mut out = TangentialSolution::default();
+        self.step_into(
+            pressure_pa,
+            creepage,
+            friction,
+            speed_m_s,
+            shift_m,
+            state,
+            &mut out,
+        )?;
+        Ok(out)
+    }
+
+    /// As [`Self::step`], writing into `out` (its vectors are reused: no allocation after the
+    /// first call). The hot path of the growth loop.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_into(
+        &mut self,
+        pressure_pa: &[f64],
+        creepage: &Creepage,
+        friction: &Friction,
+        speed_m_s: f64,
+        shift_m: f64,
+        state: &mut RollingState,
+        out: &mut TangentialSolution,
+    ) -> Result<(), ContactError> {
+        self.validate(pressure_pa, creepage, friction, speed_m_s, state)?;
+        check_range("shift_m", shift_m, 1e-12, 1.0)?;
+        self.transport(&state.traction_pa, shift_m);
+        self.solve_core(
+            pressure_pa,
+            Rigid::Rolling(*creepage),
+            friction,
+            speed_m_s,
+            shift_m,
+            None,
+            out,
+        )?;
+        state.traction_pa.clone_from(&out.traction_pa);
+        Ok(())
+    }
+
+    /// Cattaneo shift (no rolling, T = 1 in CONTACT): the bodies are shifted rigidly by
+    /// `shift_xy_m` from the previous state; slip velocities are per `duration_s`.
+    pub fn shift(
+        &mut self,
+        pressure_pa: &[f64],
+        shift_xy_m: [f64; 2],
+        friction: &Friction,
+        duration_s: f64,
+        state: &mut RollingState,
+    ) -> Result<TangentialSolution, ContactError> {
+        let zero = Creepage::default();
+        self.validate(pressure_pa, &zero, friction, 1.0, state)?;
+        check_range("shift_xy_m[0]", shift_xy_m[0], -1.0, 1.0)?;
+        check_range("shift_xy_m[1]", shift_xy_m[1], -1.0, 1.0)?;
+        check_range("duration_s", duration_s, 1e-12, 1e6)?;
+        self.shifted.clone_from(&state.traction_pa);
+        let mut out = TangentialSolution::default();
+        // Δq = 1 m with the rigid slip equal to the shift gives s·1 = shift + u − u′.
+        self.solve_core(
+            pressure_pa,
+            Rigid::Shift(shift_xy_m),
+            friction,
+            1.0 / duration_s,
+            1.0,
+            None,
+            &mut out,
+        )?;
+        state.traction_pa.clone_from(&out.traction_pa);
+        Ok(out)
+    }
+
+    /// Steady rolling: the fixed point `p = T(p)` of the rolling step T with Δq = dx
+    /// (CONTACT's steady discretisation), reached by rolling from rest. The error of the
+    /// history leaves the contact only through the trailing edge, and the displacement field
+    /// reaches beyond the contact, so convergence takes several passes of the material through
+    /// the grid: `steady_passes·nx` steps at least (default 3: tractcurv at ξ = 1.2e-3 is then
+    /// within 0.05 % of CONTACT), then until one step changes the traction by less than 1e-3
+    /// of its maximum (cap: 2·nx more steps). A 2-D strip (ny = 1, logarithmic kernel)
+    /// needs far more passes (the Carter test uses 40).
+    pub fn steady(
+        &mut self,
+        pressure_pa: &[f64],
+        creepage: &Creepage,
+        friction: &Friction,
+        speed_m_s: f64,
+    ) -> Result<TangentialSolution, ContactError> {
+        let mut state = RollingState::at_rest(&self.grid);
+        self.validate(pressure_pa, creepage, friction, speed_m_s, &state)?;
+        let dq = self.grid.dx_m;
+        let min_steps = self.options.steady_passes * self.grid.nx;
+        let max_steps = min_steps + 2 * self.grid.nx;
+        let mut out = TangentialSolution::default();
+        let mut total_iterations = 0;
+        let mut change = f64::INFINITY;
+        for step in 1..=max_steps {
+            self.transport(&state.traction_pa, dq);
+            self.solve_core(
+                pressure_pa,
+                Rigid::Rolling(*creepage),
+                friction,
+                speed_m_s,
+                dq,
+                None,
+                &mut out,
+            )?;
+            total_iterations += out.iterations;
+            let mut diff: f64 = 0.0;
+            let mut scale: f64 = 0.0;
+            for (a, b) in out.traction_pa.iter().zip(&state.traction_pa) {
+                diff = diff.max((a[0] - b[0]).hypot(a[1] - b[1]));
+                scale = scale.max(a[0].hypot(a[1]));
+            }
+            change = diff / scale.max(1e-300);
+            state.traction_pa.clone_from(&out.traction_pa);
+            if step >= min_steps && change < 1e-3 {
+                out.iterations = total_iterations;
+                return Ok(out);
+            }
+        }
+        Err(ContactError::NotConverged {
+            solver: "steady tangential (rolling from rest)",
+            iterations: max_steps,
+            residual: change,
+        })
+    }
+
+    fn validate(
+        &self,
+        pressure_pa: &[f64],
+        creepage: &Creepage,
+        friction: &Friction,
+        speed_m_s: f64,
+        state: &RollingState,
+    ) -> Result<(), ContactError> {
+        creepage.validate()?;
+        friction.validate()?;
+        check_range("speed_m_s", speed_m_s, SPEED_RANGE_M_S.0, SPEED_RANGE_M_S.1)?;
+        let n = self.grid.len();
+        for (field, len) in [
+            ("pressure_pa", pressure_pa.len()),
+            ("state.traction_pa", state.traction_pa.len()),
+        ] {
+            if len != n {
+                return Err(ContactError::LengthMismatch {
+                    field,
+                    len,
+                    expected: n,
+                });
+            }
+        }
+        for &p in pressure_pa {
+            if !p.is_finite() || p < 0.0 {
+                return Err(ContactError::OutOfRange {
+                    field: "pressure_pa",
+                    value: p,
+                    min: 0.0,
+                    max: f64::MAX,
+                });
+            }
+        }
+        for t in &state.traction_pa {
+            if !t[0].is_finite() || !t[1].is_finite() {
+                return Err(ContactError::NotFinite {
+                    field: "state.traction_pa",
+                    value: if t[0].is_finite() { t[1] } else { t[0] },
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// `shifted(x) = prev(x + Δq)`, linear interpolation, zero beyond the leading edge.
+    fn transport(&mut self, prev: &[[f64; 2]], shift_m: f64) {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let s = shift_m / self.grid.dx_m;
+        let k = s.floor();
+        let f = s - k;
+        let k = k as isize;
+        for j in 0..ny {
+            for i in 0..nx {
+                let src = i as isize + k;
+                let get = |c: isize| -> [f64; 2] {
+                    if c >= 0 && (c as usize) < nx {
+                        prev[j * nx + c as usize]
+                    } else {
+                        [0.0; 2]
+                    }
+                };
+                let (a, b) = (get(src), get(src + 1));
+                self.shifted[j * nx + i] =
+                    [(1.0 - f) * a[0] + f * b[0], (1.0 - f) * a[1] + f * b[1]];
+            }
+        }
+    }
+
+    /// Solves the step problem with the transported traction in `self.shifted`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_core(
+        &mut self,
+        pressure_pa: &[f64],
+        rigid: Rigid,
+        friction: &Friction,
+        speed_m_s: f64,
+        dq: f64,
+        warm: Option<&[[f64; 2]]>,
+        out: &mut TangentialSolution,
+    ) -> Result<(), ContactError> {
+        let n = self.grid.len();
+        let area = self.grid.element_area_m2();
+        out.traction_pa.resize(n, [0.0; 2]);
+        out.slip_velocity_m_s.resize(n, [0.0; 2]);
+        out.state.resize(n, ElementState::Exterior);
+        out.mu.resize(n, 0.0);
+        // Right-hand side b = Δq·w − C p″.
+        self.influence.apply(&self.shifted, &mut self.work_u);
+        for j in 0..self.grid.ny {
+            let y = self.grid.y(j);
+            for i in 0..self.grid.nx {
+                let x = self.grid.x(i);
+                let k = j * self.grid.nx + i;
+                let w = match rigid {
+                    Rigid::Rolling(c) => [
+                        (c.longitudinal - c.spin_per_m * y) * dq,
+                        (c.lateral + c.spin_per_m * x) * dq,
+                    ],
+                    Rigid::Shift(s) => s,
+                };
+                self.rhs[k] = [w[0] - self.work_u[k][0], w[1] - self.work_u[k][1]];
+            }
+        }
+        // Initial guess.
+        match warm {
+            Some(p) => out.traction_pa.copy_from_slice(p),
+            None => out.traction_pa.copy_from_slice(&self.shifted),
+        }
+        let mu_static = friction.mu_static();
+        for k in 0..n {
+            out.mu[k] = mu_static;
+        }
+        let mut iterations = 0;
+        let mut residual;
+        let mut outer = 0;
+        loop {
+            for k in 0..n {
+                self.bound[k] = out.mu[k] * pressure_pa[k];
+            }
+            let (it, res) = self.fista(&mut out.traction_pa)?;
+            iterations += it;
+            residual = res;
+            // Slip from the converged traction: s·Δq = C p + b.
+            self.influence.apply(&out.traction_pa, &mut self.work_u);
+            let mut mu_change: f64 = 0.0;
+            for k in 0..n {
+                let p = out.traction_pa[k];
+                let g = self.bound[k];
+                if pressure_pa[k] <= 0.0 {
+                    out.state[k] = ElementState::Exterior;
+                    out.slip_velocity_m_s[k] = [0.0; 2];
+                    continue;
+                }
+                let sabs_p = p[0].hypot(p[1]);
+                if sabs_p >= g * (1.0 - 1e-6) {
+                    out.state[k] = ElementState::Slip;
+                    let s = [
+                        (self.work_u[k][0] + self.rhs[k][0]) / dq,
+                        (self.work_u[k][1] + self.rhs[k][1]) / dq,
+                    ];
+                    // Keep the slip exactly opposite the traction (KKT), with its magnitude.
+                    let mag = s[0].hypot(s[1]) * speed_m_s;
+                    let dir = if sabs_p > 0.0 {
+                        [-p[0] / sabs_p, -p[1] / sabs_p]
+                    } else {
+                        [0.0; 2]
+                    };
+                    out.slip_velocity_m_s[k] = [dir[0] * mag, dir[1] * mag];
+                    if !friction.is_constant() {
+                        let target = friction.mu_at(mag);
+                        let new = 0.5 * (out.mu[k] + target);
+                        mu_change = mu_change.max((new - out.mu[k]).abs());
+                        out.mu[k] = new;
+                    }
+                } else {
+                    out.state[k] = ElementState::Stick;
+                    out.slip_velocity_m_s[k] = [0.0; 2];
+                    if !friction.is_constant() && out.mu[k] != mu_static {
+                        mu_change = mu_change.max((mu_static - out.mu[k]).abs());
+                        out.mu[k] = mu_static;
+                    }
+                }
+            }
+            outer += 1;
+            if friction.is_constant() || mu_change < 1e-6 * mu_static {
+                break;
+            }
+            if outer >= self.options.max_friction_iterations {
+                return Err(ContactError::NotConverged {
+                    solver: "tangential (slip-velocity dependent friction)",
+                    iterations: outer,
+                    residual: mu_change,
+                });
+            }
+        }
+        let (mut fx, mut fy, mut mz, mut power) = (0.0, 0.0, 0.0, 0.0);
+        let (mut a_con, mut a_slip) = (0.0, 0.0);
+        for j in 0..self.grid.ny {
+            let y = self.grid.y(j);
+            for i in 0..self.grid.nx {
+                let x = self.grid.x(i);
+                let k = j * self.grid.nx + i;
+                let p = out.traction_pa[k];
+                fx += p[0] * area;
+                fy += p[1] * area;
+                mz += (x * p[1] - y * p[0]) * area;
+                let v = out.slip_velocity_m_s[k];
+                power += (p[0] * v[0] + p[1] * v[1]).abs() * area;
+                match out.state[k] {
+                    ElementState::Exterior => {}
+                    ElementState::Stick => a_con += area,
+                    ElementState::Slip => {
+                        a_con += area;
+                        a_slip += area;
+                    }
+                }
+            }
+        }
+        out.forces = CreepForces {
+            fx_n: fx,
+            fy_n: fy,
+            mz_nm: mz,
+        };
+        out.slip_fraction = if a_con > 0.0 { a_slip / a_con } else { 0.0 };
+        out.frictional_power_w = power;
+        out.iterations = iterations;
+        out.residual = residual;
+        Ok(())
+    }
+
+    /// FISTA with gradient restart on `min ½pᵀCp + pᵀb, |p_i| ≤ bound_i`; `p` is the warm
+    /// start and the result.
+    fn fista(&mut self, p: &mut [[f64; 2]]) -> Result<(usize, f64), ContactError> {
+        let n = self.grid.len();
+        let step = 1.0 / self.influence.lipschitz_m_per_pa;
+        let gmax = self.bound.iter().cloned().fold(0.0, f64::max);
+        if gmax <= 0.0 {
+            p.iter_mut().for_each(|v| *v = [0.0; 2]);
+            return Ok((0, 0.0));
+        }
+        for k in 0..n {
+            p[k] = project(p[k], self.bound[k]);
+        }
+        self.y.copy_from_slice(p);
+        self.p_old.copy_from_slice(p);
+        let mut t = 1.0_f64;
+        let mut residual = f64::INFINITY;
+        for iter in 1..=self.options.max_iterations {
+            self.influence.apply(&self.y, &mut self.grad);
+            let mut change: f64 = 0.0;
+            let mut restart_dot = 0.0;
+            for k in 0..n {
+                let yk = self.y[k];
+                let trial = [
+                    yk[0] - step * (self.grad[k][0] + self.rhs[k][0]),
+                    yk[1] - step * (self.grad[k][1] + self.rhs[k][1]),
+                ];
+                let pk = project(trial, self.bound[k]);
+                change = change.max((pk[0] - yk[0]).hypot(pk[1] - yk[1]));
+                restart_dot += (yk[0] - pk[0]) * (pk[0] - self.p_old[k][0])
+                    + (yk[1] - pk[1]) * (pk[1] - self.p_old[k][1]);
+                p[k] = pk;
+            }
+            // Relative to the traction scale (not the bound: at small creepage |p| ≪ µp).
+            let mut pmax: f64 = 0.0;
+            for pk in p.iter() {
+                pmax = pmax.max(pk[0].hypot(pk[1]));
+            }
+            residual = change / pmax.max(1e-9 * gmax);
+            if residual < self.options.tolerance {
+                return Ok((iter, residual));
+            }
+            if restart_dot > 0.0 {
+                t = 1.0;
+            }
+            let t_new = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+            let beta = (t - 1.0) / t_new;
+            for k in 0..n {
+                let pk = p[k];
+                let po = self.p_old[k];
+                self.y[k] = [
+                    pk[0] + beta * (pk[0] - po[0]),
+                    pk[1] + beta * (pk[1] - po[1]),
+                ];
+                self.p_old[k] = pk;
+            }
+            t = t_new;
+        }
+        Err(ContactError::NotConverged {
+            solver: "tangential (FISTA)",
+            iterations: self.options.max_iterations,
+            residual,
+        })
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Rigid {
+    Rolling(Creepage),
+    Shift([f64; 2]),
+}
+
+/// Projection onto the disc |p| ≤ g.
+fn project(p: [f64; 2], g: f64) -> [f64; 2] {
+    let a = p[0].hypot(p[1]);
+    if a <= g {
+        p
+    } else if a > 0.0 {
+        [p[0] * g / a, p[1] * g / a]
+    } else {
+        [0.0; 2]
+    }
+}
