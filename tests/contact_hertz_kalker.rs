@@ -244,3 +244,72 @@ fn bad_input_is_typed_error() {
         })
     ));
 }
+
+/// Every node of Kalker's Table E.3 as printed in published-tables.md §2.1 (both cases, all
+/// three ν columns, C11/C22/C23), parsed from the reference file: the interpolation must
+/// return the printed value at each node (1e-12 relative).
+#[test]
+fn kalker_all_table_nodes_from_reference_file() {
+    // CI clones shared/ beside the repo; a git worktree one level deeper finds it one up more.
+    let candidates = [
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/reference/published-tables.md"
+        ),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../shared/reference/published-tables.md"
+        ),
+    ];
+    let Some(text) = candidates
+        .iter()
+        .find_map(|p| std::fs::read_to_string(p).ok())
+    else {
+        panic!("reference file not found at {candidates:?} (CI clones shared/ beside the repo)");
+    };
+    let start = text
+        .find("**Case a ≤ b (g = a/b):**")
+        .expect("case a<=b table");
+    let mid = text
+        .find("**Case a > b (g = b/a):**")
+        .expect("case a>b table");
+    let end = text
+        .find("CONTACT's interpolation rule")
+        .expect("end of tables");
+    let mut count = 0;
+    for (section, a_le_b) in [(&text[start..mid], true), (&text[mid..end], false)] {
+        for line in section.lines() {
+            let cells: Vec<&str> = line
+                .split('|')
+                .map(str::trim)
+                .filter(|c| !c.is_empty())
+                .collect();
+            if cells.len() != 10 {
+                continue;
+            }
+            let Ok(g) = cells[0].parse::<f64>() else {
+                continue;
+            };
+            let vals: Vec<f64> = cells[1..]
+                .iter()
+                .map(|c| c.parse().expect("number"))
+                .collect();
+            let ab = if a_le_b { g } else { 1.0 / g };
+            for (col, nu) in [0.0, 0.25, 0.5].into_iter().enumerate() {
+                let k = creep_coefficients(ab, nu).expect("valid");
+                for (name, ours, refv) in [
+                    ("C11", k.c11, vals[col]),
+                    ("C22", k.c22, vals[3 + col]),
+                    ("C23", k.c23, vals[6 + col]),
+                ] {
+                    assert!(
+                        (ours - refv).abs() <= 1e-12 * refv,
+                        "{name}(g={g}, a≤b={a_le_b}, ν={nu}) = {ours}, Table E.3 {refv}"
+                    );
+                    count += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(count, 2 * 10 * 3 * 3, "all 180 nodes checked");
+}

@@ -89,8 +89,14 @@ pub fn creep_forces_with(
         return Ok(CreepForces::default());
     }
     let mu = friction.mu_at(s_c * speed_m_s);
-    // Eq. (9)-(10): gradient of tangential stress, with C = 3 G c_jj/(8a).
-    let c_jj = ((k.c11 * sx / s_c).powi(2) + (k.c22 * sy / s_c).powi(2)).sqrt();
+    // Eq. (9)-(10): gradient of tangential stress, with C = 3 G c_jj/(8a); c_jj weights
+    // Kalker's C11, C22 by the direction of the translational creepage (without spin).
+    let s_t = sx.hypot(sy);
+    let c_jj = if s_t > 0.0 {
+        ((k.c11 * sx / s_t).powi(2) + (k.c22 * sy / s_t).powi(2)).sqrt()
+    } else {
+        k.c22
+    };
     let eps = std::f64::consts::FRAC_PI_4 * g * a * b * c_jj * s_c / (n * mu);
     let (ka, ks) = (reduction.k_a * eps, reduction.k_s * eps);
     let f = 2.0 * n * mu / std::f64::consts::PI * (ka / (1.0 + ka * ka) + ks.atan());
