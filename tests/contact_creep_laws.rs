@@ -201,3 +201,39 @@ fn creep_bad_input() {
         })
     ));
 }
+
+/// The strip variant on a grid with the non-Hertzian normal solution of an elliptic gap
+/// reproduces elliptic FASTSIM (elliptic bound) within 3 % of µFn over the tractcurv
+/// curve-3 creepages, i.e. it is the same theory on a non-elliptic-capable patch.
+#[test]
+fn fastsim_strip_variant_matches_elliptic_on_hertz_patch() {
+    use corrugation::engine::contact::grid::Grid;
+    use corrugation::engine::contact::normal::{Load, NormalSolver};
+    let h = tractcurv();
+    let m = Material::STEEL;
+    let grid = Grid::centred(40, 40, 1.05 * h.a_m, 1.05 * h.b_m).expect("grid");
+    let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);
+    let p = NormalSolver::plan(&grid, &m)
+        .expect("plan")
+        .solve(&gap, Load::Force(h.normal_force_n))
+        .expect("normal");
+    let mu = Friction::Constant(0.33);
+    for xi in [1e-5, 4e-4, 1.2e-3, 2.4e-3, 4.8e-3] {
+        let strip =
+            fastsim::solve_on_grid(&grid, &p.pressure_pa, &m, &long(xi), &mu, 10.0).expect("strip");
+        let opts = FastsimOptions {
+            nx: 40,
+            ny: 40,
+            bound: TractionBound::Elliptic,
+        };
+        let ell = fastsim::solve(&h, &m, &long(xi), &mu, 10.0, &opts).expect("fastsim");
+        let (s, e) = (
+            strip.forces.fx_n / (0.33 * h.normal_force_n),
+            ell.forces.fx_n / (0.33 * h.normal_force_n),
+        );
+        assert!(
+            (s - e).abs() < 0.03,
+            "ξ = {xi}: strip {s:.4} vs elliptic FASTSIM {e:.4} (0.03)"
+        );
+    }
+}

@@ -218,3 +218,144 @@ fn local_mu(friction: &Friction, t_abs: f64, pn: f64, l1: f64, dx: f64, speed: f
     }
     0.5 * (lo + hi)
 }
+
+/// Result of the strip variant on a grid: per-element traction and slip on the grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridFastsimSolution {
+    /// Forces on the wheel (moment about the grid origin).
+    pub forces: CreepForces,
+    /// Fraction of the contact area in slip.
+    pub slip_fraction: f64,
+    /// Flexibilities L1, L2, L3 used [m/Pa].
+    pub flexibility_m_per_pa: [f64; 3],
+    /// Traction on the wheel per element [Pa].
+    pub traction_pa: Vec<[f64; 2]>,
+    /// Slip velocity per element [m/s] (zero in stick).
+    pub slip_velocity_m_s: Vec<[f64; 2]>,
+}
+
+/// FASTSIM strip variant for non-elliptic patches (after Kalker 1982 §5 and the strip
+/// approach of Kik & Piotrowski 1996): the pressure comes from the grid (e.g. the
+/// non-Hertzian normal solver), each grid row is a strip marched from its own leading edge
+/// (the last element with p > 0 towards +x), the traction bound is `µ·p` element by element,
+/// and the flexibilities are the textbook ones of the equivalent ellipse: `a` = half of the
+/// longest strip, `b` = half the patch width, so that an elliptic patch reproduces
+/// [`solve`] up to discretisation. Elements are marched in whole grid steps `dx`.
+pub fn solve_on_grid(
+    grid: &super::grid::Grid,
+    pressure_pa: &[f64],
+    material: &Material,
+    creepage: &Creepage,
+    friction: &Friction,
+    speed_m_s: f64,
+) -> Result<GridFastsimSolution, ContactError> {
+    material.validate()?;
+    creepage.validate()?;
+    friction.validate()?;
+    check_range("speed_m_s", speed_m_s, SPEED_RANGE_M_S.0, SPEED_RANGE_M_S.1)?;
+    let (nx, ny) = (grid.nx, grid.ny);
+    if pressure_pa.len() != grid.len() {
+        return Err(ContactError::LengthMismatch {
+            field: "pressure_pa",
+            len: pressure_pa.len(),
+            expected: grid.len(),
+        });
+    }
+    if pressure_pa.iter().any(|p| !p.is_finite() || *p < 0.0) {
+        return Err(ContactError::OutOfRange {
+            field: "pressure_pa",
+            value: pressure_pa
+                .iter()
+                .cloned()
+                .find(|p| !p.is_finite() || *p < 0.0)
+                .unwrap_or(f64::NAN),
+            min: 0.0,
+            max: f64::MAX,
+        });
+    }
+    // Equivalent ellipse of the patch.
+    let (mut longest, mut rows) = (0usize, 0usize);
+    for j in 0..ny {
+        let row = &pressure_pa[j * nx..(j + 1) * nx];
+        let first = row.iter().position(|p| *p > 0.0);
+        let last = row.iter().rposition(|p| *p > 0.0);
+        if let (Some(f), Some(l)) = (first, last) {
+            longest = longest.max(l - f + 1);
+            rows += 1;
+        }
+    }
+    if rows == 0 {
+        return Err(ContactError::NoContact {
+            reason: "the pressure is zero on the whole grid",
+        });
+    }
+    let a = 0.5 * longest as f64 * grid.dx_m;
+    let b = 0.5 * rows as f64 * grid.dy_m;
+    let k = creep_coefficients(a / b, material.poisson)?;
+    let g = material.shear_modulus_pa;
+    let l1 = 8.0 * a / (3.0 * k.c11 * g);
+    let l2 = 8.0 * a / (3.0 * k.c22 * g);
+    let l3 = std::f64::consts::PI * a * (a / b).sqrt() / (4.0 * g * k.c23);
+    let (xi, eta, phi) = (creepage.longitudinal, creepage.lateral, creepage.spin_per_m);
+    let n = grid.len();
+    let mut traction = vec![[0.0; 2]; n];
+    let mut slip_v = vec![[0.0; 2]; n];
+    let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+    let (mut a_con, mut a_slip) = (0.0, 0.0);
+    let area = grid.element_area_m2();
+    let dx = grid.dx_m;
+    for j in 0..ny {
+        let y = grid.y(j);
+        let (mut px, mut py) = (0.0_f64, 0.0_f64);
+        // March from +x (leading edge) to −x; outside contact the traction resets to zero.
+        for i in (0..nx).rev() {
+            let kk = j * nx + i;
+            let pn = pressure_pa[kk];
+            if pn <= 0.0 {
+                px = 0.0;
+                py = 0.0;
+                continue;
+            }
+            let x = grid.x(i);
+            let tx = px - (xi / l1 - phi * y / l3) * dx;
+            let ty = py - (eta / l2 + phi * x / l3) * dx;
+            let t_abs = tx.hypot(ty);
+            let bound_static = friction.mu_static() * pn;
+            a_con += area;
+            if t_abs > bound_static {
+                let mu = if friction.is_constant() {
+                    friction.mu_static()
+                } else {
+                    local_mu(friction, t_abs, pn, l1, dx, speed_m_s)
+                };
+                let scale = mu * pn / t_abs;
+                let (nxv, nyv) = (tx * scale, ty * scale);
+                slip_v[kk] = [
+                    l1 * (nxv - tx) / dx * speed_m_s,
+                    l2 * (nyv - ty) / dx * speed_m_s,
+                ];
+                px = nxv;
+                py = nyv;
+                a_slip += area;
+            } else {
+                px = tx;
+                py = ty;
+            }
+            traction[kk] = [px, py];
+            fx += px * area;
+            fy += py * area;
+            mz += (x * py - y * px) * area;
+        }
+    }
+    Ok(GridFastsimSolution {
+        forces: CreepForces {
+            fx_n: fx,
+            fy_n: fy,
+            mz_nm: mz,
+        },
+        slip_fraction: if a_con > 0.0 { a_slip / a_con } else { 0.0 },
+        flexibility_m_per_pa: [l1, l2, l3],
+        traction_pa: traction,
+        slip_velocity_m_s: slip_v,
+    })
+}

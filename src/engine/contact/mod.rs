@@ -8,6 +8,24 @@
 //! Must not: do IO, read clocks, print, or panic on user data. Everything is SI inside
 //! (m, N, Pa, rad); CONTACT's mm/N/MPa are converted at the boundary (CLI, tests).
 //!
+//! # The per-position path along the rail (plan once, solve many)
+//!
+//! ```text
+//! let grid   = Grid::centred(32, 32, half_x_m, half_y_m)?;         // potential contact area
+//! let mut ns = NormalSolver::plan(&grid, &material)?;               // FFT of C_zz, once
+//! let mut ts = TangentialSolver::plan(&grid, &material)?;           // FFT of C_xx/C_xy/C_yy, once
+//! let mut state = RollingState::at_rest(&grid);                     // carried traction
+//! let (mut p, mut t, mut dz) = (vec![0.0; grid.len()], TangentialSolution::default(), vec![0.0; grid.len()]);
+//! for each position along the rail (step Δq = V·Δt):
+//!     let h = grid.gap_from_surfaces(&wheel_z, &rail_z)?;           // or quadratic_gap + roughness
+//!     ns.solve_into(&h, Load::Force(n), &mut p, true)?;             // warm start from last position
+//!     ts.step_into(&p, &creepage, &friction, v, dq, &mut state, &mut t)?;
+//!     wear::archard_depth(&p, &t.slip_velocity_m_s, dq / v, &law, &mut dz)?;   // per element
+//! ```
+//! Nothing allocates inside the loop after the first call. The grid is fixed to the contact
+//! (x along rolling, leading edge at +x); the rail point under element (i, j) at a step is at
+//! rail position `x_contact + x_i`.
+//!
 //! Sign convention (CONTACT's, DESIGN.md §8): creepage is the rigid slip of the wheel (body 1)
 //! relative to the rail over the rolling speed; forces and moment act on the wheel; in the
 //! linear limit `fx = −G·a·b·C11·ξ`.
