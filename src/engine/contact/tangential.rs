@@ -69,6 +69,9 @@ pub enum ElementState {
 pub struct RollingState {
     /// Tangential traction of the previous step on the wheel [Pa], `[x, y]` per element.
     pub traction_pa: Vec<[f64; 2]>,
+    /// Change of the previous step over its transported traction, p − p″ [Pa]: only a better
+    /// initial guess for the next step (extrapolation), never part of the physics.
+    pub increment_pa: Vec<[f64; 2]>,
 }
 
 impl RollingState {
@@ -76,6 +79,7 @@ impl RollingState {
     pub fn at_rest(grid: &Grid) -> RollingState {
         RollingState {
             traction_pa: vec![[0.0; 2]; grid.len()],
+            increment_pa: vec![[0.0; 2]; grid.len()],
         }
     }
 }
@@ -116,6 +120,7 @@ pub struct TangentialSolver {
     y: Vec<[f64; 2]>,
     p_old: Vec<[f64; 2]>,
     grad: Vec<[f64; 2]>,
+    guess: Vec<[f64; 2]>,
 }
 
 impl TangentialSolver {
@@ -135,6 +140,7 @@ impl TangentialSolver {
             y: vec![[0.0; 2]; n],
             p_old: vec![[0.0; 2]; n],
             grad: vec![[0.0; 2]; n],
+            guess: vec![[0.0; 2]; n],
         })
     }
 
@@ -205,16 +211,35 @@ impl TangentialSolver {
     ) -> Result<(), ContactError> {
         self.validate(pressure_pa, creepage, friction, speed_m_s, state)?;
         check_range("shift_m", shift_m, 1e-12, 1.0)?;
+        if state.increment_pa.len() != state.traction_pa.len() {
+            state.increment_pa = vec![[0.0; 2]; state.traction_pa.len()];
+        }
+        // Initial guess: transported traction plus the transported last increment (in a
+        // steadily rolling contact the increment repeats; halves the iterations, see bench).
+        transport_into(&self.grid, &state.increment_pa, shift_m, &mut self.guess);
         self.transport(&state.traction_pa, shift_m);
-        self.solve_core(
+        for k in 0..self.guess.len() {
+            self.guess[k][0] += self.shifted[k][0];
+            self.guess[k][1] += self.shifted[k][1];
+        }
+        let guess = std::mem::take(&mut self.guess);
+        let r = self.solve_core(
             pressure_pa,
             Rigid::Rolling(*creepage),
             friction,
             speed_m_s,
             shift_m,
-            None,
+            Some(&guess),
             out,
-        )?;
+        );
+        self.guess = guess;
+        r?;
+        for k in 0..out.traction_pa.len() {
+            state.increment_pa[k] = [
+                out.traction_pa[k][0] - self.shifted[k][0],
+                out.traction_pa[k][1] - self.shifted[k][1],
+            ];
+        }
         state.traction_pa.clone_from(&out.traction_pa);
         Ok(())
     }
@@ -352,26 +377,9 @@ impl TangentialSolver {
 
     /// `shifted(x) = prev(x + Δq)`, linear interpolation, zero beyond the leading edge.
     fn transport(&mut self, prev: &[[f64; 2]], shift_m: f64) {
-        let (nx, ny) = (self.grid.nx, self.grid.ny);
-        let s = shift_m / self.grid.dx_m;
-        let k = s.floor();
-        let f = s - k;
-        let k = k as isize;
-        for j in 0..ny {
-            for i in 0..nx {
-                let src = i as isize + k;
-                let get = |c: isize| -> [f64; 2] {
-                    if c >= 0 && (c as usize) < nx {
-                        prev[j * nx + c as usize]
-                    } else {
-                        [0.0; 2]
-                    }
-                };
-                let (a, b) = (get(src), get(src + 1));
-                self.shifted[j * nx + i] =
-                    [(1.0 - f) * a[0] + f * b[0], (1.0 - f) * a[1] + f * b[1]];
-            }
-        }
+        let mut out = std::mem::take(&mut self.shifted);
+        transport_into(&self.grid, prev, shift_m, &mut out);
+        self.shifted = out;
     }
 
     /// Solves the step problem with the transported traction in `self.shifted`.
@@ -597,5 +605,28 @@ fn project(p: [f64; 2], g: f64) -> [f64; 2] {
         [p[0] * g / a, p[1] * g / a]
     } else {
         [0.0; 2]
+    }
+}
+
+/// `out(x) = prev(x + Δq)` on the grid rows, linear interpolation, zero beyond the grid.
+fn transport_into(grid: &Grid, prev: &[[f64; 2]], shift_m: f64, out: &mut [[f64; 2]]) {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let s = shift_m / grid.dx_m;
+    let k = s.floor();
+    let f = s - k;
+    let k = k as isize;
+    for j in 0..ny {
+        for i in 0..nx {
+            let src = i as isize + k;
+            let get = |c: isize| -> [f64; 2] {
+                if c >= 0 && (c as usize) < nx {
+                    prev[j * nx + c as usize]
+                } else {
+                    [0.0; 2]
+                }
+            };
+            let (a, b) = (get(src), get(src + 1));
+            out[j * nx + i] = [(1.0 - f) * a[0] + f * b[0], (1.0 - f) * a[1] + f * b[1]];
+        }
     }
 }
