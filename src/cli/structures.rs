@@ -28,6 +28,10 @@ pub struct ReceptanceArgs {
     /// Frequencies per decade (log spacing).
     #[arg(long, default_value_t = 60)]
     pub per_decade: usize,
+    /// Track: evaluate the reduced (modal) model used for time stepping instead of the full
+    /// FE model (valid below the modal cutoff, 2500 Hz for the presets).
+    #[arg(long)]
+    pub reduced: bool,
     /// SVG output path (default receptance-PRESET.svg).
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -80,17 +84,29 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
                     ("point sleeper", &sl, &sl),
                     ("transfer sleeper<-mid", &sl, &mid),
                 ] {
-                    let values = freqs
-                        .iter()
-                        .map(|f| t.receptance(dir, a, b, *f))
-                        .collect::<Result<Vec<_>, _>>()?;
+                    let values = if args.reduced {
+                        freqs
+                            .iter()
+                            .map(|f| t.receptance(dir, a, b, *f))
+                            .collect::<Result<Vec<_>, _>>()?
+                    } else {
+                        t.receptance_full(dir, a, b, &freqs)?
+                    };
                     curves.push(Curve {
                         name: format!("{d} {label}"),
                         values,
                     });
                 }
             }
-            (format!("track {name}: rail 0 receptance (m/N)"), curves)
+            let model = if args.reduced {
+                "reduced modal model"
+            } else {
+                "full FE model"
+            };
+            (
+                format!("track {name}: rail 0 receptance (m/N), {model}"),
+                curves,
+            )
         }
         (None, Some(name)) => {
             let w = WheelsetModel::from_preset(name)?;
@@ -172,8 +188,16 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Escapes text for XML.
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
 /// A log–log plot of |H| for each curve, written by hand (no plotting crate).
 fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
+    let title = xml(title);
     let (w, h) = (900.0, 560.0);
     let (l, r, t, b) = (90.0, 230.0, 40.0, 60.0);
     let pw = w - l - r;
@@ -288,7 +312,7 @@ fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
             r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
             l + pw + 42.0,
             ly + 4.0,
-            c.name
+            xml(&c.name)
         );
     }
     let _ = writeln!(
