@@ -203,3 +203,31 @@ fn harmonic_force_reproduces_receptance() {
         );
     }
 }
+
+/// Rotation at 30 km/h adds skew gyroscopic terms, which do no work (Genta 2005 §4.2): the
+/// undamped rotating wheelset keeps purely imaginary eigenvalues (|Re λ| < 1e-8 |λ|), while
+/// the vertical–horizontal coupling does change the contact receptance (by > 0.1 % at
+/// 110 Hz, so the option is not a no-op).
+#[test]
+fn gyroscopic_terms_are_conservative() {
+    let mut p = WheelsetParams::c20_like();
+    p.modal_damping_ratio = 0.0;
+    p.primary_ns_m = [0.0; 3];
+    p.rolling_speed_m_s = 30.0 / 3.6;
+    let rot = WheelsetModel::new(p).expect("rotating");
+    for l in rot.modal().eigenvalues() {
+        assert!(
+            l.re.abs() < 1e-8 * l.norm(),
+            "gyroscopic system gained damping: {l}"
+        );
+    }
+    let still = WheelsetModel::c20_like().expect("preset");
+    let mut p = WheelsetParams::c20_like();
+    p.rolling_speed_m_s = 30.0 / 3.6;
+    let rolling = WheelsetModel::new(p).expect("rotating damped");
+    let a = (0, WheelDirection::Lateral);
+    let h0 = still.receptance(a, a, 110.0).expect("h");
+    let h1 = rolling.receptance(a, a, 110.0).expect("h");
+    let d = (h1 - h0).norm() / h0.norm();
+    assert!(d > 1e-3, "rotation changed the receptance by only {d:e}");
+}

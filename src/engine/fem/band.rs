@@ -117,3 +117,49 @@ impl BandedSystem {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The banded solve equals faer's dense LU on a banded complex system (1e-12 relative).
+    #[test]
+    fn banded_matches_dense_lu() {
+        let n = 40;
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut m = Mat::<f64>::zeros(n, n);
+        let mut c = Mat::<f64>::zeros(n, n);
+        for i in 0..n {
+            k[(i, i)] = 5.0 + (i % 7) as f64;
+            m[(i, i)] = 1.0 + 0.1 * (i % 3) as f64;
+            c[(i, i)] = 0.05;
+            for j in i + 1..(i + 4).min(n) {
+                let v = -0.5 / (j - i) as f64;
+                k[(i, j)] = v;
+                k[(j, i)] = v;
+                m[(i, j)] = 0.01 * v;
+                m[(j, i)] = 0.01 * v;
+            }
+        }
+        let band = BandedSystem::from_dense(&k, &m, &c);
+        assert_eq!(band.half_bandwidth(), 3);
+        let f = 0.31;
+        let om = 2.0 * std::f64::consts::PI * f;
+        let z = Mat::<c64>::from_fn(n, n, |i, j| {
+            c64::new(k[(i, j)] - om * om * m[(i, j)], om * c[(i, j)])
+        });
+        let rhs = Mat::<c64>::from_fn(n, 1, |i, _| c64::new(1.0 + i as f64, -0.5));
+        let x = faer::linalg::solvers::Solve::solve(&z.partial_piv_lu(), &rhs);
+        let mut r = vec![(0..n).map(|i| rhs[(i, 0)]).collect::<Vec<_>>()];
+        band.solve(f, &mut r).expect("band solve");
+        for i in 0..n {
+            let e = (r[0][i] - x[(i, 0)]).norm() / x[(i, 0)].norm();
+            assert!(
+                e < 1e-12,
+                "row {i}: {} vs {} (tol 1e-12)",
+                r[0][i],
+                x[(i, 0)]
+            );
+        }
+    }
+}

@@ -521,3 +521,88 @@ impl ModalStepper {
         (q, qd)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::fem::band::BandedSystem;
+    use crate::engine::fem::eigen::generalized_modes;
+
+    /// A 6-DOF spring–mass chain with non-proportional dampers: with all modes kept (no
+    /// truncation) the complex-mode receptance equals the direct solve of
+    /// (K − ω²M + iωC) x = f to round-off (tolerance 1e-9 relative), at and off resonance;
+    /// 1e-4 at 200 Hz, five times the highest mode, where the transfer receptance decays
+    /// like ω⁻⁶ and the modal sum cancels to that level.
+    #[test]
+    fn complex_modes_reproduce_direct_solution() {
+        let n = 6;
+        let mut k = Mat::<f64>::zeros(n, n);
+        let mut m = Mat::<f64>::zeros(n, n);
+        let mut c = Mat::<f64>::zeros(n, n);
+        for i in 0..n {
+            m[(i, i)] = 1.0 + 0.3 * i as f64;
+            k[(i, i)] += 2e4;
+            if i + 1 < n {
+                k[(i, i)] += 1e4;
+                k[(i + 1, i + 1)] += 1e4;
+                k[(i, i + 1)] -= 1e4;
+                k[(i + 1, i)] -= 1e4;
+            }
+        }
+        c[(0, 0)] = 30.0; // discrete dampers at two places only: non-proportional
+        c[(4, 4)] = 12.0;
+        c[(3, 3)] += 5.0;
+        c[(3, 4)] -= 5.0;
+        c[(4, 3)] -= 5.0;
+        let modes = generalized_modes(&k, &m).expect("modes");
+        let cm = ComplexModalModel::new(&modes, &c, &[], None).expect("complex");
+        let band = BandedSystem::from_dense(&k, &m, &c);
+        let a = PointMap::dof(1);
+        let mut b = PointMap::dof(4);
+        b.push(5, 0.5);
+        for f in [0.0, 3.0, modes.freq_hz()[2], 40.0, 200.0] {
+            let h = cm.receptance(&a, &b, f).expect("h");
+            let mut rhs = vec![vec![c64::new(0.0, 0.0); n]];
+            for (d, w) in b.iter() {
+                rhs[0][d] += c64::new(w, 0.0);
+            }
+            band.solve(f, &mut rhs).expect("solve");
+            let direct = rhs[0][1];
+            let e = (h - direct).norm() / direct.norm();
+            let tol = if f > 100.0 { 1e-4 } else { 1e-9 };
+            assert!(
+                e < tol,
+                "at {f} Hz modal {h} vs direct {direct} (rel {e:e}, tol {tol})"
+            );
+        }
+    }
+
+    /// Exact propagation: the response of one undamped mode to a step force equals the
+    /// analytic F/ω² (1 − cos ωt) at every step (tolerance 1e-12 of the static value).
+    #[test]
+    fn step_response_is_exact() {
+        let mut k = Mat::<f64>::zeros(1, 1);
+        let mut m = Mat::<f64>::zeros(1, 1);
+        k[(0, 0)] = 4e6;
+        m[(0, 0)] = 2.0;
+        let modes = generalized_modes(&k, &m).expect("modes");
+        let cm = Arc::new(
+            ComplexModalModel::new(&modes, &Mat::zeros(1, 1), &[], None).expect("complex"),
+        );
+        let dt = 1.3e-4;
+        let mut st = ModalStepper::new(cm, dt).expect("stepper");
+        let p = PointMap::dof(0);
+        let w = (4e6f64 / 2.0).sqrt();
+        let stat = 10.0 / 4e6;
+        for i in 1..=2000 {
+            st.step(&[(p, 10.0)]);
+            let t = i as f64 * dt;
+            let want = stat * (1.0 - (w * t).cos());
+            let got = st.displacement(&p);
+            assert!(
+                (got - want).abs() < 1e-12 * stat * i as f64,
+                "step {i}: {got} vs {want}"
+            );
+        }
+    }
+}

@@ -6,7 +6,12 @@
 //! drive-train torsion spring. Free–free elastic modes and the rigid-body modes on the
 //! suspension come from one eigen solve per motion family; modal damping ζ is added to every
 //! mode, the suspension dampers non-proportionally (complex modes, see `fem::modal`).
-//! Gyroscopic coupling of the rotating wheelset is not modelled (the option is not built).
+//! Rotation (optional, `rolling_speed_m_s` > 0): the wheels and mounted discs spin at
+//! ω_s = −v/r₀ about y (rolling forward in +x with z down), adding the skew gyroscopic
+//! matrix J ω_s to the damping between the tilts θ_x and β_z of each disc (rim DOFs when
+//! the web is flexible): I_d θ̈_x + J ω_s β̇_z = M_x, I_d β̈_z − J ω_s θ̇_x = −M_z
+//! (Genta, Dynamics of Rotating Systems, 2005, §4.2). It couples the vertical and horizontal
+//! bending families; mode descriptions are those of the non-rotating shapes.
 //!
 //! Axes as the track: x forward, y lateral (wheel 0 at y < 0, on rail 0), z DOWN. DOFs per
 //! node: [u_x, u_y, u_z, θ_x, θ_y, β_z] with β_z = du_x/dy = −θ_z. A contact point lies
@@ -109,6 +114,8 @@ pub struct WheelsetParams {
     pub drive_y_m: f64,
     /// Modal damping ratio of every mode; range 0–0.2.
     pub modal_damping_ratio: f64,
+    /// Running speed for the gyroscopic terms, m/s; 0 = non-rotating; range 0–100.
+    pub rolling_speed_m_s: f64,
     /// Largest axle element, m; range 0.01–0.3.
     pub max_element_m: f64,
     /// Highest real mode kept for time stepping, Hz; range 200–50000.
@@ -197,6 +204,7 @@ impl WheelsetParams {
             drive_torsion_n_m_rad: 2e4,
             drive_y_m: 0.35,
             modal_damping_ratio: 0.015,
+            rolling_speed_m_s: 0.0,
             max_element_m: 0.05,
             modal_cutoff_hz: 5000.0,
         }
@@ -285,6 +293,7 @@ impl WheelsetParams {
             1e8,
         )?;
         check_range("modal_damping_ratio", self.modal_damping_ratio, 0.0, 0.2)?;
+        check_range("rolling_speed_m_s", self.rolling_speed_m_s, 0.0, 100.0)?;
         check_range("max_element_m", self.max_element_m, 0.01, 0.3)?;
         check_range("modal_cutoff_hz", self.modal_cutoff_hz, 200.0, 50000.0)?;
         let (y0, y1) = (
@@ -671,6 +680,25 @@ impl WheelsetModel {
             shapes: Mat::<f64>::from_fn(n, kept.len(), |i, c| all[kept[c]].2[i]),
         };
         let zeta = vec![p.modal_damping_ratio; kept.len()];
+        if p.rolling_speed_m_s > 0.0 {
+            let spin = -p.rolling_speed_m_s / p.wheel_radius_m;
+            let mut gyro = |tx: usize, bz: usize, polar: f64| {
+                c[(tx, bz)] += polar * spin;
+                c[(bz, tx)] -= polar * spin;
+            };
+            for (w, y) in p.wheel_y_m.into_iter().enumerate() {
+                let b = 6 * node_at(y);
+                if flexible_web {
+                    gyro(rim(w, 0), rim(w, 1), p.wheel_polar_inertia_kg_m2);
+                } else {
+                    gyro(b + 3, b + 5, p.wheel_polar_inertia_kg_m2);
+                }
+            }
+            for mm in &p.mounted {
+                let b = 6 * node_at(mm.y_m);
+                gyro(b + 3, b + 5, mm.polar_inertia_kg_m2);
+            }
+        }
         let modal = ComplexModalModel::new(&real, &c, &zeta, Some(&k))?;
         let wheel_node = [node_at(p.wheel_y_m[0]), node_at(p.wheel_y_m[1])];
         Ok(WheelsetModel {
