@@ -367,3 +367,39 @@ fn invalid_parameters_are_typed_errors() {
         Err(TrackError::UnknownPreset { .. })
     ));
 }
+
+/// Optional ballast mass: at 0 Hz the ballast spring and the subgrade act in series, so the
+/// static point receptance with a ballast mass equals that of a model without it whose
+/// ballast stiffness is k_b k_sg/(k_b + k_sg) (exact, tolerance 1e-9); dynamically the
+/// extra mass changes the receptance near the full-track resonance (> 0.5 dB at 80 Hz).
+#[test]
+fn ballast_mass_statics_are_springs_in_series() {
+    let mut p = TrackParams::preset("bv50-ballasted-metro").expect("preset");
+    p.n_bays = 20;
+    let mut with = p.clone();
+    with.ballast_mass_kg = 266.0;
+    let mut series = p.clone();
+    series.ballast_vertical_n_m =
+        p.ballast_vertical_n_m * p.subgrade_n_m / (p.ballast_vertical_n_m + p.subgrade_n_m);
+    let a = TrackModel::new(with).expect("with ballast mass");
+    let b = TrackModel::new(series).expect("series spring");
+    let pa = a.rail_point(0, a.middle_midspan_x_m()).expect("p");
+    let pb = b.rail_point(0, b.middle_midspan_x_m()).expect("p");
+    let ha = a
+        .receptance_full(TrackDirection::Vertical, &pa, &pa, &[0.0, 80.0])
+        .expect("h");
+    let hb = b
+        .receptance_full(TrackDirection::Vertical, &pb, &pb, &[0.0, 80.0])
+        .expect("h");
+    let e = (ha[0] - hb[0]).norm() / hb[0].norm();
+    assert!(
+        e < 1e-9,
+        "static receptance with ballast mass {} vs series springs {} ({e:e})",
+        ha[0],
+        hb[0]
+    );
+    assert!(
+        db(ha[1], hb[1]).abs() > 0.5,
+        "ballast mass has no dynamic effect at 80 Hz"
+    );
+}

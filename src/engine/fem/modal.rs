@@ -79,6 +79,9 @@ pub struct ComplexModalModel {
     n_real: usize,
     /// Kept complex eigenvalues λ_j (one per conjugate pair), rad/s.
     lambda: Vec<c64>,
+    /// The same split into real and imaginary parts (for the vectorised step).
+    lambda_re: Vec<f64>,
+    lambda_im: Vec<f64>,
     /// 2 for a conjugate pair, 1 for a real eigenvalue.
     weight: Vec<f64>,
     /// Weighted output coefficients w_j Φ_d V_top,j, row-major [dof][mode], split re/im.
@@ -209,6 +212,8 @@ impl ComplexModalModel {
         Ok(ComplexModalModel {
             n_dof,
             n_real: n,
+            lambda_re: lambda.iter().map(|l| l.re).collect(),
+            lambda_im: lambda.iter().map(|l| l.im).collect(),
             lambda,
             weight,
             out_re,
@@ -398,31 +403,40 @@ impl ModalStepper {
     pub fn step(&mut self, loads: &[(PointMap, f64)]) {
         let m = &*self.model;
         let nc = m.lambda.len();
-        self.f_re.iter_mut().for_each(|x| *x = 0.0);
-        self.f_im.iter_mut().for_each(|x| *x = 0.0);
+        // Equal-length slices let the compiler drop bounds checks and vectorise.
+        let f_re = &mut self.f_re[..nc];
+        let f_im = &mut self.f_im[..nc];
+        f_re.iter_mut().for_each(|x| *x = 0.0);
+        f_im.iter_mut().for_each(|x| *x = 0.0);
         for (p, f) in loads {
             for (d, w) in p.iter() {
                 let s = f * w;
                 let ir = &m.in_re[d * nc..(d + 1) * nc];
                 let ii = &m.in_im[d * nc..(d + 1) * nc];
                 for k in 0..nc {
-                    self.f_re[k] += s * ir[k];
-                    self.f_im[k] += s * ii[k];
+                    f_re[k] += s * ir[k];
+                    f_im[k] += s * ii[k];
                 }
             }
         }
+        let (e_re, e_im) = (&self.e_re[..nc], &self.e_im[..nc]);
+        let (g_re, g_im) = (&self.g_re[..nc], &self.g_im[..nc]);
+        let (l_re, l_im) = (&m.lambda_re[..nc], &m.lambda_im[..nc]);
+        let eta_re = &mut self.eta_re[..nc];
+        let eta_im = &mut self.eta_im[..nc];
+        let leta_re = &mut self.leta_re[..nc];
+        let leta_im = &mut self.leta_im[..nc];
         for k in 0..nc {
-            let (er, ei) = (self.e_re[k], self.e_im[k]);
-            let (nr, ni) = (self.eta_re[k], self.eta_im[k]);
-            let (gr, gi) = (self.g_re[k], self.g_im[k]);
-            let (fr, fi) = (self.f_re[k], self.f_im[k]);
+            let (er, ei) = (e_re[k], e_im[k]);
+            let (nr, ni) = (eta_re[k], eta_im[k]);
+            let (gr, gi) = (g_re[k], g_im[k]);
+            let (fr, fi) = (f_re[k], f_im[k]);
             let new_r = er * nr - ei * ni + gr * fr - gi * fi;
             let new_i = er * ni + ei * nr + gr * fi + gi * fr;
-            self.eta_re[k] = new_r;
-            self.eta_im[k] = new_i;
-            let l = m.lambda[k];
-            self.leta_re[k] = l.re * new_r - l.im * new_i;
-            self.leta_im[k] = l.re * new_i + l.im * new_r;
+            eta_re[k] = new_r;
+            eta_im[k] = new_i;
+            leta_re[k] = l_re[k] * new_r - l_im[k] * new_i;
+            leta_im[k] = l_re[k] * new_i + l_im[k] * new_r;
         }
         self.time_s += self.dt_s;
         if m.residual.is_some() {
@@ -431,35 +445,57 @@ impl ModalStepper {
         }
     }
 
-    fn project(&self, p: &PointMap, sr: &[f64], si: &[f64]) -> f64 {
+    /// Σ_k (or·sr − oi·si) over the point's DOFs, for two state vectors at once
+    /// (displacement: η, velocity: λη). Eight independent accumulators break the addition
+    /// chain so the loop vectorises; the order is fixed, so results stay bit-reproducible.
+    fn project2(&self, p: &PointMap) -> (f64, f64) {
         let m = &*self.model;
         let nc = m.lambda.len();
-        let mut u = 0.0;
+        let (mut u, mut v) = (0.0, 0.0);
         for (d, w) in p.iter() {
             let or = &m.out_re[d * nc..(d + 1) * nc];
             let oi = &m.out_im[d * nc..(d + 1) * nc];
-            let mut acc = 0.0;
-            for k in 0..nc {
-                acc += or[k] * sr[k] - oi[k] * si[k];
+            let mut au = [0.0f64; 8];
+            let mut av = [0.0f64; 8];
+            let chunks = nc / 8 * 8;
+            for base in (0..chunks).step_by(8) {
+                for l in 0..8 {
+                    let k = base + l;
+                    au[l] += or[k] * self.eta_re[k] - oi[k] * self.eta_im[k];
+                    av[l] += or[k] * self.leta_re[k] - oi[k] * self.leta_im[k];
+                }
             }
-            u += w * acc;
+            let mut su = au.iter().sum::<f64>();
+            let mut sv = av.iter().sum::<f64>();
+            for k in chunks..nc {
+                su += or[k] * self.eta_re[k] - oi[k] * self.eta_im[k];
+                sv += or[k] * self.leta_re[k] - oi[k] * self.leta_im[k];
+            }
+            u += w * su;
+            v += w * sv;
         }
-        u
+        (u, v)
+    }
+
+    /// Displacement (m or rad) and velocity (m/s or rad/s) at a point in one pass; the
+    /// displacement includes the static residual, see [`Self::displacement`].
+    pub fn motion(&self, p: &PointMap) -> (f64, f64) {
+        let (mut u, v) = self.project2(p);
+        for (q, f) in &self.last_loads {
+            u += f * self.model.residual_flexibility(p, q);
+        }
+        (u, v)
     }
 
     /// Displacement at a point at the end of the last step, m (or rad): the modal part plus
     /// the static residual response to the loads held over that step.
     pub fn displacement(&self, p: &PointMap) -> f64 {
-        let mut u = self.project(p, &self.eta_re, &self.eta_im);
-        for (q, f) in &self.last_loads {
-            u += f * self.model.residual_flexibility(p, q);
-        }
-        u
+        self.motion(p).0
     }
 
     /// Velocity at a point, m/s (or rad/s) (modal part; the residual term is quasi-static).
     pub fn velocity(&self, p: &PointMap) -> f64 {
-        self.project(p, &self.leta_re, &self.leta_im)
+        self.project2(p).1
     }
 
     /// Displacement at `a` after one step from rest under a unit force at `b` held over the

@@ -242,8 +242,9 @@ impl StructureSystem {
                 let st = &self.rails[dir_index(d)][phase_index(ph)];
                 let m = p.map(d, ph);
                 let s = p.phase_sign(ph);
-                out[dir_index(d)][0] += s * st.displacement(m);
-                out[dir_index(d)][1] += s * st.velocity(m);
+                let (u, v) = st.motion(m);
+                out[dir_index(d)][0] += s * u;
+                out[dir_index(d)][1] += s * v;
             }
         }
         RailMotion {
@@ -265,13 +266,16 @@ impl StructureSystem {
         }
         let p = &w.points[wheel];
         let s = &w.stepper;
+        let (ux, vx) = s.motion(&p[0]);
+        let (uy, vy) = s.motion(&p[1]);
+        let (uz, vz) = s.motion(&p[2]);
         Ok(WheelMotion {
-            longitudinal_m: s.displacement(&p[0]),
-            lateral_m: s.displacement(&p[1]),
-            vertical_m: s.displacement(&p[2]),
-            longitudinal_m_s: s.velocity(&p[0]),
-            lateral_m_s: s.velocity(&p[1]),
-            vertical_m_s: s.velocity(&p[2]),
+            longitudinal_m: ux,
+            lateral_m: uy,
+            vertical_m: uz,
+            longitudinal_m_s: vx,
+            lateral_m_s: vy,
+            vertical_m_s: vz,
         })
     }
 

@@ -176,6 +176,14 @@ pub struct TrackParams {
     pub ballast_vertical_n_m: f64,
     /// Ballast vertical damping per rail seat, N·s/m; range 0–1e6.
     pub ballast_vertical_ns_m: f64,
+    /// Optional vibrating ballast mass per rail seat, kg (0 = none, the ballast spring acts
+    /// to ground); range 0–2000. With a mass, the ballast spring–damper sits between the
+    /// sleeper and this mass, and the subgrade below it (vertical only).
+    pub ballast_mass_kg: f64,
+    /// Subgrade stiffness per rail seat under the ballast mass, N/m; range 1e6–5e9.
+    pub subgrade_n_m: f64,
+    /// Subgrade damping per rail seat, N·s/m; range 0–1e6.
+    pub subgrade_ns_m: f64,
     /// Ballast lateral stiffness per rail seat, N/m; range 1e6–5e9.
     pub ballast_lateral_n_m: f64,
     /// Ballast lateral damping per rail seat, N·s/m; range 0–1e6.
@@ -206,6 +214,9 @@ impl TrackParams {
     ///   [V]): 60E1, 0.6 m, B70 sleeper 280 kg, pad 200 MN/m / 28 kN·s/m, ballast
     ///   40 MN/m / 47 kN·s/m; lateral values as for BV50 [U].
     ///
+    /// Both: no vibrating ballast mass (`ballast_mass_kg` 0); when one is set, the subgrade
+    /// below it is 80 MN/m / 30 kN·s/m per seat (Zhai et al. 2004 subballast 77.5 MN/m /
+    /// 31.15 kN·s/m, published-tables.md §2.7 [V]; Zhai's ballast mass is 266 kg per seat).
     /// Both: 60 bays, 6 elements per bay, sleeper 2.5 m long (roll inertia m·L²/12),
     /// rail seats ±0.75 m (standard gauge 1435 mm plus the head half width).
     pub fn preset(name: &str) -> Result<TrackParams, TrackError> {
@@ -225,6 +236,9 @@ impl TrackParams {
                 pad_lateral_ns_m: 20e3,
                 ballast_vertical_n_m: 50e6,
                 ballast_vertical_ns_m: 50e3,
+                ballast_mass_kg: 0.0,
+                subgrade_n_m: 80e6,
+                subgrade_ns_m: 30e3,
                 ballast_lateral_n_m: 35e6,
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
@@ -244,6 +258,9 @@ impl TrackParams {
                 pad_lateral_ns_m: 20e3,
                 ballast_vertical_n_m: 40e6,
                 ballast_vertical_ns_m: 47e3,
+                ballast_mass_kg: 0.0,
+                subgrade_n_m: 80e6,
+                subgrade_ns_m: 30e3,
                 ballast_lateral_n_m: 35e6,
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
@@ -301,6 +318,9 @@ impl TrackParams {
             0.0,
             1e6,
         )?;
+        check_range("ballast_mass_kg", self.ballast_mass_kg, 0.0, 2000.0)?;
+        check_range("subgrade_n_m", self.subgrade_n_m, 1e6, 5e9)?;
+        check_range("subgrade_ns_m", self.subgrade_ns_m, 0.0, 1e6)?;
         check_range("ballast_lateral_n_m", self.ballast_lateral_n_m, 1e6, 5e9)?;
         check_range("ballast_lateral_ns_m", self.ballast_lateral_ns_m, 0.0, 1e6)?;
         check_range(
@@ -397,8 +417,10 @@ impl TrackFe {
             (TrackDirection::Lateral, RailPhase::InPhase) => Some(p.sleeper_mass_kg / 2.0),
             (TrackDirection::Lateral, RailPhase::AntiPhase) => None,
         };
+        let ballast_mass = dir == TrackDirection::Vertical && p.ballast_mass_kg > 0.0;
         let mut rail_dof: Vec<Option<usize>> = vec![None; n_el + 1];
         let mut seat_dof: Vec<Option<usize>> = vec![None; n_el + 1];
+        let mut ballast_dof: Vec<Option<usize>> = vec![None; n_el + 1];
         let mut n = 0;
         for node in 1..n_el {
             rail_dof[node] = Some(n);
@@ -406,6 +428,10 @@ impl TrackFe {
             if node % ne == 0 && seat_mass.is_some() {
                 seat_dof[node] = Some(n);
                 n += 1;
+                if ballast_mass {
+                    ballast_dof[node] = Some(n);
+                    n += 1;
+                }
             }
         }
         let mut k = Mat::<f64>::zeros(n, n);
@@ -441,9 +467,15 @@ impl TrackFe {
             add_link(&mut k, rail_dof[node], seat, kp);
             add_link(&mut c, rail_dof[node], seat, cp);
             if let (Some(sd), Some(ms)) = (seat, seat_mass) {
-                add_link(&mut k, Some(sd), None, kb);
-                add_link(&mut c, Some(sd), None, cb);
+                let bd = ballast_dof[node];
+                add_link(&mut k, Some(sd), bd, kb);
+                add_link(&mut c, Some(sd), bd, cb);
                 m[(sd, sd)] += ms;
+                if let Some(b) = bd {
+                    m[(b, b)] += p.ballast_mass_kg;
+                    add_link(&mut k, Some(b), None, p.subgrade_n_m);
+                    add_link(&mut c, Some(b), None, p.subgrade_ns_m);
+                }
             }
         }
         TrackFe {
