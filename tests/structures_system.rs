@@ -96,7 +96,14 @@ fn static_limit_and_determinism() {
             "step {k}: {got} != {want} after reset"
         );
     }
-    // Out-of-range positions are typed errors, not panics.
+    // Non-finite loads and out-of-range positions are typed errors, not panics.
+    let nan = [RailLoad {
+        rail: 0,
+        x_m: x,
+        vertical_n: f64::NAN,
+        lateral_n: 0.0,
+    }];
+    assert!(sys.step(&nan, &[]).is_err(), "NaN load rejected");
     assert!(sys.rail_motion(0, -1.0).is_err());
     assert!(sys.rail_motion(2, x).is_err());
     assert!(sys.wheel_motion(5, 0).is_err());

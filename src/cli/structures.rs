@@ -410,6 +410,26 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         sys.step(&rail, &wheel)?;
     }
     let t_steps = t2.elapsed();
+    let pm = track.rail_point(0, track.middle_midspan_x_m())?;
+    let g_rail = sys.rail_step_flexibility(TrackDirection::Vertical, &pm, &pm);
+    let g_wheel = sys.wheel_step_flexibility(
+        0,
+        (0, WheelDirection::Vertical),
+        (0, WheelDirection::Vertical),
+    )?;
+    let r_rail: f64 = [
+        crate::engine::track::RailPhase::InPhase,
+        crate::engine::track::RailPhase::AntiPhase,
+    ]
+    .iter()
+    .map(|&ph| {
+        let m = pm.map(TrackDirection::Vertical, ph);
+        0.5 * track
+            .half(TrackDirection::Vertical, ph)
+            .modal
+            .residual_flexibility(m, m)
+    })
+    .sum();
     let per_step_us = t_steps.as_secs_f64() / steps as f64 * 1e6;
     println!("structures benchmark (this build's profile)");
     println!(
@@ -432,6 +452,9 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         t_steps.as_secs_f64(),
         per_step_us,
         checksum
+    );
+    println!(
+        "  vertical mid-span rail: static residual flexibility {r_rail:.3e} m/N, step flexibility {g_rail:.3e} m/N; wheel 0 step flexibility {g_wheel:.3e} m/N"
     );
     Ok(ExitCode::SUCCESS)
 }

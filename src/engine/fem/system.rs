@@ -12,6 +12,14 @@
 //! per unit force held over it. Axes: x along the track, y lateral, z DOWN; forces act on
 //! the body named (a wheel–rail contact force F on the wheel is −F on the rail).
 //!
+//! Loads and motions are increments about the static equilibrium: the models are linear, so
+//! a rail may be given the total wheel load, but a wheelset hangs on a primary suspension
+//! whose static preload is not modelled — give it only the dynamic part of its contact
+//! forces (total minus static wheel load), or it will sink under the static load.
+//! Displacements include the static residual of the truncated track modes (responding to
+//! the force held over the last step); velocities are the modal part only.
+//! Cost (bench structures, release): see the issue 4 note; every call is allocation-free.
+//!
 //! Owns: the stepping of the assembled structure. Must not: compute contact forces.
 
 use std::sync::Arc;
@@ -67,6 +75,8 @@ pub struct WheelMotion {
 /// Errors of the combined system.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum SystemError {
+    #[error("load {field} = {value} is not finite")]
+    NonFiniteLoad { field: &'static str, value: f64 },
     #[error("wheelset index {index} out of range (have {n})")]
     WheelsetIndex { index: usize, n: usize },
     #[error(transparent)]
@@ -182,6 +192,22 @@ impl StructureSystem {
 
     /// Advances one step with the loads held constant over it.
     pub fn step(&mut self, rail: &[RailLoad], wheel: &[WheelLoad]) -> Result<(), SystemError> {
+        let finite = |field: &'static str, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(SystemError::NonFiniteLoad { field, value })
+            }
+        };
+        for l in rail {
+            finite("rail.vertical_n", l.vertical_n)?;
+            finite("rail.lateral_n", l.lateral_n)?;
+        }
+        for l in wheel {
+            finite("wheel.longitudinal_n", l.longitudinal_n)?;
+            finite("wheel.lateral_n", l.lateral_n)?;
+            finite("wheel.vertical_n", l.vertical_n)?;
+        }
         self.scratch.iter_mut().flatten().for_each(|v| v.clear());
         for l in rail {
             let p = self.track.rail_point(l.rail, l.x_m)?;
