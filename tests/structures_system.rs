@@ -167,3 +167,51 @@ fn track_harmonic_force_reproduces_receptance() {
         }
     }
 }
+
+/// Geometric contact-point shift on the wheel: after `set_contact_geometry` (Δy = 0.02 m,
+/// r = 0.39 m) the system's vertical-from-lateral step flexibility at the wheel equals the
+/// one computed directly on the shifted contact maps (u_cz gains Δy·θ_x; tolerance 1e-12
+/// relative) and differs from the nominal one. Out-of-range offsets are typed errors.
+#[test]
+fn contact_geometry_moves_the_point() {
+    let track = Arc::new(TrackModel::from_preset("bv50-ballasted-metro").expect("track"));
+    let ws = Arc::new(WheelsetModel::c20_like().expect("ws"));
+    let mut sys = StructureSystem::new(track, std::slice::from_ref(&ws), 1e-5).expect("system");
+    let g0 = sys
+        .wheel_step_flexibility(
+            0,
+            (0, WheelDirection::Vertical),
+            (0, WheelDirection::Lateral),
+        )
+        .expect("g");
+    sys.set_contact_geometry(0, 0, 0.02, 0.39)
+        .expect("geometry");
+    let g1 = sys
+        .wheel_step_flexibility(
+            0,
+            (0, WheelDirection::Vertical),
+            (0, WheelDirection::Lateral),
+        )
+        .expect("g");
+    let a = ws
+        .contact_point_at(0, WheelDirection::Vertical, 0.02, 0.39)
+        .expect("p");
+    let b = ws
+        .contact_point_at(0, WheelDirection::Lateral, 0.02, 0.39)
+        .expect("p");
+    let st =
+        corrugation::engine::fem::modal::ModalStepper::new(ws.modal().clone(), 1e-5).expect("st");
+    let want = st.step_flexibility(&a, &b);
+    assert!(
+        (g1 - want).abs() <= 1e-12 * want.abs(),
+        "shifted flexibility {g1} vs {want}"
+    );
+    assert!(
+        (g1 - g0).abs() > 1e-3 * g1.abs().max(g0.abs()),
+        "the shift changed nothing: {g0} {g1}"
+    );
+    assert!(
+        sys.set_contact_geometry(0, 0, 0.5, 0.39).is_err(),
+        "offset out of range"
+    );
+}

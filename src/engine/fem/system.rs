@@ -88,6 +88,7 @@ pub enum SystemError {
 }
 
 struct WheelsetState {
+    model: Arc<WheelsetModel>,
     stepper: ModalStepper,
     /// [wheel][direction: long, lat, vert]
     points: [[PointMap; 3]; 2],
@@ -139,6 +140,7 @@ impl StructureSystem {
                 }
             }
             ws.push(WheelsetState {
+                model: w.clone(),
                 stepper: ModalStepper::new(w.modal().clone(), dt_s)?,
                 points,
             });
@@ -279,6 +281,29 @@ impl StructureSystem {
             vertical_m_s: out[0][1],
             lateral_m_s: out[1][1],
         }
+    }
+
+    /// Moves the contact point of `wheel` on wheelset `ws` to lateral offset `offset_m`
+    /// from the wheel centre plane and rolling radius `radius_m` (geometric contact-point
+    /// shift); used by later `step` loads and `wheel_motion` reads of that wheel.
+    pub fn set_contact_geometry(
+        &mut self,
+        ws: usize,
+        wheel: usize,
+        offset_m: f64,
+        radius_m: f64,
+    ) -> Result<(), SystemError> {
+        let n = self.wheelsets.len();
+        let w = self
+            .wheelsets
+            .get_mut(ws)
+            .ok_or(SystemError::WheelsetIndex { index: ws, n })?;
+        let mut pts = [PointMap::empty(); 3];
+        for (k, d) in WDIRS.iter().enumerate() {
+            pts[k] = w.model.contact_point_at(wheel, *d, offset_m, radius_m)?;
+        }
+        w.points[wheel] = pts;
+        Ok(())
     }
 
     /// Motion of the contact point of `wheel` on wheelset `ws`.

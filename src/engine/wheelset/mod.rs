@@ -762,23 +762,45 @@ impl WheelsetModel {
         &self.k
     }
 
-    /// Contact point of `wheel` in direction `dir` as a DOF combination.
+    /// Contact point of `wheel` in direction `dir` as a DOF combination, at the preset's
+    /// nominal contact position (radius r₀, offset `contact_offset_m`).
     pub fn contact_point(
         &self,
         wheel: usize,
         dir: WheelDirection,
     ) -> Result<PointMap, WheelsetError> {
+        let dy = self
+            .params
+            .contact_offset_m
+            .get(wheel)
+            .copied()
+            .ok_or(WheelsetError::WheelIndex { wheel })?;
+        self.contact_point_at(wheel, dir, dy, self.params.wheel_radius_m)
+    }
+
+    /// Contact point of `wheel` at lateral offset `offset_m` (Δy from the wheel centre
+    /// plane, ±0.1 m) and rolling radius `radius_m` (0.2–0.7 m): the geometric contact
+    /// point shift as the wheelset moves laterally. u_cx = u_x + r θ_y + Δy β_z,
+    /// u_cy = u_y − r θ_x, u_cz = u_z + Δy θ_x (module doc).
+    pub fn contact_point_at(
+        &self,
+        wheel: usize,
+        dir: WheelDirection,
+        offset_m: f64,
+        radius_m: f64,
+    ) -> Result<PointMap, WheelsetError> {
         if wheel > 1 {
             return Err(WheelsetError::WheelIndex { wheel });
         }
+        check_range("contact offset_m", offset_m, -0.1, 0.1)?;
+        check_range("contact radius_m", radius_m, 0.2, 0.7)?;
         let b = 6 * self.wheel_node[wheel];
         // The contact sits on the rim: its tilt is the rim's when the web is flexible.
         let (tx, bz) = match self.rim_dof {
             Some(r) => (r[wheel][0], r[wheel][1]),
             None => (b + 3, b + 5),
         };
-        let r0 = self.params.wheel_radius_m;
-        let dy = self.params.contact_offset_m[wheel];
+        let (r0, dy) = (radius_m, offset_m);
         let mut p = PointMap::empty();
         match dir {
             WheelDirection::Longitudinal => {
