@@ -44,7 +44,10 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
             "stockholm-r120-year",
             "stockholm-r120 over a one-year grinding interval",
             "thesis-facts.md: grinding interval one year",
-            json!({ "iterations": { "days": 365.0 }, "max_wear_steps": 80 }),
+            // A coarser step bound (10 %) so a year fits in the step budget; halving it is
+            // checked by `validate`.
+            json!({ "iterations": { "days": 365.0, "max_change_fraction": 0.1 },
+                    "max_wear_steps": 400 }),
         ),
         (
             "stockholm-r100",
@@ -112,7 +115,7 @@ fn stockholm_r120() -> Value {
         // thesis-facts.md: reference curve R = 120 m; validation load case 30 km/h [V].
         "radius_m": 120.0,
         "speed_km_h": 30.0,
-        // Enough steps for a year at the adaptive step bound (tested in validate).
+        // 40 wear steps: a few weeks of traffic at the 5 % step bound (a year: `-year`).
         "max_wear_steps": 40,
         // presets.md §5/§7: 3,500 bogie passages per track per day [C/U].
         "passages_per_day": 3500.0,

@@ -1,0 +1,167 @@
+//! Effects registry wiring (DESIGN.md §3.8) and the reference findings the linear passage
+//! reproduces, at reduced size (2 m segment, few steps). Findings it does not reproduce are
+//! reported by `corrugation validate`, not asserted here.
+
+use corrugation::engine::effects;
+use corrugation::engine::growth::{self, Rail};
+use corrugation::engine::observer::CollectingObserver;
+use corrugation::engine::passage::LinearPassage;
+use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
+use serde_json::{Value, json};
+
+fn scenario(preset: &str, overrides: Value) -> Scenario {
+    let mut ov = json!({ "numerics": { "segment_length_m": 2.0, "dx_m": 1.0e-3 } });
+    scenario::merge_patch(&mut ov, &overrides);
+    scenario::resolve(&ScenarioRequest {
+        preset: Some(preset.into()),
+        overrides: Some(ov),
+        outputs: None,
+    })
+    .expect("scenario")
+}
+
+fn low(s: &Scenario) -> LinearPassage {
+    LinearPassage::new(s, Rail::Low).expect("passage")
+}
+
+/// Every registered effect, switched from its default state (with a parameter that is not
+/// neutral), changes the passage's transfer function or — plastic flow — the profile. A
+/// registry entry that nothing reads would fail here.
+#[test]
+fn every_effect_is_wired() {
+    let base = scenario("stockholm-r120", json!({}));
+    let h0: Vec<_> = [0.1, 0.08, 0.05, 0.045, 0.02, 0.008]
+        .iter()
+        .map(|l| low(&base).transfer(1.0 / l))
+        .collect();
+    for e in effects::registry() {
+        if e.name == "plastic_flow" {
+            continue;
+        }
+        let mut setting = json!({ "enabled": !e.enabled_by_default });
+        if e.name == "rail_pad_stiffness" {
+            setting["scale"] = json!(2.0);
+        }
+        if e.name == "wear_regimes" {
+            setting["threshold_n_per_mm2"] = json!(2.0);
+        }
+        let s = scenario("stockholm-r120", json!({ "effects": { e.name: setting } }));
+        let h1: Vec<_> = [0.1, 0.08, 0.05, 0.045, 0.02, 0.008]
+            .iter()
+            .map(|l| low(&s).transfer(1.0 / l))
+            .collect();
+        let changed = h0
+            .iter()
+            .zip(&h1)
+            .any(|(a, b)| (a - b).norm() > 1e-3 * a.norm());
+        assert!(changed, "effect {} does not change H", e.name);
+    }
+}
+
+/// Plastic flow (crest flattening) bounds the crest height by its saturation amplitude.
+#[test]
+fn plastic_flow_limits_the_crests() {
+    let sat = 5.0e-6;
+    let crest = |enabled: bool| {
+        let s = scenario(
+            "stockholm-r120",
+            json!({ "max_wear_steps": 120, "evaluate": { "rails": ["high"] },
+                    "effects": { "plastic_flow": { "enabled": enabled,
+                                                   "saturation_amplitude_m": sat } } }),
+        );
+        let mut obs = CollectingObserver::default();
+        growth::run(&s, None, &mut obs).expect("run");
+        let z = obs.iterations.last().expect("iterations").state.rails[0]
+            .1
+            .clone();
+        z.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (free, flattened) = (crest(false), crest(true));
+    assert!(
+        free > 2.0 * sat,
+        "without plastic flow the crest grows: {free} m"
+    );
+    // tanh keeps crests below sat before the mean is removed; the mean shift is below sat.
+    assert!(
+        flattened < 2.0 * sat,
+        "crest {flattened} m vs saturation {sat} m"
+    );
+}
+
+/// thesis-facts.md, simulated: "Friction 0.3: the initial roughness is worn off" and
+/// "longitudinal primary stiffness × 0.01 ... no corrugation growth". Criterion: no band in
+/// 4-14 cm grows on the low rail over the run (tolerance 0 dB).
+#[test]
+fn low_friction_and_soft_bogie_wear_the_roughness_off() {
+    for preset in ["stockholm-r120-mu03", "stockholm-r120-soft"] {
+        let s = scenario(
+            preset,
+            json!({ "max_wear_steps": 10, "evaluate": { "rails": ["low"] } }),
+        );
+        let init = growth::initial_state(&s).expect("init");
+        let plan =
+            corrugation::engine::spectrum::SpectrumPlan::new(init.rails[0].1.len(), init.dx_m);
+        let l0 = plan.band_levels_db(&init.rails[0].1);
+        let mut obs = CollectingObserver::default();
+        growth::run(&s, None, &mut obs).expect("run");
+        let l1 = &obs.iterations.last().expect("it").rails[0].roughness_level_db;
+        let axes = growth::output_axes(&s);
+        for (i, c) in axes.band_centres_m.iter().enumerate() {
+            if (0.04..=0.125).contains(c) {
+                assert!(
+                    l1[i] <= l0[i],
+                    "{preset}: band {c} m grew {} dB",
+                    l1[i] - l0[i]
+                );
+            }
+        }
+    }
+}
+
+/// thesis-facts.md: |H| peaks near 110 Hz and 180 Hz traced to the first symmetric and
+/// antisymmetric bending modes. Criterion: a local |H| maximum within ±15 % of each
+/// frequency on the low rail, and leaving that mode out lowers |H| there by > 3 dB.
+#[test]
+fn transfer_peaks_are_carried_by_the_bending_modes() {
+    let s = scenario("stockholm-r120", json!({}));
+    let m = low(&s);
+    let v = s.speed_m_s();
+    let lam = corrugation::engine::spectrum::transfer_wavelengths_m();
+    let mag: Vec<f64> = lam.iter().map(|l| m.transfer(1.0 / l).norm()).collect();
+    for (f, mode) in [
+        (180.0, "first_antisymmetric_bending"),
+        (110.0, "first_symmetric_bending"),
+    ] {
+        let peak = (1..mag.len() - 1)
+            .filter(|&i| mag[i] > mag[i - 1] && mag[i] >= mag[i + 1])
+            .find(|&i| ((v / lam[i]) / f - 1.0).abs() < 0.15);
+        let i = peak.unwrap_or_else(|| panic!("no |H| peak within 15 % of {f} Hz"));
+        let k = 1.0 / lam[i];
+        let drop = 20.0 * (m.transfer_without_mode(k, mode).norm() / m.transfer(k).norm()).log10();
+        assert!(drop < -3.0, "{mode} carries the {f} Hz peak: {drop:.1} dB");
+    }
+}
+
+/// Issue 5 numerics: halving the wear step changes the corrugation-band levels < 1 dB.
+#[test]
+fn halving_the_wear_step_changes_levels_by_less_than_1_db() {
+    let ov = |f: f64, n: u32| {
+        json!({ "max_wear_steps": n, "evaluate": { "rails": ["low"] },
+                "iterations": { "days": 10.0, "max_change_fraction": f } })
+    };
+    let run = |s: &Scenario| {
+        let mut obs = CollectingObserver::default();
+        growth::run(s, None, &mut obs).expect("run");
+        obs.iterations.last().expect("it").clone()
+    };
+    let a = run(&scenario("stockholm-r120", ov(0.05, 200)));
+    let b = run(&scenario("stockholm-r120", ov(0.025, 400)));
+    assert!((a.days - 10.0).abs() < 1e-9 && (b.days - 10.0).abs() < 1e-9);
+    let axes = growth::output_axes(&scenario("stockholm-r120", json!({})));
+    for (i, c) in axes.band_centres_m.iter().enumerate() {
+        if (0.04..=0.125).contains(c) {
+            let d = (a.rails[0].roughness_level_db[i] - b.rails[0].roughness_level_db[i]).abs();
+            assert!(d < 1.0, "band {c}: {d} dB");
+        }
+    }
+}
