@@ -121,7 +121,7 @@ impl TryFrom<CampaignWire> for Campaign {
                     "0.001..=2 m",
                 );
             }
-            if i > 0 && !(c < w.band_centres_m[i - 1]) {
+            if i > 0 && c.partial_cmp(&w.band_centres_m[i - 1]) != Some(std::cmp::Ordering::Less) {
                 err(
                     &mut e,
                     format!("band_centres_m[{i}]"),

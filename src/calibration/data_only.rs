@@ -349,7 +349,7 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
             let mut exceed = 0;
             let x0 = build(None);
             for _ in 0..opts.bootstrap {
-                let ys: Vec<f64> = fit.fitted.iter().map(|f| f + sd * rng.next()).collect();
+                let ys: Vec<f64> = fit.fitted.iter().map(|f| f + sd * rng.normal()).collect();
                 let Some(h0) = ols(&x0, &ys) else { continue };
                 if max_f(&ys, h0.rss).0 >= f_obs {
                     exceed += 1;
@@ -454,7 +454,9 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
     let mut peaks = Vec::new();
     if let (Some(&d0), Some(&d1)) = (ref_days.first(), ref_days.last()) {
         let (l0, l1) = (mean_at(d0), mean_at(d1));
-        for b in 0..nb {
+        // Interior bands only (two neighbours each side): the spectrum's own slope at the ends
+        // is not a peak.
+        for b in 2..nb.saturating_sub(2) {
             let e0 = excess(&l0, b);
             if e0 > 2.0 {
                 peaks.push(SpectralPeak {
@@ -469,16 +471,11 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
     if !peaks.is_empty() {
         let lo = peaks.iter().map(|p| p.band_m).fold(f64::INFINITY, f64::min);
         let hi = peaks.iter().map(|p| p.band_m).fold(0.0, f64::max);
-        let e0 = peaks
-            .iter()
-            .map(|p| p.excess_first_day_db)
-            .fold(0.0, f64::max);
-        let e1 = peaks
-            .iter()
-            .map(|p| p.excess_last_day_db)
-            .fold(f64::NEG_INFINITY, f64::max);
+        let n = peaks.len() as f64;
+        let e0 = peaks.iter().map(|p| p.excess_first_day_db).sum::<f64>() / n;
+        let e1 = peaks.iter().map(|p| p.excess_last_day_db).sum::<f64>() / n;
         findings.push(format!(
-            "Spectral peak at {:.1}–{:.1} mm: up to {:.1} dB above neighbouring bands on day {:.0}, {:.1} dB on day {:.0} ({}) — a pattern such as grinding marks.",
+            "Spectral peak at {:.1}–{:.1} mm: on average {:.1} dB above the neighbouring bands on day {:.0}, {:.1} dB on day {:.0} ({}) — a pattern such as grinding marks.",
             lo * 1e3, hi * 1e3, e0, ref_days[0], e1, ref_days[ref_days.len() - 1], if e1 < e0 - 1.0 { "fading" } else { "persisting" }
         ));
     }

@@ -404,7 +404,7 @@ impl Normals {
         ((self.rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
     }
 
-    pub fn next(&mut self) -> f64 {
+    pub fn normal(&mut self) -> f64 {
         if let Some(s) = self.spare.take() {
             return s;
         }
@@ -417,14 +417,14 @@ impl Normals {
     }
 
     pub fn vec(&mut self, n: usize) -> Vec<f64> {
-        (0..n).map(|_| self.next()).collect()
+        (0..n).map(|_| self.normal()).collect()
     }
 
     /// Student-t with ν dof scaled to unit variance.
     pub fn student_t_unit(&mut self, nu: f64) -> f64 {
-        let z = self.next();
+        let z = self.normal();
         let k = nu.round().max(3.0) as usize;
-        let chi2: f64 = (0..k).map(|_| self.next().powi(2)).sum();
+        let chi2: f64 = (0..k).map(|_| self.normal().powi(2)).sum();
         z / (chi2 / k as f64).sqrt() * ((k as f64 - 2.0) / k as f64).sqrt()
     }
 

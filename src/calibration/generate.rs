@@ -166,8 +166,9 @@ fn gerr(field: &str, v: impl std::fmt::Display, allowed: &str) -> CalibrationErr
     }
 }
 
-/// MDE (§5.6 item 4) of `effect` at the null model `p`, for a design of given days/σ.
-pub fn minimal_detectable_effect(
+/// Whitened norm of the part of an effect's change that base recalibration cannot mimic,
+/// `‖P·Σ^{-1/2}(f(φ) − f(null))‖`, at the null model `p` for a design of given days and σ.
+pub fn orthogonal_signal_norm(
     sur: &Surrogate,
     p: &ModelParams,
     days: &[f64],
@@ -175,6 +176,7 @@ pub fn minimal_detectable_effect(
     rho: f64,
     effect: EffectId,
     onset: Option<f64>,
+    value: f64,
 ) -> f64 {
     let nb = sur.band_centres_m.len();
     let cells: Vec<(usize, usize)> = (0..days.len())
@@ -202,9 +204,8 @@ pub fn minimal_detectable_effect(
     let pred = pr.predict(&x);
     let mut ev = 0;
     let q = orth_basis(&pr.jacobian(&x, &pred, &mut ev));
-    let ps = &effect.spec().param;
     let mut p2 = p.clone();
-    p2.effects[effect.slot()] = ps.null + ps.probe;
+    p2.effects[effect.slot()] = value;
     if let Some(d) = onset {
         p2.effects[REGIME_ONSET_SLOT] = d;
     }
@@ -213,12 +214,84 @@ pub fn minimal_detectable_effect(
         .cells
         .iter()
         .zip(&pred)
-        .map(|(&(k, b), f)| (l[k][b] - f) / ps.probe)
+        .map(|(&(k, b), f)| l[k][b] - f)
         .collect();
     let mut w = design.whiten(&diff);
     w.extend([0.0; 3]);
-    let bt = project_out(&q, &w);
-    (2.326_347_874 + 0.841_621_234) / norm(&bt).max(1e-300)
+    norm(&project_out(&q, &w))
+}
+
+/// z_{0.99} + z_{0.8} (CALIBRATION.md §5.6 item 4).
+const MDE_FACTOR: f64 = 2.326_347_874 + 0.841_621_234;
+
+/// Linear MDE (§5.6 item 4) of `effect`: `(z_{1−α} + z_{1−β}) / ‖B̃‖` with the secant signature.
+pub fn minimal_detectable_effect(
+    sur: &Surrogate,
+    p: &ModelParams,
+    days: &[f64],
+    sigma_db: f64,
+    rho: f64,
+    effect: EffectId,
+    onset: Option<f64>,
+) -> f64 {
+    let ps = &effect.spec().param;
+    MDE_FACTOR * ps.probe
+        / orthogonal_signal_norm(
+            sur,
+            p,
+            days,
+            sigma_db,
+            rho,
+            effect,
+            onset,
+            ps.null + ps.probe,
+        )
+        .max(1e-300)
+}
+
+/// The smallest value at which the orthogonal signal norm reaches `strength` × the MDE norm
+/// (so that "3×MDE" means the same detectability for nonlinear effects as for linear ones).
+/// The norm need not be monotone (a strong saturation flattens every growing band, which base
+/// recalibration mimics), so the range [null, null + 0.8·(hi − null)] is scanned on 64 points
+/// and refined by bisection; if the target is never reached, the value of the largest norm.
+#[allow(clippy::too_many_arguments)]
+fn value_at_strength(
+    sur: &Surrogate,
+    p: &ModelParams,
+    days: &[f64],
+    sigma_db: f64,
+    rho: f64,
+    effect: EffectId,
+    onset: Option<f64>,
+    strength: f64,
+) -> f64 {
+    let ps = &effect.spec().param;
+    let target = strength * MDE_FACTOR;
+    let top = ps.null + 0.8 * (ps.hi - ps.null);
+    let norm_at = |v: f64| orthogonal_signal_norm(sur, p, days, sigma_db, rho, effect, onset, v);
+    let mut prev = ps.null;
+    let mut best = (0.0, top);
+    for i in 1..=64 {
+        let v = ps.null + (top - ps.null) * (i as f64 / 64.0).powi(2);
+        let nv = norm_at(v);
+        if nv > best.0 {
+            best = (nv, v);
+        }
+        if nv >= target {
+            let (mut lo, mut hi) = (prev, v);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if norm_at(mid) < target {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            return 0.5 * (lo + hi);
+        }
+        prev = v;
+    }
+    best.1
 }
 
 /// Generate a synthetic campaign and its truth.
@@ -250,16 +323,16 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
     let fit_cfg = surrogate_config_from_scenario(&scenario)?;
     let mut rng = Normals::new(spec.seed);
     let base = spec.base.unwrap_or_else(|| BaseParams {
-        ln_wear: BASE_PRIORS[0].mean + 0.3 * BASE_PRIORS[0].sd * rng.next(),
-        ln_friction: BASE_PRIORS[1].mean + 0.3 * BASE_PRIORS[1].sd * rng.next(),
-        ln_traffic: BASE_PRIORS[2].mean + BASE_PRIORS[2].sd * rng.next(),
+        ln_wear: BASE_PRIORS[0].mean + 0.3 * BASE_PRIORS[0].sd * rng.normal(),
+        ln_friction: BASE_PRIORS[1].mean + 0.3 * BASE_PRIORS[1].sd * rng.normal(),
+        ln_traffic: BASE_PRIORS[2].mean + BASE_PRIORS[2].sd * rng.normal(),
     });
     let nb = spec.band_centres_m.len();
     // A freshly ground rail: 3 dB below the ISO 3095 limit, ±1.5 dB per band (own realisation).
     let l0: Vec<f64> = spec
         .band_centres_m
         .iter()
-        .map(|&l| iso3095_limit_db(l) - 3.0 + 1.5 * rng.next())
+        .map(|&l| iso3095_limit_db(l) - 3.0 + 1.5 * rng.normal())
         .collect();
     let fit_sur = Surrogate::new(fit_cfg.clone(), spec.band_centres_m.clone());
     let null_p = ModelParams {
@@ -285,10 +358,18 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
             h.effect,
             onset,
         );
-        let value = match (h.value, h.strength_mde) {
-            (Some(v), _) => v,
-            (None, Some(s)) => ps.null + s * mde,
-            (None, None) => ps.null + 3.0 * mde,
+        let value = match h.value {
+            Some(v) => v,
+            None => value_at_strength(
+                &fit_sur,
+                &null_p,
+                &spec.days,
+                spec.noise.sigma_db,
+                spec.noise.band_correlation,
+                h.effect,
+                onset,
+                h.strength_mde.unwrap_or(3.0),
+            ),
         };
         let value = value.clamp(ps.lo, ps.null + 0.8 * (ps.hi - ps.null));
         effects[h.effect.slot()] = value;
@@ -333,7 +414,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
             };
             let xi = match spec.noise.kind {
                 NoiseKind::StudentT => rng.student_t_unit(4.0),
-                _ => rng.next(),
+                _ => rng.normal(),
             };
             let e = if b == 0 {
                 xi

@@ -16,6 +16,14 @@
 //! - [`generate::generate`] for synthetic campaigns; [`data_only::analyse`] for field data
 //!   without a scenario.
 
+// Numerical code indexes bands and cells explicitly and passes design pieces separately;
+// these lints would obscure it rather than help.
+#![allow(
+    clippy::too_many_arguments,
+    clippy::type_complexity,
+    clippy::needless_range_loop
+)]
+
 pub mod campaign;
 pub mod data_only;
 pub mod fit;

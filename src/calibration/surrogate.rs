@@ -6,7 +6,7 @@
 //! engine (the real engine is used for final refits once its effects registry exists).
 //!
 //! Model (per band b, wavelength λ_b, speed v):
-//! - growth rate in dB/day `G(λ) = S · k · τ · [μ · F(λ) · (Σ_m a_m R_m(v/λ) + w_t Σ_m a_m t_m R_m(v/λ)) − D]`
+//! - growth rate in dB/day `G(λ) = S · k · τ · F(λ) · [μ · (Σ_m a_m R_m(v/λ) + w_t Σ_m a_m t_m R_m(v/λ)) − D]`
 //!   where `R_m(f) = 1 / (1 + Q²)`, `Q = (f/f_m − f_m/f) / (2ζ_m)` is a resonance of the
 //!   growth transfer function at mode m (wheelset bending modes, P2, pinned-pinned), `S` the
 //!   peak growth rate scaled as 1/R (thesis, "growth rate inversely proportional to curve
@@ -15,7 +15,8 @@
 //!   the wavelength filters of the effects. `G` is averaged over the band in ln λ and over the
 //!   passage-speed distribution (speed spread).
 //! - amplitude `A = 10^{L/20}` µm integrated from day 0 by explicit Euler blocks
-//!   `A ← A·(1 + g·Δt·(1 − A/A_sat))`, g = G/8.686 (CALIBRATION.md §6.1: `L = L0 + 8.686·β·N`
+//!   `A ← A·(1 + g·Δt·max(0, 1 − A/A_sat))` for growing bands (a band already above the
+//!   saturation amplitude stops growing; it does not decay), g = G/8.686 (CALIBRATION.md §6.1: `L = L0 + 8.686·β·N`
 //!   with a logistic cap), the block length bounded so that `|g|·Δt ≤ max_block_fraction`,
 //!   like the engine's bounded wear step (DESIGN.md §3.7). The block length is the numerical
 //!   setting the numerical gate (CALIBRATION.md §5.5) halves.
@@ -368,7 +369,8 @@ pub struct Numerics {
     /// Maximum relative amplitude change per Euler block, (0, 1]. Default 0.02, like a bounded
     /// wear step (DESIGN.md §3.7).
     pub max_block_fraction: f64,
-    /// Speed quadrature nodes (Gauss–Hermite), 3..=15. Default 5.
+    /// Speed quadrature nodes (Gauss–Hermite), 3..=15. Default 9: 5 nodes under-resolve a
+    /// 14 % speed spread across a ζ = 0.1 resonance (the numerical gate fired in T1 runs).
     pub speed_nodes: usize,
     /// Quadrature points per 1/3-octave band in ln λ, 2..=32. Default 6.
     pub band_points: usize,
@@ -378,7 +380,7 @@ impl Default for Numerics {
     fn default() -> Self {
         Numerics {
             max_block_fraction: 0.02,
-            speed_nodes: 5,
+            speed_nodes: 9,
             band_points: 6,
         }
     }
@@ -402,9 +404,9 @@ pub struct SurrogateConfig {
     pub speed_m_s: f64,
     /// Curve radius [m].
     pub radius_m: f64,
-    /// Peak growth rate at R = 120 m and nominal wear, friction and traffic [dB/day]; 0.063
-    /// dB/day from the Stockholm field data (10.1 dB from day 139 to 300 in the 4–14 cm band,
-    /// thesis-facts.md), rounded to 0.07 because the band average is below the peak.
+    /// Peak growth-rate scale at R = 120 m and nominal wear, friction and traffic [dB/day]:
+    /// 0.13, set so that the 4–14 cm band level rises 10 dB from day 139 to day 300 as in the
+    /// Stockholm field data (thesis-facts.md; test `stockholm_band_rises_about_10_db...`).
     pub peak_growth_db_per_day: f64,
     /// Broadband wear-off of the irregularity [dB/day], as a fraction of the peak: 0.1
     /// (friction 0.3 wears off the initial roughness, thesis-facts.md "Simulated").
@@ -420,7 +422,7 @@ impl SurrogateConfig {
         SurrogateConfig {
             speed_m_s: 30.0 / 3.6,
             radius_m: 120.0,
-            peak_growth_db_per_day: 0.07,
+            peak_growth_db_per_day: 0.13,
             wear_off_fraction: 0.1,
             modes: REFERENCE_MODES.to_vec(),
             numerics: Numerics::default(),
@@ -661,7 +663,9 @@ impl Surrogate {
                         let f = v / lambda * (1.0 + 0.1 * ns);
                         res += wn * (self.resonant(f, e, false) + wt * self.resonant(f, e, true));
                     }
-                    acc += mu * filt_cf * filt_ns * res - c.wear_off_fraction;
+                    // The contact filters act on the wear response to the irregularity, so on the
+                    // resonant growth and the broadband wear-off alike.
+                    acc += filt_cf * filt_ns * (mu * res - c.wear_off_fraction);
                 }
                 scale * acc / nq as f64
             })
@@ -706,7 +710,11 @@ impl Surrogate {
                                 let tm = t + (i as f64 + 0.5) * dt;
                                 r *= 1.0 + season * (2.0 * std::f64::consts::PI * tm / 365.0).sin();
                             }
-                            let cap = if r > 0.0 { 1.0 - inv_sat * a } else { 1.0 };
+                            let cap = if r > 0.0 {
+                                (1.0 - inv_sat * a).max(0.0)
+                            } else {
+                                1.0
+                            };
                             a *= (1.0 + r * dt * cap).max(0.01);
                         }
                         t = stop;
@@ -785,6 +793,27 @@ mod tests {
                 g[b] * 469.0
             );
         }
+    }
+
+    #[test]
+    fn stockholm_band_rises_about_10_db_from_day_139_to_300() {
+        // Reference: thesis-facts.md "Measured": the 4–14 cm band level rose 10.1 dB from day
+        // 139 to day 300. Band level = energy sum of the 1/3-octave bands 125…40 mm. Tolerance
+        // ±2.5 dB (the surrogate is calibrated to this figure, not fitted to it exactly).
+        let s = Surrogate::new(SurrogateConfig::reference(), bands());
+        let p = params(15);
+        let l = s.levels(&p, &[0.0, 139.0, 300.0]);
+        let band = |k: usize| {
+            10.0 * (3..=8)
+                .map(|b| 10f64.powf(l[k][b] / 10.0))
+                .sum::<f64>()
+                .log10()
+        };
+        let rise = band(2) - band(1);
+        assert!(
+            (rise - 10.1).abs() < 2.5,
+            "4–14 cm band rose {rise:.2} dB (reference 10.1 ± 2.5)"
+        );
     }
 
     #[test]

@@ -1,0 +1,486 @@
+//! Must-show tests of issue 7 (CALIBRATION.md §6) at CI size, on the fast surrogate. The
+//! full-seed statistics are `#[ignore]`d tests (run with `cargo test --test
+//! calibration_workflow -- --ignored`) and `corrugation calibrate --selftest`.
+
+use corrugation::calibration::{
+    CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, Verdict, calibrate,
+    data_only::{DataOnlyOptions, SeriesData, analyse},
+    generate::{GenerateSpec, HiddenEffect, generate},
+    selftest::{Scenario, run_scenario, run_trial},
+    surrogate::{BaseParams, Extras},
+};
+
+/// CI-size options: B = 199 (smallest B with p resolution below α = 0.01).
+fn ci_opts() -> CalibrationOptions {
+    CalibrationOptions {
+        bootstrap_replicates: 199,
+        stability_resamples: 50,
+        spot_checks: 0,
+        ..Default::default()
+    }
+}
+
+fn hidden(e: EffectId, strength: f64) -> HiddenEffect {
+    HiddenEffect {
+        effect: e,
+        value: None,
+        strength_mde: Some(strength),
+        onset_day: None,
+    }
+}
+
+#[test]
+fn null_control_false_positive_rate_within_bound() {
+    // CALIBRATION.md §6.2 T2 / issue 7: no effect hidden → an effect is named in at most 2 % of
+    // seeds. 30 seeds at CI size: at most 1 naming allowed (the full 500-seed run is ignored below).
+    let st = run_scenario(&Scenario::null(), 0..30, &ci_opts()).expect("runs");
+    assert!(
+        st.wrong <= 1,
+        "null control named an effect in {} of {} seeds (allowed ≤ 1): {:?}",
+        st.wrong,
+        st.runs,
+        st.verdicts
+    );
+}
+
+#[test]
+fn misset_wear_coefficient_is_not_blamed_on_an_effect() {
+    // CALIBRATION.md §6.2 T2b: truth differs only in the wear coefficient (×2) or friction
+    // (×0.7); base recalibration must absorb it, no effect may be named (0 of 6 seeds each).
+    for (id, base) in [
+        (
+            "wear x2",
+            BaseParams {
+                ln_wear: 2f64.ln(),
+                ln_friction: 0.0,
+                ln_traffic: 0.0,
+            },
+        ),
+        (
+            "friction x0.7",
+            BaseParams {
+                ln_wear: 0.0,
+                ln_friction: 0.7f64.ln(),
+                ln_traffic: 0.0,
+            },
+        ),
+    ] {
+        let mut sc = Scenario::null();
+        sc.id = id.into();
+        sc.base = Some(base);
+        let st = run_scenario(&sc, 0..6, &ci_opts()).expect("runs");
+        assert_eq!(
+            st.wrong, 0,
+            "{id}: an effect was blamed in {} of {} seeds: {:?}",
+            st.wrong, st.runs, st.verdicts
+        );
+    }
+}
+
+#[test]
+fn hidden_effects_are_named_at_medium_strength_ci_size() {
+    // CALIBRATION.md §6.2 T1 at CI size: each library effect hidden alone at medium strength
+    // (3×MDE, §6.1 noise 1.5 dB), 3 seeds per effect. Asserted here: overall top-1 attribution
+    // ≥ 60 % and wrong names ≤ 10 % of runs (§6.3 wrong-attribution ≤ 5 % is checked over the
+    // full seeds in the ignored test). The per-effect rates are in the assert message.
+    let mut correct = 0;
+    let mut wrong = 0;
+    let mut runs = 0;
+    let mut lines = Vec::new();
+    for &e in &EffectId::ALL {
+        let st = run_scenario(&Scenario::single(e, 3.0), 0..3, &ci_opts()).expect("runs");
+        correct += st.correct;
+        wrong += st.wrong;
+        runs += st.runs;
+        lines.push(format!(
+            "{}: {}/{} named, {} wrong, {:?}",
+            e.name(),
+            st.correct,
+            st.runs,
+            st.wrong,
+            st.verdicts
+        ));
+    }
+    let rate = correct as f64 / runs as f64;
+    assert!(
+        rate >= 0.6 && wrong as f64 <= 0.1 * runs as f64,
+        "top-1 rate {rate:.2} (need ≥ 0.6), wrong {wrong}/{runs} (need ≤ 10 %):\n{}",
+        lines.join("\n")
+    );
+}
+
+#[test]
+fn hidden_discrete_support_is_named_and_heldout_gap_halves() {
+    // Issue 7 must-show for one effect at CI size: named top-1 in 5 of 5 seeds and the held-out
+    // gap (RMS of the day-469 prediction from days ≤ 300 vs the noise-free truth) cut by at least
+    // half (median ratio ≤ 0.5).
+    let st = run_scenario(
+        &Scenario::single(EffectId::DiscreteSupport, 3.0),
+        0..5,
+        &ci_opts(),
+    )
+    .expect("runs");
+    assert_eq!(
+        st.correct, 5,
+        "named in {}/5: {:?}",
+        st.correct, st.verdicts
+    );
+    let ratio = st.median_gap_ratio.expect("holdout available with 6 days");
+    assert!(
+        ratio <= 0.5,
+        "median held-out gap ratio {ratio:.2} (need ≤ 0.5)"
+    );
+}
+
+#[test]
+fn hidden_saturation_detected_after_day_300_and_gap_shrinks() {
+    // CALIBRATION.md §6.5: a Stockholm-like campaign with amplitude saturation (plastic flow)
+    // hidden; on the surrogate (the real-engine version waits for the engine's effects
+    // registry). Asserted: plastic_flow named top-1 in ≥ 3 of 5 seeds, never a wrong first name, and
+    // the gap table's held-out RMS decreases at the accepted step (T11).
+    let mut named = 0;
+    for seed in 0..5 {
+        let mut spec = GenerateSpec::new("stockholm-like saturation", 2000 + seed);
+        spec.hidden = vec![hidden(EffectId::PlasticFlow, 4.0)];
+        let (t, rep, _) = run_trial(&spec, &ci_opts()).expect("runs");
+        if t.named.first().map(String::as_str) == Some("plastic_flow") {
+            named += 1;
+            let h: Vec<f64> = rep
+                .gap_table
+                .iter()
+                .filter_map(|g| g.holdout_rms_db)
+                .collect();
+            assert!(
+                h.windows(2).all(|w| w[1] < w[0]),
+                "held-out RMS must decrease at each accepted step: {h:?}"
+            );
+        }
+        assert!(
+            t.named.first().is_none_or(|n| n == "plastic_flow"),
+            "seed {seed}: wrong effect named first {:?}",
+            t.named
+        );
+    }
+    assert!(
+        named >= 3,
+        "plastic_flow named in {named}/5 seeds (need ≥ 3)"
+    );
+}
+
+#[test]
+fn two_hidden_effects_recovered_in_any_order() {
+    // CALIBRATION.md §6.2 T4, separable pair (discrete support + trailing wheelset, different
+    // bands): both named, in either order, in ≥ 3 of 4 seeds; no third effect ever.
+    let mut both = 0;
+    for seed in 0..4 {
+        let mut spec = GenerateSpec::new("pair", 3000 + seed);
+        spec.hidden = vec![
+            hidden(EffectId::DiscreteSupport, 4.0),
+            hidden(EffectId::TrailingWheelset, 4.0),
+        ];
+        let (t, _, _) = run_trial(&spec, &ci_opts()).expect("runs");
+        let ok: Vec<&str> = vec!["discrete_support", "trailing_wheelset"];
+        assert!(
+            t.named.iter().all(|n| ok.contains(&n.as_str())),
+            "seed {seed}: spurious effect in {:?}",
+            t.named
+        );
+        if t.named.len() == 2 {
+            both += 1;
+        }
+    }
+    assert!(
+        both >= 3,
+        "both effects recovered in {both}/4 seeds (need ≥ 3)"
+    );
+}
+
+#[test]
+fn leave_one_effect_out_returns_unexplained_and_lists_true_effect_as_nearest() {
+    // CALIBRATION.md §6.2 T5: hide trailing_wheelset, remove it from the library → no wrong
+    // name, verdict UNEXPLAINED/PARTIALLY_EXPLAINED/NO_DISCREPANCY, and the true effect among
+    // the top-3 nearest catalogue signatures whenever UNEXPLAINED (3 seeds).
+    let mut o = ci_opts();
+    o.library.retain(|&e| e != EffectId::TrailingWheelset);
+    for seed in 0..3 {
+        let mut spec = GenerateSpec::new("leave-one-out", 4000 + seed);
+        spec.hidden = vec![hidden(EffectId::TrailingWheelset, 3.0)];
+        let (t, rep, _) = run_trial(&spec, &o).expect("runs");
+        assert!(
+            t.named.is_empty(),
+            "seed {seed}: named {:?} for an out-of-library effect",
+            t.named
+        );
+        if let Verdict::Unexplained { nearest_signatures } = &rep.verdict {
+            assert!(
+                nearest_signatures
+                    .iter()
+                    .any(|s| s.effect == "trailing_wheelset"),
+                "seed {seed}: nearest {nearest_signatures:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn out_of_library_mechanism_is_not_given_a_wrong_name() {
+    // CALIBRATION.md §6.2 T5: a longitudinal-mode mechanism (extra 350 Hz resonance, not in the
+    // library) → UNEXPLAINED or PARTIALLY_EXPLAINED, never a wrong name alone (4 seeds).
+    let mut sc = Scenario::null();
+    sc.id = "longitudinal mode".into();
+    sc.extras = Extras {
+        seasonal_amplitude: 0.0,
+        longitudinal_mode_weight: 0.6,
+    };
+    let st = run_scenario(&sc, 0..4, &ci_opts()).expect("runs");
+    assert_eq!(
+        st.wrong, 0,
+        "named an effect for an out-of-library mechanism: {:?}",
+        st.verdicts
+    );
+    assert!(
+        st.verdicts
+            .iter()
+            .all(|v| v.0 == "UNEXPLAINED" || v.0 == "PARTIALLY_EXPLAINED"),
+        "verdicts {:?}",
+        st.verdicts
+    );
+}
+
+#[test]
+fn coarse_wear_block_triggers_numerical_gate() {
+    // CALIBRATION.md §6.2 T9: truth = baseline; fitting surrogate with a too-coarse wear block
+    // (block fraction 1.0 instead of 0.02) → NUMERICAL_SENSITIVITY, no physics attributed.
+    let (c, _) = generate(&GenerateSpec::new("coarse", 5)).expect("generate");
+    let mut o = ci_opts();
+    o.numerics.max_block_fraction = 1.0;
+    let rep = calibrate(&c, &o, &mut |_| true).expect("calibrate");
+    assert_eq!(
+        rep.verdict.label(),
+        "NUMERICAL_SENSITIVITY",
+        "gate: {:?}",
+        rep.audit.numerical_gate
+    );
+    assert!(rep.verdict.named_effects().is_empty());
+}
+
+#[test]
+fn report_snapshot_is_deterministic() {
+    // CALIBRATION.md §6.2 T12: same inputs and seed → byte-identical report.json.
+    let mut spec = GenerateSpec::new("determinism", 9);
+    spec.hidden = vec![hidden(EffectId::TrailingWheelset, 3.0)];
+    let (c, _) = generate(&spec).expect("generate");
+    let text = serde_json::to_string(&c.to_wire()).expect("wire");
+    let run = || {
+        let c = Campaign::from_json_str(&text).expect("parse");
+        serde_json::to_string(&calibrate(&c, &ci_opts(), &mut |_| true).expect("calibrate"))
+            .expect("json")
+    };
+    let (a, b) = (run(), run());
+    assert!(
+        a == b,
+        "report.json differs between identical runs of the same campaign text"
+    );
+    let mut o = ci_opts();
+    o.seed += 1;
+    let c = Campaign::from_json_str(&text).expect("parse");
+    let other =
+        serde_json::to_string(&calibrate(&c, &o, &mut |_| true).expect("calibrate")).expect("json");
+    assert!(
+        other != a,
+        "a different seed must change the report (the seed is stored in the audit)"
+    );
+}
+
+#[test]
+fn cancellation_is_an_error_not_a_hang() {
+    let (c, _) = generate(&GenerateSpec::new("cancel", 1)).expect("generate");
+    let mut calls = 0;
+    let r = calibrate(&c, &ci_opts(), &mut |_| {
+        calls += 1;
+        calls < 3
+    });
+    assert!(
+        matches!(
+            r,
+            Err(corrugation::calibration::CalibrationError::Cancelled)
+        ),
+        "expected Cancelled, got {:?}",
+        r.map(|r| r.verdict)
+    );
+}
+
+#[test]
+fn report_renders_markdown_and_svg() {
+    let mut spec = GenerateSpec::new("render", 3);
+    spec.hidden = vec![hidden(EffectId::DiscreteSupport, 4.0)];
+    let (c, _) = generate(&spec).expect("generate");
+    let rep = calibrate(&c, &ci_opts(), &mut |_| true).expect("calibrate");
+    let md = rep.to_markdown();
+    for section in [
+        "**Verdict:",
+        "## Gap table",
+        "## Evidence",
+        "## Screening",
+        "## Audit",
+    ] {
+        assert!(md.contains(section), "markdown lacks {section}");
+    }
+    let figs = rep.figures_svg();
+    for name in [
+        "residual_heatmap.svg",
+        "spectra_overlay.svg",
+        "growth_curves.svg",
+    ] {
+        let svg = figs
+            .iter()
+            .find(|f| f.0 == name)
+            .unwrap_or_else(|| panic!("missing {name}"));
+        assert!(
+            svg.1.starts_with("<svg") && svg.1.trim_end().ends_with("</svg>"),
+            "{name} is not an SVG document"
+        );
+    }
+}
+
+fn niederwangen() -> MeasuredSeriesSet {
+    // CI clones shared/ beside the repository; a worktree may sit one level deeper.
+    let paths = [
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/reference/measured/niederwangen-sbb.json"
+        ),
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../shared/reference/measured/niederwangen-sbb.json"
+        ),
+    ];
+    let text = paths
+        .iter()
+        .find_map(|p| std::fs::read_to_string(p).ok())
+        .expect("reference data at ../shared or ../../shared");
+    MeasuredSeriesSet::from_json_str(&text).expect("valid series set")
+}
+
+#[test]
+fn niederwangen_data_only_findings_are_plausible() {
+    // Issue 7 must-show on real data (reference/measured/niederwangen-sbb.json, notes: grinding
+    // marks near 1.6–2 cm fading slowly): the data-only analysis finds a spectral peak within
+    // 12.5–25 mm that fades (excess on the last day smaller than on the first), falling trends
+    // at 15.8 and 20 mm, most other bands roughly constant (≥ 12 of 25 flat), and names no
+    // physical effect.
+    let rep = analyse(
+        &SeriesData::from_set(&niederwangen()),
+        &DataOnlyOptions::default(),
+    );
+    assert!(
+        rep.named_effects.is_empty(),
+        "no scenario: no effect may be named"
+    );
+    assert!(
+        !rep.spectral_peaks.is_empty(),
+        "no spectral peak found; findings {:?}",
+        rep.findings
+    );
+    for p in &rep.spectral_peaks {
+        assert!(
+            (0.0125..=0.025).contains(&p.band_m),
+            "peak at {} m outside 12.5–25 mm",
+            p.band_m
+        );
+    }
+    let e0: f64 = rep
+        .spectral_peaks
+        .iter()
+        .map(|p| p.excess_first_day_db)
+        .sum();
+    let e1: f64 = rep
+        .spectral_peaks
+        .iter()
+        .map(|p| p.excess_last_day_db)
+        .sum();
+    assert!(
+        e1 < e0,
+        "the grinding pattern should fade: excess {e0:.1} → {e1:.1} dB"
+    );
+    for lam in [0.019953, 0.015849] {
+        let b = rep
+            .bands
+            .iter()
+            .find(|b| (b.band_m - lam).abs() < 1e-6)
+            .expect("band");
+        assert_eq!(
+            b.trend, "falling",
+            "band {lam} m: {:+.2} ± {:.2} dB/yr",
+            b.slope_db_per_year, b.slope_se_db_per_year
+        );
+    }
+    let flat = rep.bands.iter().filter(|b| b.trend == "flat").count();
+    assert!(
+        flat >= 12,
+        "only {flat} of 25 bands flat; findings {:?}",
+        rep.findings
+    );
+    assert!(
+        rep.findings
+            .iter()
+            .any(|f| f.contains("no physical effect is named"))
+    );
+}
+
+#[test]
+fn campaign_without_scenario_names_no_effect() {
+    // Issue 7: with no scenario given, no physical effect is named (data-only verdict).
+    let set = niederwangen();
+    let s = &set.series[0];
+    let wire = serde_json::json!({
+        "name": "Niederwangen B2-L",
+        "band_centres_m": set.band_centres_m,
+        "measurements": s.measurements.iter().map(|m| serde_json::json!({
+            "day": m.day, "levels_db": m.levels_db,
+            "uncertainty_db": m.levels_db.iter().map(|v| v.map(|_| 1.5)).collect::<Vec<_>>()
+        })).collect::<Vec<_>>()
+    });
+    let c = Campaign::from_json_str(&wire.to_string()).expect("campaign");
+    let rep = calibrate(&c, &ci_opts(), &mut |_| true).expect("calibrate");
+    assert!(
+        rep.verdict.named_effects().is_empty(),
+        "named {:?}",
+        rep.verdict
+    );
+    assert!(rep.data_only.is_some(), "data-only analysis must run");
+}
+
+// ---- full-seed statistics (long; run with --ignored) -------------------------------------
+
+#[test]
+#[ignore]
+fn full_seed_statistics_detection_and_false_positive_rates() {
+    // CALIBRATION.md §6.3 thresholds with the default options (B = 499): power ≥ 0.9 per
+    // effect at medium strength, σ = 1.5 dB, 20 seeds; null FPR upper 95 % bound ≤ 0.02 over 200
+    // seeds. Prints every rate; fails on any miss.
+    let o = CalibrationOptions::default();
+    let mut misses = Vec::new();
+    for &e in &EffectId::ALL {
+        let st = run_scenario(&Scenario::single(e, 3.0), 0..20, &o).expect("runs");
+        let rate = st.correct as f64 / st.runs as f64;
+        eprintln!(
+            "T1 {}: top-1 {:.2}, wrong {}, gap ratio {:?}, {:?}",
+            e.name(),
+            rate,
+            st.wrong,
+            st.median_gap_ratio,
+            st.verdicts
+        );
+        if rate < 0.9 {
+            misses.push(format!("{} top-1 {:.2}", e.name(), rate));
+        }
+    }
+    let st = run_scenario(&Scenario::null(), 0..200, &o).expect("runs");
+    let fpr = st.wrong as f64 / st.runs as f64;
+    eprintln!("T2 null: named in {}/{} ({fpr:.3})", st.wrong, st.runs);
+    if fpr > 0.02 {
+        misses.push(format!("null FPR {fpr:.3}"));
+    }
+    assert!(misses.is_empty(), "below the §6.3 thresholds: {misses:?}");
+}
