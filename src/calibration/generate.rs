@@ -103,6 +103,20 @@ pub struct GenerateSpec {
     /// Fraction of cells (after day 0) left unmeasured, [0, 0.5].
     #[serde(default)]
     pub missing_fraction: f64,
+    /// How `strength_mde` maps to a parameter value.
+    #[serde(default)]
+    pub strength: Strength,
+}
+
+/// Meaning of "k × MDE".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Strength {
+    /// φ = null + k·Δφ_MDE with the linear MDE of CALIBRATION.md §5.6 item 4 (default).
+    #[default]
+    LinearMde,
+    /// The value whose nonlinear orthogonal signal norm equals k × the MDE norm.
+    OrthogonalSignal,
 }
 
 fn default_days() -> Vec<f64> {
@@ -133,6 +147,7 @@ impl GenerateSpec {
             noise: NoiseModel::default(),
             base: None,
             missing_fraction: 0.0,
+            strength: Strength::LinearMde,
         }
     }
 }
@@ -358,9 +373,11 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
             h.effect,
             onset,
         );
-        let value = match h.value {
-            Some(v) => v,
-            None => value_at_strength(
+        let strength = h.strength_mde.unwrap_or(3.0);
+        let value = match (h.value, spec.strength) {
+            (Some(v), _) => v,
+            (None, Strength::LinearMde) => ps.null + strength * mde,
+            (None, Strength::OrthogonalSignal) => value_at_strength(
                 &fit_sur,
                 &null_p,
                 &spec.days,
@@ -368,7 +385,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
                 spec.noise.band_correlation,
                 h.effect,
                 onset,
-                h.strength_mde.unwrap_or(3.0),
+                strength,
             ),
         };
         let value = value.clamp(ps.lo, ps.null + 0.8 * (ps.hi - ps.null));

@@ -148,7 +148,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
     },
     EffectSpec {
         name: "contact_point_shift",
-        description: "lateral wander of the contact point spreads wear across the head: resonant peaks reduced by 1/(1+σ²/σ0²) and broadened",
+        description: "lateral wander of the contact point spreads wear across the head: resonant peaks reduced by 1/(1+0.5σ²/σ0²) and broadened by (1+σ²/σ0²)",
         param: ParamSpec {
             name: "wander_variance",
             unit: "mm^2",
@@ -212,7 +212,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
     },
     EffectSpec {
         name: "speed_spread",
-        description: "traffic speed spread: growth averaged over a Gaussian speed distribution of variance φ (CV²)",
+        description: "traffic speed spread: growth averaged over a lognormal speed distribution of variance φ (CV²)",
         param: ParamSpec {
             name: "speed_cv_squared",
             unit: "1",
@@ -593,8 +593,8 @@ impl Surrogate {
         let sleeper = e[EffectId::DiscreteSupport.slot()];
         let mut g = 0.0;
         let mut add = |fm: f64, zeta: f64, weight: f64, lateral: f64| {
-            let zeta = zeta / (1.0 + 2.0 * vdf * lateral) * (1.0 + 0.5 * wander);
-            let weight = weight * (1.0 + vdf * lateral) / (1.0 + wander);
+            let zeta = zeta / (1.0 + 2.0 * vdf * lateral) * (1.0 + wander);
+            let weight = weight * (1.0 + vdf * lateral) / (1.0 + 0.5 * wander);
             let q = (f / fm - fm / f) / (2.0 * zeta);
             g += weight / (1.0 + q * q);
         };
@@ -659,7 +659,13 @@ impl Surrogate {
                     let filt_ns = (-ns * x / 2.0).exp();
                     let mut res = 0.0;
                     for (xn, wn) in self.gh_nodes.iter().zip(&self.gh_weights) {
-                        let v = c.speed_m_s * (1.0 + cv * xn).max(0.05);
+                        let v = match c.implementation {
+                            // Lognormal speeds (always positive, CV ≈ cv) for the library.
+                            Implementation::Library => {
+                                c.speed_m_s * (cv * xn - 0.5 * cv * cv).exp()
+                            }
+                            Implementation::Alternative => c.speed_m_s * (1.0 + cv * xn),
+                        };
                         let f = v / lambda * (1.0 + 0.1 * ns);
                         res += wn * (self.resonant(f, e, false) + wt * self.resonant(f, e, true));
                     }

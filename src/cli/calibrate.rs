@@ -48,6 +48,9 @@ pub struct CalibrateArgs {
     /// Seeds per scenario for --selftest.
     #[arg(long, default_value_t = 20)]
     pub seeds: u64,
+    /// Seeds of the null-control scenario for --selftest (FPR needs many).
+    #[arg(long = "null-seeds", default_value_t = 200)]
+    pub null_seeds: u64,
 }
 
 fn write_report(
@@ -246,7 +249,12 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     );
     for sc in &scenarios {
         let t0 = Instant::now();
-        let st = run_scenario(sc, r.clone(), &opts)?;
+        let seeds = if sc.id == "T2 null" {
+            0..args.null_seeds
+        } else {
+            r.clone()
+        };
+        let st = run_scenario(sc, seeds, &opts)?;
         println!(
             "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {:.1} s",
             st.id,
