@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, generate};
+use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, Strength, generate};
 use super::pipeline::{CalibrationError, CalibrationOptions, calibrate};
 use super::report::CalibrationReport;
 use super::surrogate::{BaseParams, EffectId, Extras};
@@ -66,6 +66,8 @@ pub struct Scenario {
     /// Effects a correct answer names (empty: none may be named).
     pub expect: Vec<EffectId>,
     pub sigma_db: f64,
+    /// Meaning of the hidden effects' `strength_mde`.
+    pub strength: Strength,
 }
 
 impl Scenario {
@@ -83,6 +85,7 @@ impl Scenario {
             library: EffectId::ALL.to_vec(),
             expect: vec![e],
             sigma_db: 1.5,
+            strength: Strength::LinearMde,
         }
     }
     pub fn null() -> Scenario {
@@ -94,6 +97,7 @@ impl Scenario {
             library: EffectId::ALL.to_vec(),
             expect: vec![],
             sigma_db: 1.5,
+            strength: Strength::LinearMde,
         }
     }
 }
@@ -133,6 +137,7 @@ pub fn run_scenario(
         spec.extras = sc.extras;
         spec.base = sc.base;
         spec.noise.sigma_db = sc.sigma_db;
+        spec.strength = sc.strength;
         let mut o = opts.clone();
         o.library = sc.library.clone();
         o.seed = opts.seed.wrapping_add(seed);

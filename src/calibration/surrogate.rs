@@ -29,19 +29,25 @@ use serde::{Deserialize, Serialize};
 /// dB per neper of amplitude: 20/ln 10.
 pub const DB_PER_NEPER: f64 = 8.685_889_638_065_037;
 
-/// The closed library of candidate effects (CALIBRATION.md §4.3; DESIGN.md §3.8 names).
+/// The closed library of candidate effects (CALIBRATION.md §4.3). Names follow the engine's
+/// effects registry (`engine/effects.rs` on the growth branch) where it has the effect;
+/// `lateral_wander` and `discrete_support` have no registry entry yet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "snake_case")]
 pub enum EffectId {
     ContactFilter,
+    #[serde(rename = "lateral_wander")]
     ContactPointShift,
     NonSteadyContact,
+    #[serde(rename = "slip_velocity_friction")]
     VelocityDependentFriction,
     PlasticFlow,
+    #[serde(rename = "traffic_speed_spread")]
     SpeedSpread,
     DiscreteSupport,
     RailPadStiffness,
     TrailingWheelset,
+    #[serde(rename = "wear_regimes")]
     WearRegime,
 }
 
@@ -147,7 +153,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Ford & Thompson 2006; ISVR TM 907",
     },
     EffectSpec {
-        name: "contact_point_shift",
+        name: "lateral_wander",
         description: "lateral wander of the contact point spreads wear across the head: resonant peaks reduced by 1/(1+0.5σ²/σ0²) and broadened by (1+σ²/σ0²)",
         param: ParamSpec {
             name: "wander_variance",
@@ -179,7 +185,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Gross-Thebing; Baeza 2008; Afferrante & Ciavarella",
     },
     EffectSpec {
-        name: "velocity_dependent_friction",
+        name: "slip_velocity_friction",
         description: "falling friction characteristic lowers the damping of laterally coupled modes: ζ/(1+2φ·lat), a·(1+φ·lat)",
         param: ParamSpec {
             name: "falling_slope",
@@ -211,7 +217,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Torstensson & Nielsen 2009; Grassie & Kalousek",
     },
     EffectSpec {
-        name: "speed_spread",
+        name: "traffic_speed_spread",
         description: "traffic speed spread: growth averaged over a lognormal speed distribution of variance φ (CV²)",
         param: ParamSpec {
             name: "speed_cv_squared",
@@ -275,7 +281,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Torstensson & Schilke; Sheng et al.",
     },
     EffectSpec {
-        name: "wear_regime",
+        name: "wear_regimes",
         description: "wear-regime transition: growth rate × k2/k1 = exp(φ) after an onset day (proxy of the Tγ/A threshold)",
         param: ParamSpec {
             name: "log_wear_ratio",

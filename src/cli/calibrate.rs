@@ -15,7 +15,7 @@ use anyhow::Context;
 use crate::calibration::{
     CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
-    generate::{GenerateSpec, HiddenEffect, generate},
+    generate::{GenerateSpec, HiddenEffect, Strength, generate},
     selftest::{Scenario, run_scenario},
     surrogate::{BaseParams, Extras},
 };
@@ -51,6 +51,9 @@ pub struct CalibrateArgs {
     /// Seeds of the null-control scenario for --selftest (FPR needs many).
     #[arg(long = "null-seeds", default_value_t = 200)]
     pub null_seeds: u64,
+    /// For --selftest: strengths as `linear` MDE multiples (default) or `orthogonal` signal.
+    #[arg(long, default_value = "linear")]
+    pub strength: String,
 }
 
 fn write_report(
@@ -247,6 +250,14 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     println!(
         "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio |\n|---|---|---|---|---|---|"
     );
+    let strength = match args.strength.as_str() {
+        "linear" => Strength::LinearMde,
+        "orthogonal" => Strength::OrthogonalSignal,
+        other => anyhow::bail!("--strength {other}: expected linear or orthogonal"),
+    };
+    for sc in scenarios.iter_mut() {
+        sc.strength = strength;
+    }
     for sc in &scenarios {
         let t0 = Instant::now();
         let seeds = if sc.id == "T2 null" {
