@@ -258,6 +258,12 @@ pub fn surrogate_config_from_scenario(
     Ok(c)
 }
 
+/// |cos| above which an accepted effect's fitted signature counts as indistinguishable from a
+/// catalogue effect left out of the library (0.8: below the 0.95 collinearity of §5.6 item 3
+/// because the comparison is between a fitted nonlinear change and a linear signature; chosen
+/// with the T5 leave-one-out runs, where lateral_wander substituted for traffic_speed_spread).
+const OUT_OF_LIBRARY_TWIN_COS: f64 = 0.8;
+
 /// Critical value of Δχ² for a 95 % profile interval (χ²₁).
 const CHI2_1_95: f64 = 3.841_458_820_694_124;
 /// z_{0.99} + z_{0.8}: MDE factor (§5.6 item 4).
@@ -1164,6 +1170,7 @@ pub fn calibrate(
     let mut current_hold = hold_base;
     let mut spot = Vec::new();
     let mut ambiguous: Option<(EffectId, EffectId)> = None;
+    let mut blocked = false;
     let mut last_crit = f64::INFINITY;
     let mut last_units = units0.clone();
     let mut last_unit_effects: Vec<EffectId> = cols0
@@ -1422,6 +1429,47 @@ pub fn calibrate(
                 evidence.extend(cands.into_iter().map(|c| c.row));
                 break;
             }
+            // A winner indistinguishable from a catalogue effect that is not in the library
+            // cannot be named: the data would fit the missing mechanism as well (T5).
+            let excluded: Vec<EffectId> = EffectId::ALL
+                .iter()
+                .copied()
+                .filter(|e| !library.contains(e))
+                .collect();
+            if !excluded.is_empty() {
+                let delta: Vec<f64> = {
+                    let d: Vec<f64> = cands[win]
+                        .fitted
+                        .pred
+                        .iter()
+                        .zip(&current.pred)
+                        .map(|(a, b)| a - b)
+                        .collect();
+                    let mut w = design.whiten(&d);
+                    w.extend([0.0; 3]);
+                    project_out(&current.q, &w)
+                };
+                let nd = norm(&delta).max(1e-300);
+                let ex_cols = best_per_effect(&columns(&mut ctx, &current, &excluded));
+                let twin = ex_cols
+                    .iter()
+                    .filter(|c| c.bt_norm > 0.0)
+                    .map(|c| (c.effect, (dot(&c.bt, &delta) / (c.bt_norm * nd)).abs()))
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some((x, cos)) = twin
+                    && cos >= OUT_OF_LIBRARY_TWIN_COS
+                {
+                    warnings.push(format!(
+                        "{} passed the gates but its fitted signature is indistinguishable (|cos| = {:.2}) from {}, which is not in the library: not named",
+                        cands[win].effect.name(),
+                        cos,
+                        x.name()
+                    ));
+                    blocked = true;
+                    evidence.extend(cands.into_iter().map(|c| c.row));
+                    break;
+                }
+            }
             cands[win].row.accepted = true;
             let e = cands[win].effect;
             let onset = cands[win].row.onset_day;
@@ -1623,9 +1671,9 @@ pub fn calibrate(
                 ),
             }
         }
-    } else if adequate {
+    } else if adequate && !blocked {
         Verdict::NoDiscrepancy
-    } else if any_detectable {
+    } else if any_detectable || blocked {
         Verdict::Unexplained {
             nearest_signatures: nearest.clone(),
         }
