@@ -1805,3 +1805,51 @@ pub fn calibrate(
         audit: aud,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bootstrap_pvalue_matches_analytic_in_linear_gaussian_case() {
+        // Closed form (CALIBRATION.md §6.4 "conjugate self-tests"): for whitened noise ε ~ N(0, I)
+        // and orthonormal signature columns, the linearised LRT of one column is χ²₁, one-sided
+        // it is the ½χ²₀ + ½χ²₁ mixture, and the max over k orthogonal two-sided columns
+        // exceeds c with probability 1 − (1 − P(χ²₁ ≥ c))^k. At c = 3.8415: 0.025 (one-sided),
+        // 0.05 (two-sided), 0.0975 (max of two). B = 40000 → SE ≤ 0.0015; tolerance 4 SE.
+        let m = 12;
+        let unit =
+            |i: usize| -> Vec<f64> { (0..m).map(|j| if i == j { 1.0 } else { 0.0 }).collect() };
+        let cases: [(Vec<(Vec<f64>, bool)>, f64); 3] = [
+            (vec![(unit(0), true)], 0.025),
+            (vec![(unit(0), false)], 0.05),
+            (vec![(unit(0), false), (unit(1), false)], 0.0975),
+        ];
+        let b = 40_000;
+        for (units, want) in cases {
+            let mut rng = Normals::new(42);
+            let hits = (0..b)
+                .filter(|_| linear_tmax(&units, &rng.vec(m)).0 >= CHI2_1_95)
+                .count();
+            let got = hits as f64 / b as f64;
+            let se = (want * (1.0 - want) / b as f64).sqrt();
+            assert!(
+                (got - want).abs() < 4.0 * se,
+                "exceedance {got:.4} vs analytic {want:.4} (tol {:.4})",
+                4.0 * se
+            );
+        }
+    }
+
+    #[test]
+    fn p_value_and_quantile_conventions() {
+        // (1 + #{T* ≥ T}) / (B + 1) (§5.6 item 6): 3 of 9 replicates ≥ 5 → 0.4.
+        let null = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 0.5, 0.1];
+        assert!((p_value(&null, 5.0) - 0.4).abs() < 1e-12);
+        assert_eq!(
+            quantile(&null, 0.5),
+            3.0,
+            "median of 9 values (5th smallest)"
+        );
+    }
+}
