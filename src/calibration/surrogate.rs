@@ -6,7 +6,7 @@
 //! engine (the real engine is used for final refits once its effects registry exists).
 //!
 //! Model (per band b, wavelength λ_b, speed v):
-//! - growth rate in dB/day `G(λ) = S · k · τ · [μ · F(λ) · (Σ_m a_m R_m(v/λ) + w_t Σ_m a_m t_m R_m(v/λ)) − D]`
+//! - growth rate in dB/day `G(λ) = S · k · τ · F(λ) · [μ · (Σ_m a_m R_m(v/λ) + w_t Σ_m a_m t_m R_m(v/λ)) − D]`
 //!   where `R_m(f) = 1 / (1 + Q²)`, `Q = (f/f_m − f_m/f) / (2ζ_m)` is a resonance of the
 //!   growth transfer function at mode m (wheelset bending modes, P2, pinned-pinned), `S` the
 //!   peak growth rate scaled as 1/R (thesis, "growth rate inversely proportional to curve
@@ -15,7 +15,8 @@
 //!   the wavelength filters of the effects. `G` is averaged over the band in ln λ and over the
 //!   passage-speed distribution (speed spread).
 //! - amplitude `A = 10^{L/20}` µm integrated from day 0 by explicit Euler blocks
-//!   `A ← A·(1 + g·Δt·(1 − A/A_sat))`, g = G/8.686 (CALIBRATION.md §6.1: `L = L0 + 8.686·β·N`
+//!   `A ← A·(1 + g·Δt·max(0, 1 − A/A_sat))` for growing bands (a band already above the
+//!   saturation amplitude stops growing; it does not decay), g = G/8.686 (CALIBRATION.md §6.1: `L = L0 + 8.686·β·N`
 //!   with a logistic cap), the block length bounded so that `|g|·Δt ≤ max_block_fraction`,
 //!   like the engine's bounded wear step (DESIGN.md §3.7). The block length is the numerical
 //!   setting the numerical gate (CALIBRATION.md §5.5) halves.
@@ -28,19 +29,25 @@ use serde::{Deserialize, Serialize};
 /// dB per neper of amplitude: 20/ln 10.
 pub const DB_PER_NEPER: f64 = 8.685_889_638_065_037;
 
-/// The closed library of candidate effects (CALIBRATION.md §4.3; DESIGN.md §3.8 names).
+/// The closed library of candidate effects (CALIBRATION.md §4.3). Names follow the engine's
+/// effects registry (`engine/effects.rs` on the growth branch) where it has the effect;
+/// `lateral_wander` and `discrete_support` have no registry entry yet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, Hash)]
 #[serde(rename_all = "snake_case")]
 pub enum EffectId {
     ContactFilter,
+    #[serde(rename = "lateral_wander")]
     ContactPointShift,
     NonSteadyContact,
+    #[serde(rename = "slip_velocity_friction")]
     VelocityDependentFriction,
     PlasticFlow,
+    #[serde(rename = "traffic_speed_spread")]
     SpeedSpread,
     DiscreteSupport,
     RailPadStiffness,
     TrailingWheelset,
+    #[serde(rename = "wear_regimes")]
     WearRegime,
 }
 
@@ -146,8 +153,8 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Ford & Thompson 2006; ISVR TM 907",
     },
     EffectSpec {
-        name: "contact_point_shift",
-        description: "lateral wander of the contact point spreads wear across the head: resonant peaks reduced by 1/(1+σ²/σ0²) and broadened",
+        name: "lateral_wander",
+        description: "lateral wander of the contact point spreads wear across the head: resonant peaks reduced by 1/(1+0.5σ²/σ0²) and broadened by (1+σ²/σ0²)",
         param: ParamSpec {
             name: "wander_variance",
             unit: "mm^2",
@@ -178,7 +185,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Gross-Thebing; Baeza 2008; Afferrante & Ciavarella",
     },
     EffectSpec {
-        name: "velocity_dependent_friction",
+        name: "slip_velocity_friction",
         description: "falling friction characteristic lowers the damping of laterally coupled modes: ζ/(1+2φ·lat), a·(1+φ·lat)",
         param: ParamSpec {
             name: "falling_slope",
@@ -210,8 +217,8 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Torstensson & Nielsen 2009; Grassie & Kalousek",
     },
     EffectSpec {
-        name: "speed_spread",
-        description: "traffic speed spread: growth averaged over a Gaussian speed distribution of variance φ (CV²)",
+        name: "traffic_speed_spread",
+        description: "traffic speed spread: growth averaged over a lognormal speed distribution of variance φ (CV²)",
         param: ParamSpec {
             name: "speed_cv_squared",
             unit: "1",
@@ -274,7 +281,7 @@ pub static CATALOGUE: [EffectSpec; 10] = [
         anchor: "Torstensson & Schilke; Sheng et al.",
     },
     EffectSpec {
-        name: "wear_regime",
+        name: "wear_regimes",
         description: "wear-regime transition: growth rate × k2/k1 = exp(φ) after an onset day (proxy of the Tγ/A threshold)",
         param: ParamSpec {
             name: "log_wear_ratio",
@@ -368,7 +375,8 @@ pub struct Numerics {
     /// Maximum relative amplitude change per Euler block, (0, 1]. Default 0.02, like a bounded
     /// wear step (DESIGN.md §3.7).
     pub max_block_fraction: f64,
-    /// Speed quadrature nodes (Gauss–Hermite), 3..=15. Default 5.
+    /// Speed quadrature nodes (Gauss–Hermite), 3..=15. Default 9: 5 nodes under-resolve a
+    /// 14 % speed spread across a ζ = 0.1 resonance (the numerical gate fired in T1 runs).
     pub speed_nodes: usize,
     /// Quadrature points per 1/3-octave band in ln λ, 2..=32. Default 6.
     pub band_points: usize,
@@ -378,7 +386,7 @@ impl Default for Numerics {
     fn default() -> Self {
         Numerics {
             max_block_fraction: 0.02,
-            speed_nodes: 5,
+            speed_nodes: 9,
             band_points: 6,
         }
     }
@@ -402,9 +410,9 @@ pub struct SurrogateConfig {
     pub speed_m_s: f64,
     /// Curve radius [m].
     pub radius_m: f64,
-    /// Peak growth rate at R = 120 m and nominal wear, friction and traffic [dB/day]; 0.063
-    /// dB/day from the Stockholm field data (10.1 dB from day 139 to 300 in the 4–14 cm band,
-    /// thesis-facts.md), rounded to 0.07 because the band average is below the peak.
+    /// Peak growth-rate scale at R = 120 m and nominal wear, friction and traffic [dB/day]:
+    /// 0.13, set so that the 4–14 cm band level rises 10 dB from day 139 to day 300 as in the
+    /// Stockholm field data (thesis-facts.md; test `stockholm_band_rises_about_10_db...`).
     pub peak_growth_db_per_day: f64,
     /// Broadband wear-off of the irregularity [dB/day], as a fraction of the peak: 0.1
     /// (friction 0.3 wears off the initial roughness, thesis-facts.md "Simulated").
@@ -420,7 +428,7 @@ impl SurrogateConfig {
         SurrogateConfig {
             speed_m_s: 30.0 / 3.6,
             radius_m: 120.0,
-            peak_growth_db_per_day: 0.07,
+            peak_growth_db_per_day: 0.13,
             wear_off_fraction: 0.1,
             modes: REFERENCE_MODES.to_vec(),
             numerics: Numerics::default(),
@@ -591,8 +599,8 @@ impl Surrogate {
         let sleeper = e[EffectId::DiscreteSupport.slot()];
         let mut g = 0.0;
         let mut add = |fm: f64, zeta: f64, weight: f64, lateral: f64| {
-            let zeta = zeta / (1.0 + 2.0 * vdf * lateral) * (1.0 + 0.5 * wander);
-            let weight = weight * (1.0 + vdf * lateral) / (1.0 + wander);
+            let zeta = zeta / (1.0 + 2.0 * vdf * lateral) * (1.0 + wander);
+            let weight = weight * (1.0 + vdf * lateral) / (1.0 + 0.5 * wander);
             let q = (f / fm - fm / f) / (2.0 * zeta);
             g += weight / (1.0 + q * q);
         };
@@ -657,11 +665,19 @@ impl Surrogate {
                     let filt_ns = (-ns * x / 2.0).exp();
                     let mut res = 0.0;
                     for (xn, wn) in self.gh_nodes.iter().zip(&self.gh_weights) {
-                        let v = c.speed_m_s * (1.0 + cv * xn).max(0.05);
+                        let v = match c.implementation {
+                            // Lognormal speeds (always positive, CV ≈ cv) for the library.
+                            Implementation::Library => {
+                                c.speed_m_s * (cv * xn - 0.5 * cv * cv).exp()
+                            }
+                            Implementation::Alternative => c.speed_m_s * (1.0 + cv * xn),
+                        };
                         let f = v / lambda * (1.0 + 0.1 * ns);
                         res += wn * (self.resonant(f, e, false) + wt * self.resonant(f, e, true));
                     }
-                    acc += mu * filt_cf * filt_ns * res - c.wear_off_fraction;
+                    // The contact filters act on the wear response to the irregularity, so on the
+                    // resonant growth and the broadband wear-off alike.
+                    acc += filt_cf * filt_ns * (mu * res - c.wear_off_fraction);
                 }
                 scale * acc / nq as f64
             })
@@ -706,7 +722,11 @@ impl Surrogate {
                                 let tm = t + (i as f64 + 0.5) * dt;
                                 r *= 1.0 + season * (2.0 * std::f64::consts::PI * tm / 365.0).sin();
                             }
-                            let cap = if r > 0.0 { 1.0 - inv_sat * a } else { 1.0 };
+                            let cap = if r > 0.0 {
+                                (1.0 - inv_sat * a).max(0.0)
+                            } else {
+                                1.0
+                            };
                             a *= (1.0 + r * dt * cap).max(0.01);
                         }
                         t = stop;
@@ -785,6 +805,27 @@ mod tests {
                 g[b] * 469.0
             );
         }
+    }
+
+    #[test]
+    fn stockholm_band_rises_about_10_db_from_day_139_to_300() {
+        // Reference: thesis-facts.md "Measured": the 4–14 cm band level rose 10.1 dB from day
+        // 139 to day 300. Band level = energy sum of the 1/3-octave bands 125…40 mm. Tolerance
+        // ±2.5 dB (the surrogate is calibrated to this figure, not fitted to it exactly).
+        let s = Surrogate::new(SurrogateConfig::reference(), bands());
+        let p = params(15);
+        let l = s.levels(&p, &[0.0, 139.0, 300.0]);
+        let band = |k: usize| {
+            10.0 * (3..=8)
+                .map(|b| 10f64.powf(l[k][b] / 10.0))
+                .sum::<f64>()
+                .log10()
+        };
+        let rise = band(2) - band(1);
+        assert!(
+            (rise - 10.1).abs() < 2.5,
+            "4–14 cm band rose {rise:.2} dB (reference 10.1 ± 2.5)"
+        );
     }
 
     #[test]

@@ -15,7 +15,7 @@ use anyhow::Context;
 use crate::calibration::{
     CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
-    generate::{GenerateSpec, HiddenEffect, generate},
+    generate::{GenerateSpec, HiddenEffect, Strength, generate},
     selftest::{Scenario, run_scenario},
     surrogate::{BaseParams, Extras},
 };
@@ -48,6 +48,12 @@ pub struct CalibrateArgs {
     /// Seeds per scenario for --selftest.
     #[arg(long, default_value_t = 20)]
     pub seeds: u64,
+    /// Seeds of the null-control scenario for --selftest (FPR needs many).
+    #[arg(long = "null-seeds", default_value_t = 200)]
+    pub null_seeds: u64,
+    /// For --selftest: strengths as `linear` MDE multiples (default) or `orthogonal` signal.
+    #[arg(long, default_value = "linear")]
+    pub strength: String,
 }
 
 fn write_report(
@@ -244,9 +250,22 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     println!(
         "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio |\n|---|---|---|---|---|---|"
     );
+    let strength = match args.strength.as_str() {
+        "linear" => Strength::LinearMde,
+        "orthogonal" => Strength::OrthogonalSignal,
+        other => anyhow::bail!("--strength {other}: expected linear or orthogonal"),
+    };
+    for sc in scenarios.iter_mut() {
+        sc.strength = strength;
+    }
     for sc in &scenarios {
         let t0 = Instant::now();
-        let st = run_scenario(sc, r.clone(), &opts)?;
+        let seeds = if sc.id == "T2 null" {
+            0..args.null_seeds
+        } else {
+            r.clone()
+        };
+        let st = run_scenario(sc, seeds, &opts)?;
         println!(
             "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {:.1} s",
             st.id,
