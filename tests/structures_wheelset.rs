@@ -63,6 +63,28 @@ fn c20_like_bending_modes_near_110_and_180_hz() {
     for m in &rigid {
         assert!(m.freq_hz < 50.0 && m.elastic_fraction < 0.2, "{m:?}");
     }
+    // Free–free: exactly six rigid-body modes (< 0.5 Hz), and the first bending modes move
+    // by less than 5 % when the suspension is removed (it is soft against the axle).
+    let ff = w.free_free_modes();
+    assert_eq!(
+        ff.iter().filter(|m| m.freq_hz < 0.5).count(),
+        6,
+        "free-free rigid modes"
+    );
+    for (name, f_susp) in [
+        ("symmetric vertical bending", sym.freq_hz),
+        ("antisymmetric vertical bending", anti.freq_hz),
+    ] {
+        let f = ff
+            .iter()
+            .find(|m| m.description == format!("1st {name}"))
+            .expect("free-free mode")
+            .freq_hz;
+        assert!(
+            (f - f_susp).abs() / f_susp < 0.05,
+            "free-free {name} {f} vs suspended {f_susp}"
+        );
+    }
     // Unsprung mass within presets.md §7 range 1.2–1.6 t.
     let mass = w.total_mass_kg();
     assert!((1200.0..=1600.0).contains(&mass), "wheelset mass {mass} kg");

@@ -331,17 +331,25 @@ pub fn modes(args: ModesArgs) -> anyhow::Result<ExitCode> {
         w.total_mass_kg()
     );
     println!(
-        "{:>4} {:>10} {:>9} {:>9}  description",
-        "n", "freq_hz", "symmetry", "elastic"
+        "{:>4} {:>10} {:>12} {:>9} {:>9}  description (of the suspended mode)",
+        "n", "freq_hz", "free-free_hz", "symmetry", "elastic"
     );
     for (i, m) in w.modes().iter().enumerate() {
         if m.freq_hz > args.to_hz {
             break;
         }
+        // the free–free mode with the same shape-derived description, if any
+        let ff = w
+            .free_free_modes()
+            .iter()
+            .find(|f| f.description == m.description)
+            .map(|f| format!("{:.1}", f.freq_hz))
+            .unwrap_or_else(|| "-".to_string());
         println!(
-            "{:>4} {:>10.1} {:>+9.3} {:>9.3}  {}",
+            "{:>4} {:>10.1} {:>12} {:>+9.3} {:>9.3}  {}",
             i + 1,
             m.freq_hz,
+            ff,
             m.symmetry_index,
             m.elastic_fraction,
             m.description

@@ -378,6 +378,7 @@ pub struct WheelsetModel {
     /// Rim rotation DOFs [wheel][θ_x, β_z] when the web is flexible.
     rim_dof: Option<[[usize; 2]; 2]>,
     modes: Vec<WheelsetMode>,
+    free_free: Vec<WheelsetMode>,
     modal: Arc<ComplexModalModel>,
     k: Mat<f64>,
     m: Mat<f64>,
@@ -556,123 +557,26 @@ impl WheelsetModel {
         // Rotational DOFs of nodes without rotary mass still have the element rotary
         // inertia (ρI), so M is positive definite.
 
-        // Modes per family (the families are uncoupled without gyroscopic terms), embedded
-        // into full-length shapes, then merged by frequency.
-        let mut all: Vec<(f64, ModeFamily, Vec<f64>)> = Vec::new();
-        for fam in FAMILIES {
-            let mut idx: Vec<usize> = (0..nn)
-                .flat_map(|node| family_dofs(fam).iter().map(move |o| 6 * node + o))
-                .collect();
-            if flexible_web {
-                match fam {
-                    ModeFamily::VerticalBending => idx.extend([rim(0, 0), rim(1, 0)]),
-                    ModeFamily::HorizontalBending => idx.extend([rim(0, 1), rim(1, 1)]),
-                    _ => {}
+        let family_idx: Vec<Vec<usize>> = FAMILIES
+            .iter()
+            .map(|&fam| {
+                let mut idx: Vec<usize> = (0..nn)
+                    .flat_map(|node| family_dofs(fam).iter().map(move |o| 6 * node + o))
+                    .collect();
+                if flexible_web {
+                    match fam {
+                        ModeFamily::VerticalBending => idx.extend([rim(0, 0), rim(1, 0)]),
+                        ModeFamily::HorizontalBending => idx.extend([rim(0, 1), rim(1, 1)]),
+                        _ => {}
+                    }
                 }
-            }
-            let ks = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| k[(idx[i], idx[j])]);
-            let ms = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| m[(idx[i], idx[j])]);
-            let modes = generalized_modes(&ks, &ms)?;
-            for (j, w) in modes.omega_rad_s.iter().enumerate() {
-                let mut v = vec![0.0; n];
-                for (i, &d) in idx.iter().enumerate() {
-                    v[d] = modes.shapes[(i, j)];
-                }
-                all.push((*w, fam, v));
-            }
-        }
-        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+                idx
+            })
+            .collect();
         let mirror: Vec<usize> = (0..nn).map(|i| node_at(-ys[i])).collect();
-        let mut counts: std::collections::HashMap<String, usize> = Default::default();
-        let mut modes = Vec::with_capacity(all.len());
-        for (w, fam, v) in &all {
-            let tr = match fam {
-                ModeFamily::VerticalBending => 2,
-                ModeFamily::HorizontalBending => 0,
-                ModeFamily::Axial => 1,
-                ModeFamily::Torsion => 4,
-            };
-            let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..nn {
-                num += v[6 * i + tr] * v[6 * mirror[i] + tr];
-                den += v[6 * i + tr] * v[6 * i + tr];
-            }
-            let sym = if den > 0.0 { num / den } else { 0.0 };
-            let quad = |a: &Mat<f64>| -> f64 {
-                let mut s = 0.0;
-                for i in 0..n {
-                    if v[i] == 0.0 {
-                        continue;
-                    }
-                    for j in 0..n {
-                        s += v[i] * a[(i, j)] * v[j];
-                    }
-                }
-                s
-            };
-            let total = quad(&k);
-            let elastic = if total > 0.0 {
-                quad(&k_axle) / total
-            } else {
-                0.0
-            };
-            let symmetric = sym >= 0.0;
-            let sym_word = if symmetric {
-                "symmetric"
-            } else {
-                "antisymmetric"
-            };
-            let rigid = elastic < 0.5;
-            let base = match (fam, rigid) {
-                (ModeFamily::VerticalBending, true) => if symmetric {
-                    "rigid-body bounce"
-                } else {
-                    "rigid-body roll"
-                }
-                .to_string(),
-                (ModeFamily::HorizontalBending, true) => if symmetric {
-                    "rigid-body longitudinal"
-                } else {
-                    "rigid-body yaw"
-                }
-                .to_string(),
-                (ModeFamily::Axial, true) => "rigid-body lateral".to_string(),
-                (ModeFamily::Torsion, true) => "rigid-body rotation about the axle".to_string(),
-                (ModeFamily::VerticalBending, false) => format!("{sym_word} vertical bending"),
-                (ModeFamily::HorizontalBending, false) => {
-                    format!("{sym_word} horizontal bending")
-                }
-                (ModeFamily::Axial, false) => {
-                    if symmetric {
-                        "axial (wheels in phase)".to_string()
-                    } else {
-                        "axial (wheels in antiphase)".to_string()
-                    }
-                }
-                (ModeFamily::Torsion, false) => {
-                    if symmetric {
-                        "torsion (wheels in phase)".to_string()
-                    } else {
-                        "torsion (wheels in antiphase)".to_string()
-                    }
-                }
-            };
-            let count = counts.entry(base.clone()).or_insert(0);
-            *count += 1;
-            let mixed = if sym.abs() < 0.8 {
-                " (mixed symmetry)"
-            } else {
-                ""
-            };
-            modes.push(WheelsetMode {
-                freq_hz: w / (2.0 * std::f64::consts::PI),
-                family: *fam,
-                symmetry_index: sym,
-                elastic_fraction: elastic,
-                order: *count,
-                description: format!("{} {base}{mixed}", ord(*count)),
-            });
-        }
+        let (all, modes) = family_modes(&k, &k_axle, &m, &family_idx, &mirror)?;
+        // Free–free modes: the same without primary suspension and drive spring.
+        let (_, free_free) = family_modes(&k_axle, &k_axle, &m, &family_idx, &mirror)?;
         let w_cut = 2.0 * std::f64::consts::PI * p.modal_cutoff_hz;
         let kept: Vec<usize> = (0..all.len()).filter(|&j| all[j].0 <= w_cut).collect();
         let real = crate::engine::fem::eigen::RealModes {
@@ -711,6 +615,7 @@ impl WheelsetModel {
             node_y_m: ys,
             wheel_node,
             modes,
+            free_free,
             modal: Arc::new(modal),
             k,
             m,
@@ -725,6 +630,12 @@ impl WheelsetModel {
     /// All modes of the suspended wheelset with descriptions, ascending frequency.
     pub fn modes(&self) -> &[WheelsetMode] {
         &self.modes
+    }
+
+    /// Free–free modes (no suspension, no drive spring): six rigid-body modes at 0 Hz, then
+    /// the elastic modes with shape-derived descriptions.
+    pub fn free_free_modes(&self) -> &[WheelsetMode] {
+        &self.free_free
     }
 
     /// The first mode whose description ends with `what` (e.g. "symmetric vertical bending").
@@ -844,4 +755,127 @@ pub enum WheelDirection {
     Longitudinal,
     Lateral,
     Vertical,
+}
+
+/// Mode shapes per family and their shape-derived descriptions.
+/// Returns (frequency rad/s, family, full-length shape) sorted by frequency, and the
+/// described modes. `k` is the stiffness solved with, `k_axle` the wheelset's own (elastic)
+/// part used for the elastic-energy fraction, `mirror[i]` the node mirrored about y = 0.
+#[allow(clippy::type_complexity)]
+fn family_modes(
+    k: &Mat<f64>,
+    k_axle: &Mat<f64>,
+    m: &Mat<f64>,
+    family_idx: &[Vec<usize>],
+    mirror: &[usize],
+) -> Result<(Vec<(f64, ModeFamily, Vec<f64>)>, Vec<WheelsetMode>), WheelsetError> {
+    // Modes per family (the families are uncoupled without gyroscopic terms), embedded
+    // into full-length shapes, then merged by frequency.
+    let n = k.nrows();
+    let nn = mirror.len();
+    let mut all: Vec<(f64, ModeFamily, Vec<f64>)> = Vec::new();
+    for (fam, idx) in FAMILIES.into_iter().zip(family_idx) {
+        let ks = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| k[(idx[i], idx[j])]);
+        let ms = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| m[(idx[i], idx[j])]);
+        let modes = generalized_modes(&ks, &ms)?;
+        for (j, w) in modes.omega_rad_s.iter().enumerate() {
+            let mut v = vec![0.0; n];
+            for (i, &d) in idx.iter().enumerate() {
+                v[d] = modes.shapes[(i, j)];
+            }
+            all.push((*w, fam, v));
+        }
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    let mut modes = Vec::with_capacity(all.len());
+    for (w, fam, v) in &all {
+        let tr = match fam {
+            ModeFamily::VerticalBending => 2,
+            ModeFamily::HorizontalBending => 0,
+            ModeFamily::Axial => 1,
+            ModeFamily::Torsion => 4,
+        };
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..nn {
+            num += v[6 * i + tr] * v[6 * mirror[i] + tr];
+            den += v[6 * i + tr] * v[6 * i + tr];
+        }
+        let sym = if den > 0.0 { num / den } else { 0.0 };
+        let quad = |a: &Mat<f64>| -> f64 {
+            let mut s = 0.0;
+            for i in 0..n {
+                if v[i] == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    s += v[i] * a[(i, j)] * v[j];
+                }
+            }
+            s
+        };
+        let total = quad(k);
+        let elastic = if total > 0.0 {
+            quad(k_axle) / total
+        } else {
+            0.0
+        };
+        let symmetric = sym >= 0.0;
+        let sym_word = if symmetric {
+            "symmetric"
+        } else {
+            "antisymmetric"
+        };
+        let rigid = elastic < 0.5;
+        let base = match (fam, rigid) {
+            (ModeFamily::VerticalBending, true) => if symmetric {
+                "rigid-body bounce"
+            } else {
+                "rigid-body roll"
+            }
+            .to_string(),
+            (ModeFamily::HorizontalBending, true) => if symmetric {
+                "rigid-body longitudinal"
+            } else {
+                "rigid-body yaw"
+            }
+            .to_string(),
+            (ModeFamily::Axial, true) => "rigid-body lateral".to_string(),
+            (ModeFamily::Torsion, true) => "rigid-body rotation about the axle".to_string(),
+            (ModeFamily::VerticalBending, false) => format!("{sym_word} vertical bending"),
+            (ModeFamily::HorizontalBending, false) => {
+                format!("{sym_word} horizontal bending")
+            }
+            (ModeFamily::Axial, false) => {
+                if symmetric {
+                    "axial (wheels in phase)".to_string()
+                } else {
+                    "axial (wheels in antiphase)".to_string()
+                }
+            }
+            (ModeFamily::Torsion, false) => {
+                if symmetric {
+                    "torsion (wheels in phase)".to_string()
+                } else {
+                    "torsion (wheels in antiphase)".to_string()
+                }
+            }
+        };
+        let count = counts.entry(base.clone()).or_insert(0);
+        *count += 1;
+        let mixed = if sym.abs() < 0.8 {
+            " (mixed symmetry)"
+        } else {
+            ""
+        };
+        modes.push(WheelsetMode {
+            freq_hz: w / (2.0 * std::f64::consts::PI),
+            family: *fam,
+            symmetry_index: sym,
+            elastic_fraction: elastic,
+            order: *count,
+            description: format!("{} {base}{mixed}", ord(*count)),
+        });
+    }
+    Ok((all, modes))
 }
