@@ -1,6 +1,8 @@
 //! Effects registry wiring (DESIGN.md §3.8) and the reference findings the linear passage
-//! reproduces, at reduced size (2 m segment, few steps). Findings it does not reproduce are
-//! reported by `corrugation validate`, not asserted here.
+//! reproduces, at reduced size (2 m segment, few steps, the kinematic steady state and the
+//! modal-list wheelset so the file runs in about a second; `corrugation validate` runs the
+//! full model with the curving solver and the FE wheelset). Findings not reproduced are
+//! reported by `validate`, not asserted here.
 
 use corrugation::engine::effects;
 use corrugation::engine::growth::{self, Rail};
@@ -10,7 +12,9 @@ use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
 use serde_json::{Value, json};
 
 fn scenario(preset: &str, overrides: Value) -> Scenario {
-    let mut ov = json!({ "numerics": { "segment_length_m": 2.0, "dx_m": 1.0e-3 } });
+    let mut ov = json!({ "numerics": { "segment_length_m": 2.0, "dx_m": 1.0e-3,
+                                       "steady_state": "kinematic_estimate" },
+                         "vehicle": { "wheelset_model": "modal_list" } });
     scenario::merge_patch(&mut ov, &overrides);
     scenario::resolve(&ScenarioRequest {
         preset: Some(preset.into()),

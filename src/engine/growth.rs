@@ -173,11 +173,14 @@ fn plan(scenario: &Scenario) -> Result<Plan, EngineError> {
     let (n, dx) = segment_samples(scenario);
     let fft = SpectrumPlan::new(n, dx);
     let mut rails = Vec::new();
-    for rail in scenario.rails() {
-        let model = LinearPassage::new(scenario, rail).map_err(|e| EngineError::Numerical {
-            iteration: 0,
-            what: e.to_string(),
-        })?;
+    let numerical = |e: super::passage::PassageError| EngineError::Numerical {
+        iteration: 0,
+        what: e.to_string(),
+    };
+    let rail_list = scenario.rails();
+    let steady = super::passage::steady_contacts_for(scenario, &rail_list).map_err(numerical)?;
+    for (rail, st) in rail_list.into_iter().zip(steady) {
+        let model = LinearPassage::with_steady(scenario, rail, st).map_err(numerical)?;
         let mut h = vec![Complex64::new(0.0, 0.0); n];
         for j in 1..=n / 2 {
             let hj = model.transfer(fft.wavenumber_per_m(j));

@@ -20,11 +20,15 @@
 use rustfft::num_complex::Complex64;
 use serde::Serialize;
 
+use std::sync::Arc;
+
 use super::contact::Material;
 use super::contact::hertz::HertzContact;
 use super::contact::kalker;
+use super::fem::modal::PointMap;
 use super::growth::Rail;
 use super::scenario::Scenario;
+use super::wheelset::{WheelDirection, WheelsetModel};
 
 /// Transverse crown radius of the rail head [m]: R300 crown (60E1 fit, published-tables.md
 /// §2.6; BV50 head radii assumed the same [U], presets.md §3).
@@ -125,8 +129,10 @@ struct Laws {
     eta0: f64,
     mu0: f64,
     speed_m_s: f64,
-    a_curv: f64,
-    b_curv: f64,
+    /// Hertz ellipse and approach at the operating point; at another load they scale as
+    /// a, b ∝ N^(1/3), δ ∝ N^(2/3) (fixed curvatures, Johnson 1985 §4.2).
+    a0: f64,
+    b0: f64,
     /// Polach slip-velocity friction (A, B) if switched on.
     slip_friction: Option<(f64, f64)>,
     archard_k: f64,
@@ -145,15 +151,19 @@ impl Laws {
     /// Creep force magnitude and its lateral direction cosine. Saturation by the cubic law
     /// F/µN = 1 - (1-τ)³, τ = G ab |C·γ| / (3µN) (Johnson & Vermeulen 1964; Kalker's linear
     /// theory for small τ, full sliding at τ ≥ 1).
+    fn semi_axes(&self, n: f64) -> (f64, f64) {
+        let s = (n / self.n0).cbrt();
+        (self.a0 * s, self.b0 * s)
+    }
     fn force(&self, n: f64, eta: f64) -> Result<(f64, f64), PassageError> {
-        let h = hertz(n, self.a_curv, self.b_curv)?;
-        let (c11, c22) = kalker_c11_c22(h.a_m / h.b_m)?;
+        let (a, b) = self.semi_axes(n);
+        let (c11, c22) = kalker_c11_c22(a / b)?;
         let fx = c11 * self.xi;
         let fy = c22 * eta;
         let norm = (fx * fx + fy * fy).sqrt();
         let gamma = (self.xi * self.xi + eta * eta).sqrt();
         let mu = self.mu(gamma);
-        let tau = shear_modulus() * h.a_m * h.b_m * norm / (3.0 * mu * n);
+        let tau = shear_modulus() * a * b * norm / (3.0 * mu * n);
         let ratio = if tau < 1.0 {
             1.0 - (1.0 - tau).powi(3)
         } else {
@@ -166,17 +176,17 @@ impl Laws {
     /// rolled length taken from the frictional work T·γ / (µN) (exact in full sliding;
     /// frictional-work form in partial slip), spread over the running band 2b.
     fn wear(&self, t: f64, n: f64, eta: f64) -> Result<f64, PassageError> {
-        let h = hertz(n, self.a_curv, self.b_curv)?;
+        let (a, b) = self.semi_axes(n);
         let gamma = (self.xi * self.xi + eta * eta).sqrt();
         let mu = self.mu(gamma);
         let mut k = self.archard_k;
         if let Some((threshold, factor)) = self.regimes {
-            let area_mm2 = std::f64::consts::PI * h.a_m * h.b_m * 1e6;
+            let area_mm2 = std::f64::consts::PI * a * b * 1e6;
             let x = t * gamma / area_mm2;
             let s = 1.0 / (1.0 + (-(x - threshold) / (0.1 * threshold)).exp());
             k *= 1.0 + (factor - 1.0) * s;
         }
-        Ok(k * t * gamma / (mu * self.hardness_pa * 2.0 * h.b_m))
+        Ok(k * t * gamma / (mu * self.hardness_pa * 2.0 * b))
     }
 }
 
@@ -221,9 +231,8 @@ fn linearise(l: &Laws) -> Result<Linearised, PassageError> {
 // ---------------------------------------------------------------------------------------
 // Steady state.
 
-/// Steady contacts of the evaluated wheelsets on one rail.
-///
-/// Kinematic estimate (to be replaced by `bogie::curving::solve`): the leading wheelset runs
+/// Steady contacts from a kinematic estimate (`numerics.steady_state = "kinematic_estimate"`;
+/// the default is [`curving_steady_contacts`]): the leading wheelset runs
 /// in flange contact on the high rail with angle of attack ψ = (a/R)(0.2 + 0.6 s), where a is
 /// the wheelbase and s = k_ψ/(k_ψ + 2 f11 l0²) the share of the primary yaw stiffness
 /// k_ψ = 2 kx l0² against the creep yaw stiffness. The constants are chosen so that the
@@ -233,7 +242,7 @@ fn linearise(l: &Laws) -> Result<Linearised, PassageError> {
 /// flange contact makes up most of l0/R) plus the traction moment through Kalker's C11. The
 /// trailing wheelset is near radial (ψ/10) with ξ = ±l0/R (thesis: near radial, large
 /// longitudinal creep forces). Loads: quasi-static transfer from the cant deficiency.
-pub fn steady_contacts(
+pub fn kinematic_steady_contacts(
     scenario: &Scenario,
     rail: Rail,
 ) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
@@ -279,62 +288,210 @@ pub fn steady_contacts(
     }
     let mut out = Vec::new();
     for (ws, psi, xi_geo) in wheelsets {
-        let laws = laws_for(
-            scenario,
-            n,
-            xi_geo + xi_traction,
-            psi,
-            mu,
-            a_curv,
-            b_curv,
-            v,
-        );
+        let mut st = SteadyContact {
+            wheelset: ws,
+            rail,
+            normal_force_n: n,
+            friction: mu,
+            creepage_longitudinal: xi_geo + xi_traction,
+            creepage_lateral: psi,
+            angle_of_attack_rad: psi,
+            a_m: h.a_m,
+            b_m: h.b_m,
+            approach_m: h.approach_m,
+            traction_ratio: 0.0,
+            full_sliding: false,
+            flange_contact: ws == Wheelset::Leading && rail == Rail::High,
+            wear_depth_per_passage_m: 0.0,
+        };
+        let laws = laws_for(scenario, &st, v);
         let (t, _) = laws.force(laws.n0, laws.eta0)?;
-        let w = laws.wear(t, laws.n0, laws.eta0)?;
         let gamma = laws.xi.hypot(laws.eta0);
-        out.push((
-            ws,
-            SteadyContact {
-                wheelset: ws,
-                rail,
-                normal_force_n: n,
-                friction: mu,
-                creepage_longitudinal: laws.xi,
-                creepage_lateral: psi,
-                angle_of_attack_rad: psi,
-                a_m: h.a_m,
-                b_m: h.b_m,
-                approach_m: h.approach_m,
-                traction_ratio: t / (laws.mu(gamma) * n),
-                full_sliding: t >= laws.mu(gamma) * n * (1.0 - 1e-12),
-                flange_contact: ws == Wheelset::Leading && rail == Rail::High,
-                wear_depth_per_passage_m: w,
-            },
-        ));
+        st.traction_ratio = t / (laws.mu(gamma) * n);
+        st.full_sliding = t >= laws.mu(gamma) * n * (1.0 - 1e-12);
+        st.wear_depth_per_passage_m = laws.wear(t, laws.n0, laws.eta0)?;
+        out.push((ws, st));
     }
     Ok(out)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn laws_for(
+/// Steady contacts of the evaluated wheelsets on one rail, from `numerics.steady_state`.
+pub fn steady_contacts(
     scenario: &Scenario,
-    n: f64,
-    xi: f64,
-    eta: f64,
-    mu: f64,
-    a_curv: f64,
-    b_curv: f64,
-    v: f64,
-) -> Laws {
+    rail: Rail,
+) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
+    match scenario.spec().numerics.steady_state.as_str() {
+        "kinematic_estimate" => kinematic_steady_contacts(scenario, rail),
+        _ => curving_steady_contacts(scenario, rail),
+    }
+}
+
+/// Steady contacts from the curving equilibrium (`bogie::curving::solve`, issue 3): the
+/// C20-like bogie with the scenario's loads, masses, wheelbase and primary stiffnesses, S1002
+/// on the scenario's rail and inclination, FASTSIM creep law. On each rail the tread/crown
+/// contact with the largest normal force is the operating point (its spin creepage is not
+/// linearised); a gauge-face contact on the same rail marks flange contact. Non-convergence
+/// is an error carrying the solver's residual, never a silent fallback.
+pub fn curving_steady_contacts(
+    scenario: &Scenario,
+    rail: Rail,
+) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
+    let sol = solve_curving(scenario, rail)?;
+    contacts_from_curving(scenario, &sol, rail)
+}
+
+/// Steady contacts of every listed rail (the curving equilibrium is solved once).
+pub fn steady_contacts_for(
+    scenario: &Scenario,
+    rails: &[Rail],
+) -> Result<Vec<Vec<(Wheelset, SteadyContact)>>, PassageError> {
+    match scenario.spec().numerics.steady_state.as_str() {
+        "kinematic_estimate" => rails
+            .iter()
+            .map(|&r| kinematic_steady_contacts(scenario, r))
+            .collect(),
+        _ => {
+            let Some(&first) = rails.first() else {
+                return Ok(Vec::new());
+            };
+            let sol = solve_curving(scenario, first)?;
+            rails
+                .iter()
+                .map(|&r| contacts_from_curving(scenario, &sol, r))
+                .collect()
+        }
+    }
+}
+
+fn solve_curving(
+    scenario: &Scenario,
+    rail: Rail,
+) -> Result<super::bogie::curving::CurvingSolution, PassageError> {
+    use super::bogie::curving::{self, Bogie, CurvingCase, FrictionZones};
+    use super::geometry::{ContactGeometry, LayoutParams};
+    use super::profile::{RailProfile, WheelProfile};
+    let s = scenario.spec();
+    let v = scenario.speed_m_s();
+    let err = |what: String| PassageError::Steady {
+        wheelset: Wheelset::Leading,
+        rail,
+        what,
+    };
+    let mut bogie = Bogie::c20_like();
+    bogie.axle_load_kg = 2.0 * s.vehicle.wheel_load_n / GRAVITY_M_S2;
+    bogie.wheelset_mass_kg = s.vehicle.unsprung_mass_kg;
+    bogie.frame_mass_kg = s.vehicle.bogie_frame_mass_kg;
+    bogie.semi_wheelbase_m = s.vehicle.wheelbase_m / 2.0;
+    bogie.primary_kx_n_per_m = s.vehicle.primary.kx_n_m;
+    bogie.primary_ky_n_per_m = s.vehicle.primary.ky_n_m;
+    bogie.primary_kz_n_per_m = s.vehicle.primary.kz_n_m;
+    let fm = scenario
+        .effect("friction_modifier")
+        .map(|e| e.get("friction"));
+    let mut case = CurvingCase::new(s.radius_m, v);
+    case.cant_m = s.cant_mm * 1e-3;
+    case.traction_moment_nm = s.vehicle.traction_moment_nm;
+    case.friction = FrictionZones {
+        low_rail: fm.unwrap_or(s.friction.low_rail),
+        high_rail_crown: fm.unwrap_or(s.friction.high_rail_crown),
+        high_rail_gauge_face: s.friction.high_rail_gauge_face,
+        ..FrictionZones::default()
+    };
+    let mut wheel = WheelProfile::s1002();
+    wheel.nominal_radius_m = s.vehicle.wheel_radius_m;
+    let rail_profile = match s.track.rail.as_str() {
+        "60e1" => RailProfile::uic60_60e1(),
+        _ => RailProfile::bv50(),
+    };
+    let layout = LayoutParams {
+        rail_inclination_rad: (1.0 / s.track.rail_inclination_1_in).atan(),
+        ..LayoutParams::default()
+    };
+    let geometry =
+        ContactGeometry::new(wheel, rail_profile, layout).map_err(|e| err(e.to_string()))?;
+    curving::solve(&bogie, &geometry, &case).map_err(|e| err(e.to_string()))
+}
+
+fn contacts_from_curving(
+    scenario: &Scenario,
+    sol: &super::bogie::curving::CurvingSolution,
+    rail: Rail,
+) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
+    use super::bogie::curving::{Position, RailSide, Zone};
+    let s = scenario.spec();
+    let v = scenario.speed_m_s();
+    let side = match rail {
+        Rail::Low => RailSide::Low,
+        Rail::High => RailSide::High,
+    };
+    let trailing_on = scenario.effect("trailing_wheelset").is_some()
+        || s.evaluate.wheelsets.iter().any(|w| w == "trailing");
+    let mut out = Vec::new();
+    for w in &sol.wheelsets {
+        let ws = match w.position {
+            Position::Leading => Wheelset::Leading,
+            Position::Trailing => Wheelset::Trailing,
+        };
+        let wanted = match ws {
+            Wheelset::Leading => s.evaluate.wheelsets.iter().any(|x| x == "leading"),
+            Wheelset::Trailing => trailing_on,
+        };
+        if !wanted {
+            continue;
+        }
+        let on_rail: Vec<_> = w.contacts.iter().filter(|c| c.rail == side).collect();
+        // Operating point: the tread/crown contact with the largest load, or, in one-point
+        // flange contact, the loaded contact itself.
+        let crown = on_rail
+            .iter()
+            .filter(|c| c.zone == Zone::Crown)
+            .max_by(|a, b| a.normal_force_n.total_cmp(&b.normal_force_n));
+        let any = on_rail
+            .iter()
+            .max_by(|a, b| a.normal_force_n.total_cmp(&b.normal_force_n));
+        let Some(c) = crown.or(any) else {
+            return Err(PassageError::Steady {
+                wheelset: ws,
+                rail,
+                what: "no loaded contact on this rail in the curving solution".into(),
+            });
+        };
+        // A second (gauge-face) contact ties the wheel laterally to the rail.
+        let flange = crown.is_some() && on_rail.iter().any(|c| c.zone == Zone::GaugeFace);
+        let mut st = SteadyContact {
+            wheelset: ws,
+            rail,
+            normal_force_n: c.normal_force_n,
+            friction: c.friction,
+            creepage_longitudinal: c.creepage_longitudinal,
+            creepage_lateral: c.creepage_lateral,
+            angle_of_attack_rad: w.angle_of_attack_rad,
+            a_m: c.semi_axis_a_m,
+            b_m: c.semi_axis_b_m,
+            approach_m: c.approach_m,
+            traction_ratio: c.traction_ratio / c.friction,
+            full_sliding: c.sliding,
+            flange_contact: flange,
+            wear_depth_per_passage_m: 0.0,
+        };
+        let laws = laws_for(scenario, &st, v);
+        let (t, _) = laws.force(laws.n0, laws.eta0)?;
+        st.wear_depth_per_passage_m = laws.wear(t, laws.n0, laws.eta0)?;
+        out.push((ws, st));
+    }
+    Ok(out)
+}
+
+fn laws_for(scenario: &Scenario, st: &SteadyContact, v: f64) -> Laws {
     let s = scenario.spec();
     Laws {
-        n0: n,
-        xi,
-        eta0: eta,
-        mu0: mu,
+        n0: st.normal_force_n,
+        xi: st.creepage_longitudinal,
+        eta0: st.creepage_lateral,
+        mu0: st.friction,
         speed_m_s: v,
-        a_curv,
-        b_curv,
+        a0: st.a_m,
+        b0: st.b_m,
         slip_friction: scenario
             .effect("slip_velocity_friction")
             .map(|e| (e.get("ratio_at_infinite_slip"), e.get("decay_s_per_m"))),
@@ -418,13 +575,55 @@ struct Case {
     lag_factor: Option<f64>,
     filter: bool,
     contact_point_shift: bool,
+    /// The finite-element wheelset and the contact point maps (vertical, lateral) of the
+    /// evaluated wheel (`vehicle.wheelset_model = "fe_c20"`); None = modal list.
+    fe: Option<FeWheel>,
+}
+
+#[derive(Clone)]
+struct FeWheel {
+    model: Arc<WheelsetModel>,
+    vertical: PointMap,
+    lateral: PointMap,
+}
+
+impl std::fmt::Debug for FeWheel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("FeWheel")
+    }
+}
+
+impl FeWheel {
+    /// (A_zz, A_yy, A_zy) at `freq_hz` in the passage's frame (z up, force on the wheel
+    /// positive up/along +y): the FE model's z is down, so A_zz = R_zz, A_yy = R_yy,
+    /// A_zy = -R_zy (wheelset/mod.rs axes). The point maps were checked when built, so the
+    /// modal receptance cannot fail here; a failure would read as zero and is excluded by
+    /// the check in [`LinearPassage::new`].
+    fn receptances(&self, freq_hz: f64) -> (Complex64, Complex64, Complex64) {
+        let m = self.model.modal();
+        let r = |a: &PointMap, b: &PointMap| m.receptance(a, b, freq_hz).unwrap_or_default();
+        (
+            r(&self.vertical, &self.vertical),
+            r(&self.lateral, &self.lateral),
+            -r(&self.vertical, &self.lateral),
+        )
+    }
 }
 
 impl LinearPassage {
     /// Build the model for one rail (steady state, linearisation, modal data).
     pub fn new(scenario: &Scenario, rail: Rail) -> Result<Self, PassageError> {
-        let s = scenario.spec();
         let steady = steady_contacts(scenario, rail)?;
+        Self::with_steady(scenario, rail, steady)
+    }
+
+    /// Build the model about given steady contacts (see [`steady_contacts_for`]).
+    pub fn with_steady(
+        scenario: &Scenario,
+        rail: Rail,
+        steady: Vec<(Wheelset, SteadyContact)>,
+    ) -> Result<Self, PassageError> {
+        let s = scenario.spec();
         let pad_scale = scenario
             .effect("rail_pad_stiffness")
             .map(|e| e.get("scale"))
@@ -458,6 +657,35 @@ impl LinearPassage {
             .effect("trailing_wheelset")
             .map(|e| e.get("weight"))
             .unwrap_or(1.0);
+        let fe = match s.vehicle.wheelset_model.as_str() {
+            "fe_c20" => {
+                let model = Arc::new(
+                    WheelsetModel::c20_like().map_err(|e| PassageError::Contact(e.to_string()))?,
+                );
+                // Wheel 0 sits on rail 0 at y < 0 (wheelset/mod.rs); the track's +y points
+                // to the high rail (bogie::curving), so the low rail is wheel 0.
+                let wheel = match rail {
+                    Rail::Low => 0,
+                    Rail::High => 1,
+                };
+                let map = |d| {
+                    model
+                        .contact_point(wheel, d)
+                        .map_err(|e| PassageError::Contact(e.to_string()))
+                };
+                let fw = FeWheel {
+                    vertical: map(WheelDirection::Vertical)?,
+                    lateral: map(WheelDirection::Lateral)?,
+                    model: model.clone(),
+                };
+                model
+                    .modal()
+                    .receptance(&fw.vertical, &fw.lateral, 100.0)
+                    .map_err(|e| PassageError::Contact(e.to_string()))?;
+                Some(fw)
+            }
+            _ => None,
+        };
         let mut cases = Vec::new();
         for (ws, st) in steady {
             if !(st.normal_force_n > 0.0 && st.a_m.is_finite() && st.a_m > 0.0) {
@@ -467,19 +695,8 @@ impl LinearPassage {
                     what: format!("normal force {} N", st.normal_force_n),
                 });
             }
-            let a_curv = 1.0 / (2.0 * s.vehicle.wheel_radius_m);
-            let b_curv = 1.0 / (2.0 * RAIL_CROWN_RADIUS_M);
             for &(v, w) in &speeds {
-                let laws = laws_for(
-                    scenario,
-                    st.normal_force_n,
-                    st.creepage_longitudinal,
-                    st.creepage_lateral,
-                    st.friction,
-                    a_curv,
-                    b_curv,
-                    v,
-                );
+                let laws = laws_for(scenario, &st, v);
                 let lin = linearise(&laws)?;
                 let mut modes = Vec::new();
                 for m in &s.vehicle.wheelset_modes {
@@ -544,6 +761,7 @@ impl LinearPassage {
                         .map(|e| e.get("relaxation_length_factor")),
                     filter: scenario.effect("contact_filter").is_some(),
                     contact_point_shift: scenario.effect("geometric_contact_point_shift").is_some(),
+                    fe: fe.clone(),
                 });
             }
         }
@@ -602,6 +820,34 @@ impl LinearPassage {
 }
 
 impl Case {
+    /// Rigid body (bounce and roll on the primary suspension, lateral mass) plus the listed
+    /// modes, optionally without one: (A_zz, A_yy, A_zy).
+    fn modal_receptances(
+        &self,
+        w: f64,
+        without: Option<&str>,
+    ) -> (Complex64, Complex64, Complex64) {
+        let mu_ = self.unsprung_mass_kg;
+        let kb = 2.0 * Complex64::new(self.kz, w * self.cz) - mu_ * w * w;
+        let kr = 2.0 * Complex64::new(self.kz, w * self.cz) * self.l0 * self.l0
+            - self.roll_inertia * w * w;
+        let mut a_zz = 1.0 / kb + self.l0 * self.l0 / kr;
+        let mut a_yy = 1.0 / Complex64::new(2.0 * self.ky - mu_ * w * w, 0.0);
+        let mut a_zy = Complex64::new(0.0, 0.0);
+        for m in &self.modes {
+            if without == Some(m.name.as_str()) {
+                continue;
+            }
+            let wn = std::f64::consts::TAU * m.frequency_hz;
+            let d =
+                m.modal_mass_kg * Complex64::new(wn * wn - w * w, 2.0 * m.damping_ratio * wn * w);
+            a_zz += m.phi_z * m.phi_z / d;
+            a_yy += m.phi_y * m.phi_y / d;
+            a_zy += m.phi_z * m.phi_y / d;
+        }
+        (a_zz, a_yy, a_zy)
+    }
+
     /// Transfer function of this wheel at wavenumber 1/λ = `k_per_m`, optionally without one
     /// named mode. See the module doc for the equations.
     fn at(&self, k_per_m: f64, without: Option<&str>) -> Complex64 {
@@ -636,25 +882,10 @@ impl Case {
             Complex64::new(1e12, 0.0),
             self.spacing,
         );
-        // Wheelset rigid body: bounce + roll on the primary suspension, lateral mass.
-        let mu_ = self.unsprung_mass_kg;
-        let kb = 2.0 * Complex64::new(self.kz, w * self.cz) - mu_ * w * w;
-        let kr = 2.0 * Complex64::new(self.kz, w * self.cz) * self.l0 * self.l0
-            - self.roll_inertia * w * w;
-        let mut a_zz = 1.0 / kb + self.l0 * self.l0 / kr;
-        let mut a_yy = 1.0 / Complex64::new(2.0 * self.ky - mu_ * w * w, 0.0);
-        let mut a_zy = Complex64::new(0.0, 0.0);
-        for m in &self.modes {
-            if without == Some(m.name.as_str()) {
-                continue;
-            }
-            let wn = std::f64::consts::TAU * m.frequency_hz;
-            let d =
-                m.modal_mass_kg * Complex64::new(wn * wn - w * w, 2.0 * m.damping_ratio * wn * w);
-            a_zz += m.phi_z * m.phi_z / d;
-            a_yy += m.phi_y * m.phi_y / d;
-            a_zy += m.phi_z * m.phi_y / d;
-        }
+        let (a_zz, a_yy, a_zy) = match &self.fe {
+            Some(fe) => fe.receptances(w / std::f64::consts::TAU),
+            None => self.modal_receptances(w, without),
+        };
         let kh = 1.5 * st.normal_force_n / st.approach_m;
         // Relative lateral receptance at the tread contact; a flange contact ties wheel and
         // rail laterally (stiff spring in parallel).

@@ -81,12 +81,15 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
         ),
         (
             "ci-small",
-            "stockholm-r120 on a short coarse segment with 4 wear steps: runs in milliseconds, \
-             for service tests (not for physics)",
+            "stockholm-r120 on a short coarse segment with 4 wear steps, kinematic steady \
+             state and modal-list wheelset: runs in milliseconds, for service tests (not for \
+             physics)",
             "stockholm-r120 with reduced numerics",
             json!({
                 "max_wear_steps": 4,
+                "vehicle": { "wheelset_model": "modal_list" },
                 "numerics": { "segment_length_m": 1.024, "dx_m": 1.0e-3,
+                              "steady_state": "kinematic_estimate",
                               "contact_grid_nx": 8, "contact_grid_ny": 8 },
                 "evaluate": { "rails": ["low"] },
                 "outputs": { "profiles_every": 2, "profile_dx_m": 8.0e-3 }
@@ -162,7 +165,9 @@ fn stockholm_r120() -> Value {
                   "vertical_participation": 0.3, "high_rail_lateral_ratio": 1.0 }
             ],
             // thesis-facts.md: the validation case has no driving moment; 10.5 kN m variant.
-            "traction_moment_nm": 0.0
+            "traction_moment_nm": 0.0,
+            // The finite-element C20-like wheelset of the structures pillar (issue 4).
+            "wheelset_model": "fe_c20"
         },
         "track": {
             // presets.md §3/§7: BV50, 50 kg/m, I_y 1.93e-5, I_z 3.4e-6 m⁴, E 210 GPa [U/C];
@@ -198,6 +203,8 @@ fn stockholm_r120() -> Value {
             "max_wear_step_passages": 50000.0
         },
         "numerics": {
+            // The steady curving equilibrium of the curving pillar (issue 3).
+            "steady_state": "curving_solver",
             "passage_model": "linear_frequency",
             // 10 m of rail (about 15 bays): 40 wavelengths of the longest band.
             "segment_length_m": 10.0,

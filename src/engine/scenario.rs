@@ -129,6 +129,11 @@ pub struct VehicleSpec {
     pub wheelset_modes: Vec<WheelsetModeSpec>,
     /// Traction (driving) moment per wheelset [N m], -20e3..=20e3.
     pub traction_moment_nm: f64,
+    /// Wheelset dynamics of the passage: `fe_c20` (the flexible finite-element C20-like
+    /// wheelset of `engine::wheelset`, its own sourced parameters, rigid-body modes on the
+    /// primary suspension included) or `modal_list` (rigid body from `unsprung_mass_kg` and
+    /// `wheelset_roll_inertia_kg_m2` plus `wheelset_modes`; lets single modes be removed).
+    pub wheelset_model: String,
 }
 
 /// Primary suspension per axlebox.
@@ -262,6 +267,10 @@ pub struct IterationSpec {
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NumericsSpec {
+    /// Steady state the passage is linearised about: `curving_solver` (`bogie::curving::solve`
+    /// with S1002 on the scenario's rail, FASTSIM creep law) or `kinematic_estimate` (the
+    /// closed-form angle-of-attack estimate documented in `passage::steady_contacts`).
+    pub steady_state: String,
     /// Passage model: `linear_frequency` (linearised passage in the wavenumber domain),
     /// `time_domain` (time stepping, post-processed non-steady contact), or
     /// `time_domain_online` (non-steady contact inside the time loop).
