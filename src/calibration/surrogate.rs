@@ -762,6 +762,26 @@ mod tests {
     }
 
     #[test]
+    fn library_names_match_the_engine_effects_registry() {
+        // Contract with engine/effects.rs: every surrogate effect that the engine registers
+        // uses the registry's name; only lateral_wander and discrete_support are surrogate-only.
+        let reg: Vec<&str> = crate::engine::effects::registry()
+            .iter()
+            .map(|e| e.name)
+            .collect();
+        for e in EffectId::ALL {
+            let surrogate_only =
+                matches!(e, EffectId::ContactPointShift | EffectId::DiscreteSupport);
+            assert_eq!(
+                reg.contains(&e.name()),
+                !surrogate_only,
+                "{} vs registry {reg:?}",
+                e.name()
+            );
+        }
+    }
+
+    #[test]
     fn gauss_hermite_integrates_moments() {
         // Reference: E[x²] = 1, E[x⁴] = 3 for a standard normal; 5-point rule exact to degree 9.
         let (x, w) = gauss_hermite(5);
