@@ -22,6 +22,8 @@ security:
   - bearer: []
 tags:
   - name: runs
+  - name: guidance
+  - name: calibration
   - name: catalogue
   - name: operations
 paths:
@@ -226,6 +228,313 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '500': { $ref: '#/components/responses/Internal' }
+  /v1/runs/{id}/roughness.svg:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - $ref: '#/components/parameters/Rail'
+    get:
+      tags: [runs]
+      operationId: plotRoughness
+      summary: Roughness level history as an SVG chart
+      description: |
+        One line per stored iteration of one rail (default: the first stored, the low rail),
+        coloured from early (dark violet) to late (yellow), with the ISO 3095:2013 limit dashed;
+        wavelength [cm] on a log axis, level in dB re 1 µm.
+      responses:
+        '200':
+          description: The chart.
+          content:
+            image/svg+xml:
+              schema: { type: string, pattern: '^<svg' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/runs/{id}/transfer-function.svg:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - $ref: '#/components/parameters/Rail'
+    get:
+      tags: [runs]
+      operationId: plotTransferFunction
+      summary: Transfer function of the last stored iteration as an SVG chart
+      description: '|H| (log) above arg H [rad], versus wavelength [cm], one rail.'
+      responses:
+        '200':
+          description: The chart.
+          content:
+            image/svg+xml:
+              schema: { type: string, pattern: '^<svg' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance:
+    post:
+      tags: [guidance]
+      operationId: submitSweep
+      summary: Start a curve-radius guidance sweep (a job of kind `guidance`)
+      description: |
+        Every field is optional; defaults are the issue 6 sweep of the preset: radii 100–300 m
+        step 25 m, the paired speeds 30–50 km/h, dry µ = 0.6 versus a friction modifier
+        µ = 0.3, nominal versus soft longitudinal primary suspension. Each case's scenario is
+        validated at submission. Progress counts cases. `Idempotency-Key` works as for runs.
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/GuidanceRequest' }
+      responses:
+        '200':
+          description: Replay of an earlier sweep with the same Idempotency-Key and body.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sweep' }
+        '202':
+          description: Queued; `Location` is the sweep.
+          headers:
+            Location: { schema: { type: string } }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sweep' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+        '500': { $ref: '#/components/responses/Internal' }
+    get:
+      tags: [guidance]
+      operationId: listSweeps
+      summary: Sweeps, newest first (without their results)
+      parameters:
+        - { name: status, in: query, schema: { $ref: '#/components/schemas/RunStatus' } }
+        - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 100, default: 20 } }
+      responses:
+        '200':
+          description: Sweeps.
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties: false
+                required: [items]
+                properties:
+                  items: { type: array, items: { $ref: '#/components/schemas/Sweep' } }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance/curve-radius:
+    get:
+      tags: [guidance]
+      operationId: curveRadius
+      summary: Answer a planner's question from the stored sweeps
+      description: |
+        Answered by the newest succeeded sweep of the preset that covers the query: the radius
+        inside its swept range (interpolated linearly between the bracketing radii, never
+        extrapolated), a friction variant within 0.05 of `friction` (default: the baseline),
+        and a swept speed at that radius within max(2.5 km/h, 5 %) of `speed_km_h` (if
+        given). The reply names the sweep used. `no_sweep` (404) when none covers it, with a
+        hint to POST /v1/guidance; `outside_sweep` (422) when sweeps of the preset exist but
+        the radius is outside all their ranges (listed in `errors[0].allowed`).
+      parameters:
+        - { name: preset, in: query, schema: { type: string, default: stockholm-r120 } }
+        - { name: radius_m, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 } }
+        - { name: speed_km_h, in: query, schema: { type: number, minimum: 1, maximum: 400 } }
+        - { name: friction, in: query, schema: { type: number, minimum: 0.01, maximum: 1.5 } }
+      responses:
+        '200':
+          description: The answer.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/CurveRadiusAnswer' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance/{id}:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    get:
+      tags: [guidance]
+      operationId: getSweep
+      summary: Sweep status, progress and (once succeeded) its result
+      responses:
+        '200':
+          description: The sweep.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sweep' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance/{id}/table:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - $ref: '#/components/parameters/Format'
+    get:
+      tags: [guidance]
+      operationId: getSweepTable
+      summary: One row per case (CSV or JSON)
+      description: |
+        CSV header `radius_m,speed_km_h,friction,suspension,corrugation_growth_db_per_1e5,
+        peak_band_m,risk,days_to_intervention,grinding_interval_days,dominant_wavelengths_m`
+        (wavelengths space-separated). `not_ready` (409) until the sweep succeeded.
+      responses:
+        '200':
+          description: The table.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/SweepTable' }
+            text/csv:
+              schema: { type: string, pattern: '^radius_m,' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance/{id}/plot.svg:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - { name: kind, in: query, schema: { type: string, enum: [growth, interval], default: growth } }
+    get:
+      tags: [guidance]
+      operationId: plotSweep
+      summary: Growth rate (with risk zones) or grinding interval versus radius, SVG
+      description: One line per friction/suspension variant (non-baseline suspensions dashed).
+      responses:
+        '200':
+          description: The chart.
+          content:
+            image/svg+xml:
+              schema: { type: string, pattern: '^<svg' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/calibrations:
+    post:
+      tags: [calibration]
+      operationId: submitCalibration
+      summary: Calibrate the model against a measured campaign (a job of kind `calibration`)
+      description: |
+        The campaign (DESIGN.md §6) is validated at submission; invalid fields are named as
+        `campaign.<field>`. Progress is in percent (`planned_iterations` = 100).
+      parameters:
+        - $ref: '#/components/parameters/IdempotencyKey'
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: '#/components/schemas/CalibrationRequest' }
+      responses:
+        '200':
+          description: Replay of an earlier calibration with the same Idempotency-Key and body.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Calibration' }
+        '202':
+          description: Queued; `Location` is the calibration.
+          headers:
+            Location: { schema: { type: string } }
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Calibration' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '413': { $ref: '#/components/responses/PayloadTooLarge' }
+        '422': { $ref: '#/components/responses/Unprocessable' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/calibrations/{id}:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    get:
+      tags: [calibration]
+      operationId: getCalibration
+      summary: Calibration status, progress, verdict and (once succeeded) the report
+      responses:
+        '200':
+          description: The calibration.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Calibration' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/calibrations/{id}/report:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - { name: format, in: query, schema: { type: string, enum: [json, md], default: json } }
+    get:
+      tags: [calibration]
+      operationId: getCalibrationReport
+      summary: The report as JSON (the calibration module's contract) or Markdown
+      responses:
+        '200':
+          description: The report.
+          content:
+            application/json:
+              schema: { type: object, required: [campaign, verdict, summary, audit] }
+            text/markdown:
+              schema: { type: string, pattern: '^# Calibration report' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/calibrations/{id}/figures/{name}:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+      - { name: name, in: path, required: true, schema: { type: string, pattern: '\.svg$' } }
+    get:
+      tags: [calibration]
+      operationId: getCalibrationFigure
+      summary: One SVG figure of the report (names under `links.figures` of the calibration)
+      responses:
+        '200':
+          description: The figure.
+          content:
+            image/svg+xml:
+              schema: { type: string, pattern: '^<svg' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /:
+    get:
+      tags: [operations]
+      operationId: dashboard
+      summary: Dashboard (one self-contained HTML page)
+      description: |
+        Recent runs with status and progress and links to their plots and CSV, guidance
+        sweeps with the growth plot, presets. No external assets; its requests carry the
+        bearer token entered on the page.
+      security: []
+      responses:
+        '200':
+          description: The page.
+          content:
+            text/html:
+              schema: { type: string, pattern: '^<!doctype html>' }
   /v1/presets:
     get:
       tags: [catalogue]
@@ -308,6 +617,14 @@ components:
       in: path
       required: true
       schema: { type: string }
+    Rail:
+      name: rail
+      in: query
+      schema: { type: string, enum: [low, high] }
+    IdempotencyKey:
+      name: Idempotency-Key
+      in: header
+      schema: { type: string, minLength: 1, maxLength: 200 }
     Format:
       name: format
       in: query
@@ -331,12 +648,12 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     NotFound:
-      description: No such run (`not_found`).
+      description: No such run, sweep, calibration or figure (`not_found`); no sweep covers the query (`no_sweep`).
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Conflict:
-      description: Idempotency-Key reused with another body (`idempotency_conflict`), or the run already finished (`run_finished`).
+      description: Idempotency-Key reused with another body (`idempotency_conflict`), the run already finished (`run_finished`), or the job has no result yet (`not_ready`).
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -346,7 +663,7 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Unprocessable:
-      description: Scenario invalid (`validation_failed`), unknown preset (`unknown_preset`) or over a server limit (`limit_exceeded`); `errors` names every field.
+      description: Input invalid (`validation_failed`), unknown preset (`unknown_preset`), over a server limit (`limit_exceeded`), or a radius outside every swept range (`outside_sweep`); `errors` names every field.
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -374,7 +691,8 @@ components:
         code:
           type: string
           enum: [invalid_json, invalid_parameter, validation_failed, unknown_preset, limit_exceeded,
-                 payload_too_large, idempotency_conflict, run_finished, not_found, method_not_allowed,
+                 payload_too_large, idempotency_conflict, run_finished, not_ready, no_sweep, outside_sweep,
+                 not_found, method_not_allowed,
                  unauthorized, forbidden, unavailable, internal]
         errors:
           type: array
@@ -540,3 +858,230 @@ components:
         name: { type: string }
         description: { type: string }
         source: { type: string }
+    Progress:
+      type: object
+      additionalProperties: false
+      required: [iterations_done, planned_iterations, fraction, eta_seconds]
+      properties:
+        iterations_done: { type: integer, minimum: 0, description: 'Cases done (sweep) or percent (calibration).' }
+        planned_iterations: { type: integer, minimum: 1 }
+        fraction: { type: number, minimum: 0, maximum: 1 }
+        eta_seconds: { type: [number, 'null'], minimum: 0 }
+    Timings:
+      type: object
+      additionalProperties: false
+      required: [created_at, started_at, finished_at, updated_at, queued_seconds, running_seconds]
+      properties:
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time }
+        finished_at: { type: [string, 'null'], format: date-time }
+        updated_at: { type: string, format: date-time }
+        queued_seconds: { type: number, minimum: 0 }
+        running_seconds: { type: [number, 'null'], minimum: 0 }
+    Risk:
+      type: string
+      enum: [none, low, moderate, severe]
+      description: 'From the days to the intervention level: severe < 365 d, moderate < 3 × 365 d, low later; none below 0.05 dB per 100 000 passages.'
+    Variant:
+      type: object
+      additionalProperties: false
+      required: [name, description, baseline, overrides]
+      properties:
+        name: { type: string }
+        description: { type: string }
+        baseline: { type: boolean, description: 'The do-nothing value of its axis (exactly one per axis).' }
+        friction: { type: number, description: 'µ this variant represents (friction axis).' }
+        overrides: { type: object, description: 'Scenario merge patch realising the variant.' }
+    GuidanceRequest:
+      type: object
+      additionalProperties: false
+      properties:
+        preset: { type: string, default: stockholm-r120 }
+        radii_m: { type: array, minItems: 1, maxItems: 41, items: { type: number, minimum: 50, maximum: 5000 }, description: 'Strictly ascending.' }
+        speed:
+          description: 'given: one speed; paired: from_km_h at the first radius plus step_km_h per radius; equilibrium: v = sqrt(g R h / 1.5 m).'
+          oneOf:
+            - { type: object, additionalProperties: false, required: [kind, speed_km_h], properties: { kind: { const: given }, speed_km_h: { type: number } } }
+            - { type: object, additionalProperties: false, required: [kind, from_km_h, step_km_h], properties: { kind: { const: paired }, from_km_h: { type: number }, step_km_h: { type: number } } }
+            - { type: object, additionalProperties: false, required: [kind, cant_mm], properties: { kind: { const: equilibrium }, cant_mm: { type: number } } }
+        frictions: { type: array, items: { $ref: '#/components/schemas/Variant' } }
+        suspensions: { type: array, items: { $ref: '#/components/schemas/Variant' } }
+        passages_per_day: { type: number, minimum: 1, maximum: 100000 }
+        intervention:
+          type: object
+          additionalProperties: false
+          required: [margin_db, band_min_m, band_max_m]
+          properties:
+            margin_db: { type: number, description: 'Rise over the ISO 3095 limit that calls for grinding; default 10.' }
+            band_min_m: { type: number, description: 'Default 0.04.' }
+            band_max_m: { type: number, description: 'Default 0.14.' }
+        thresholds:
+          type: object
+          additionalProperties: false
+          required: [severe_within_days, moderate_within_days, floor_db_per_1e5]
+          properties:
+            severe_within_days: { type: number }
+            moderate_within_days: { type: number }
+            floor_db_per_1e5: { type: number }
+        overrides: { type: object, description: 'Scenario merge patch applied to every case (e.g. numerics).' }
+    ModeNote:
+      type: object
+      additionalProperties: false
+      required: [frequency_hz, description]
+      properties:
+        frequency_hz: { type: number }
+        description: { type: string }
+    CaseResult:
+      type: object
+      additionalProperties: false
+      required: [radius_m, speed_km_h, friction, suspension, corrugation_growth_db_per_1e5, peak_band_m, dominant_wavelengths_m, modes, risk, days_to_intervention, grinding_interval_days, curving]
+      properties:
+        radius_m: { type: number }
+        speed_km_h: { type: number }
+        friction: { type: string }
+        suspension: { type: string }
+        corrugation_growth_db_per_1e5: { type: number, description: 'Largest growth rate in the corrugation band [dB per 100 000 passages].' }
+        peak_band_m: { type: [number, 'null'] }
+        dominant_wavelengths_m: { type: array, items: { type: number } }
+        modes: { type: array, items: { $ref: '#/components/schemas/ModeNote' } }
+        risk: { $ref: '#/components/schemas/Risk' }
+        days_to_intervention: { type: [number, 'null'] }
+        grinding_interval_days: { type: [number, 'null'], description: 'Days to intervention capped at 3650.' }
+        curving: { description: 'Steady-curving summary (free-form; null when not reported).' }
+    SafeRadius:
+      type: object
+      additionalProperties: false
+      required: [friction, suspension, safe_radius_m]
+      properties:
+        friction: { type: string }
+        suspension: { type: string }
+        safe_radius_m: { type: [number, 'null'], description: 'Radius above which growth stays below the moderate threshold; null if never within the sweep.' }
+    Sweep:
+      type: object
+      additionalProperties: false
+      required: [id, status, progress, timings, attempt, error, idempotency_key, preset, spec, overrides, result, links]
+      properties:
+        id: { type: string, format: uuid }
+        status: { $ref: '#/components/schemas/RunStatus' }
+        progress: { $ref: '#/components/schemas/Progress' }
+        timings: { $ref: '#/components/schemas/Timings' }
+        attempt: { type: integer, minimum: 0 }
+        error: { type: [string, 'null'] }
+        idempotency_key: { type: [string, 'null'] }
+        preset: { type: [string, 'null'] }
+        spec: { type: [object, 'null'], description: 'The resolved sweep definition (defaults filled).' }
+        overrides: { type: [object, 'null'] }
+        result:
+          type: [object, 'null']
+          additionalProperties: false
+          required: [cases, safe_radii, moderate_rate_threshold_db_per_1e5]
+          properties:
+            cases: { type: array, items: { $ref: '#/components/schemas/CaseResult' } }
+            safe_radii: { type: array, items: { $ref: '#/components/schemas/SafeRadius' } }
+            moderate_rate_threshold_db_per_1e5: { type: number }
+        links:
+          type: object
+          additionalProperties: { type: string }
+          required: [self, table_csv, table_json, growth_svg, interval_svg]
+    SweepTable:
+      type: object
+      additionalProperties: false
+      required: [sweep_id, preset, passages_per_day, cases, safe_radii]
+      properties:
+        sweep_id: { type: string }
+        preset: { type: string }
+        passages_per_day: { type: number }
+        cases: { type: array, items: { $ref: '#/components/schemas/CaseResult' } }
+        safe_radii: { type: array, items: { $ref: '#/components/schemas/SafeRadius' } }
+    CurveRadiusAnswer:
+      type: object
+      additionalProperties: false
+      required: [sweep_id, preset, query, overrides, answer, links]
+      properties:
+        sweep_id: { type: string, description: 'The sweep that answered.' }
+        preset: { type: string }
+        query:
+          type: object
+          additionalProperties: false
+          required: [radius_m, speed_km_h, friction]
+          properties:
+            radius_m: { type: number }
+            speed_km_h: { type: [number, 'null'] }
+            friction: { type: [number, 'null'] }
+        overrides: { type: [object, 'null'], description: 'Scenario overrides the sweep applied to every case.' }
+        answer:
+          type: object
+          additionalProperties: false
+          required: [radius_m, speed_km_h, friction, risk, growth_db_per_1e5, dominant_wavelengths_m, modes, days_to_intervention, grinding_interval_days, safe_radius_m, bracket_m, mitigations]
+          properties:
+            radius_m: { type: number }
+            speed_km_h: { type: number, description: 'Swept speed at this radius (interpolated).' }
+            friction: { type: string, description: 'Friction variant answered for.' }
+            risk: { $ref: '#/components/schemas/Risk' }
+            growth_db_per_1e5: { type: number }
+            dominant_wavelengths_m: { type: array, items: { type: number } }
+            modes: { type: array, items: { $ref: '#/components/schemas/ModeNote' } }
+            days_to_intervention: { type: [number, 'null'] }
+            grinding_interval_days: { type: [number, 'null'] }
+            safe_radius_m: { type: [number, 'null'] }
+            bracket_m: { type: array, minItems: 2, maxItems: 2, items: { type: number } }
+            mitigations:
+              type: array
+              description: Ranked by reduction of the growth rate, best first.
+              items:
+                type: object
+                additionalProperties: false
+                required: [name, description, growth_db_per_1e5, reduction_db_per_1e5, risk, grinding_interval_days]
+                properties:
+                  name: { type: string }
+                  description: { type: string }
+                  growth_db_per_1e5: { type: number }
+                  reduction_db_per_1e5: { type: number }
+                  risk: { $ref: '#/components/schemas/Risk' }
+                  grinding_interval_days: { type: [number, 'null'] }
+        links:
+          type: object
+          additionalProperties: { type: string }
+    CalibrationRequest:
+      type: object
+      additionalProperties: false
+      required: [campaign]
+      properties:
+        campaign: { type: object, description: 'A measured campaign (DESIGN.md §6): name, scenario, passages_per_day, band_centres_m, measurements.' }
+        options:
+          type: object
+          additionalProperties: false
+          properties:
+            seed: { type: integer, minimum: 0, description: 'Default 7.' }
+            bootstrap_replicates: { type: integer, minimum: 99, maximum: 20000, description: 'Default 499.' }
+            stability_resamples: { type: integer, minimum: 20, maximum: 2000, description: 'Default 100.' }
+            max_effects: { type: integer, minimum: 0, maximum: 3, description: 'Default 3.' }
+    Calibration:
+      type: object
+      additionalProperties: false
+      required: [id, status, progress, timings, attempt, error, idempotency_key, campaign_name, options, verdict, summary, report, links]
+      properties:
+        id: { type: string, format: uuid }
+        status: { $ref: '#/components/schemas/RunStatus' }
+        progress: { $ref: '#/components/schemas/Progress' }
+        timings: { $ref: '#/components/schemas/Timings' }
+        attempt: { type: integer, minimum: 0 }
+        error: { type: [string, 'null'] }
+        idempotency_key: { type: [string, 'null'] }
+        campaign_name: { type: [string, 'null'] }
+        options: { type: [object, 'null'] }
+        verdict:
+          type: [object, 'null']
+          required: [kind]
+          properties:
+            kind: { type: string, enum: [NO_DISCREPANCY, EXPLAINED, PARTIALLY_EXPLAINED, AMBIGUOUS, UNEXPLAINED, INCONCLUSIVE, NUMERICAL_SENSITIVITY] }
+        summary: { type: [string, 'null'] }
+        report: { type: [object, 'null'], description: 'The full report (as GET .../report?format=json).' }
+        links:
+          type: object
+          required: [self, report_json, report_md, figures]
+          properties:
+            self: { type: string }
+            report_json: { type: string }
+            report_md: { type: string }
+            figures: { type: object, additionalProperties: { type: string }, description: 'Figure name -> URL.' }

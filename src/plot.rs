@@ -2,6 +2,9 @@
 //!
 //! One chart type serves the project's plots: several named series of (x, y) points on linear
 //! or logarithmic axes, with gridlines, tick labels, a legend and optional shaded bands.
+//! A series may carry its own colour (e.g. from [`ramp_colour`] for a history running from
+//! early to late); series with an empty name get no legend entry. [`stack_vertical`] puts
+//! several charts in one SVG document (e.g. |H| above arg H).
 
 /// Axis scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +20,67 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Dashed line (e.g. a reference curve).
     pub dashed: bool,
+    /// Stroke colour (CSS colour); None takes the next palette colour.
+    pub colour: Option<String>,
+}
+
+impl Series {
+    /// A solid line in the next palette colour.
+    pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            name: name.into(),
+            points,
+            dashed: false,
+            colour: None,
+        }
+    }
+}
+
+/// Anchors of the colour ramp: viridis at t = 0, 0.25, 0.5, 0.75, 1 (matplotlib's
+/// perceptually uniform, colour-blind-safe map; van der Walt & Smith 2015).
+const RAMP: [(f64, f64, f64); 5] = [
+    (68.0, 1.0, 84.0),
+    (59.0, 82.0, 139.0),
+    (33.0, 145.0, 140.0),
+    (94.0, 201.0, 98.0),
+    (253.0, 231.0, 37.0),
+];
+
+/// Colour at `t` in [0, 1] of a ramp from early (dark violet) to late (yellow); `t` outside
+/// [0, 1] or NaN is clamped (NaN -> 0).
+pub fn ramp_colour(t: f64) -> String {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let x = t * (RAMP.len() - 1) as f64;
+    let i = (x.floor() as usize).min(RAMP.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (RAMP[i], RAMP[i + 1]);
+    let mix = |p: f64, q: f64| (p + f * (q - p)).round() as u8;
+    format!(
+        "#{:02x}{:02x}{:02x}",
+        mix(a.0, b.0),
+        mix(a.1, b.1),
+        mix(a.2, b.2)
+    )
+}
+
+/// Several charts stacked top to bottom in one SVG document.
+pub fn stack_vertical(charts: &[Chart]) -> String {
+    let w = charts.iter().map(|c| c.width).fold(0.0, f64::max);
+    let h: f64 = charts.iter().map(|c| c.height).sum();
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">
+"#
+    );
+    let mut y = 0.0;
+    for c in charts {
+        s.push_str(
+            &c.to_svg()
+                .replacen("<svg ", &format!(r#"<svg y="{y}" "#), 1),
+        );
+        y += c.height;
+    }
+    s.push_str("</svg>\n");
+    s
 }
 
 /// A shaded horizontal band (e.g. a risk zone) between two y values.
@@ -240,8 +304,9 @@ impl Chart {
             mt + ph / 2.0,
             esc(&self.y_label)
         ));
+        let mut legend_row = 0usize;
         for (i, se) in self.series.iter().enumerate() {
-            let c = PALETTE[i % PALETTE.len()];
+            let c: &str = se.colour.as_deref().unwrap_or(PALETTE[i % PALETTE.len()]);
             let mut d = String::new();
             let mut pen_up = true;
             for &(x, y) in &se.points {
@@ -285,7 +350,11 @@ impl Chart {
                 }
                 s.push('\n');
             }
-            let ly = mt + 10.0 + 18.0 * i as f64;
+            if se.name.is_empty() {
+                continue;
+            }
+            let ly = mt + 10.0 + 18.0 * legend_row as f64;
+            legend_row += 1;
             let lx = ml + pw + 14.0;
             s.push_str(&format!(
                 r##"<line x1="{lx:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{c}" stroke-width="2"{dash}/><text x="{:.1}" y="{:.1}" fill="#222">{}</text>
@@ -308,15 +377,53 @@ mod tests {
     #[test]
     fn renders_series_and_escapes_text() {
         let mut c = Chart::new("a < b", "x", "y");
-        c.series.push(Series {
-            name: "s&1".into(),
-            points: vec![(1.0, 2.0), (2.0, 3.0), (3.0, f64::NAN), (4.0, 1.0)],
-            dashed: false,
-        });
+        c.series.push(Series::new(
+            "s&1",
+            vec![(1.0, 2.0), (2.0, 3.0), (3.0, f64::NAN), (4.0, 1.0)],
+        ));
         let svg = c.to_svg();
         assert!(svg.starts_with("<svg"));
         assert!(svg.contains("a &lt; b") && svg.contains("s&amp;1"));
         // NaN breaks the line: two move-to commands.
         assert_eq!(svg.matches('M').count() - svg.matches("M ").count(), 2);
+    }
+
+    #[test]
+    fn ramp_runs_from_early_to_late_and_clamps() {
+        // Reference: the viridis anchors in RAMP (exact at t = 0, 0.5, 1); clamping outside.
+        assert_eq!(ramp_colour(0.0), "#440154", "t = 0 is the first anchor");
+        assert_eq!(ramp_colour(0.5), "#21918c", "t = 0.5 is the middle anchor");
+        assert_eq!(ramp_colour(1.0), "#fde725", "t = 1 is the last anchor");
+        assert_eq!(ramp_colour(-3.0), ramp_colour(0.0), "below 0 clamps");
+        assert_eq!(ramp_colour(7.0), ramp_colour(1.0), "above 1 clamps");
+        assert_eq!(ramp_colour(f64::NAN), ramp_colour(0.0), "NaN maps to 0");
+        // Between anchors the red channel moves monotonically (68 -> 59 -> 33 -> 94 -> 253).
+        let red = |t: f64| u8::from_str_radix(&ramp_colour(t)[1..3], 16).unwrap();
+        assert!(
+            red(0.8) < red(0.9) && red(0.9) < red(1.0),
+            "late end brightens"
+        );
+    }
+
+    #[test]
+    fn own_colours_unnamed_series_and_stacking() {
+        let mut c = Chart::new("t", "x", "y");
+        let mut a = Series::new("", vec![(1.0, 1.0), (2.0, 2.0)]);
+        a.colour = Some("#123456".into());
+        c.series.push(a);
+        c.series
+            .push(Series::new("named", vec![(1.0, 2.0), (2.0, 1.0)]));
+        let svg = c.to_svg();
+        assert!(svg.contains(r##"stroke="#123456""##), "own colour used");
+        // One legend line only (the named series): legend lines have x2 = lx + 22.
+        assert_eq!(svg.matches(">named</text>").count(), 1);
+        let legend_lines = svg.matches(r#"stroke-width="2"/><text"#).count();
+        assert_eq!(legend_lines, 1, "unnamed series has no legend entry: {svg}");
+        let both = stack_vertical(&[c.clone(), c]);
+        assert_eq!(both.matches("<svg").count(), 3, "outer + two charts");
+        assert!(
+            both.contains(r#"<svg y="440" "#),
+            "second chart placed below the first"
+        );
     }
 }

@@ -120,6 +120,36 @@ async fn every_route_answers_as_openapi_yaml_says() {
     let r = app.post(&format!("/v1/runs/{id}/cancel"), &json!({})).await;
     api.check("post", "/v1/runs/{id}/cancel", &r);
     assert_eq!(r.status, 409);
+    // Plots of the stored results (SVG) and the dashboard page.
+    for (suffix, template) in [
+        ("roughness.svg", "/v1/runs/{id}/roughness.svg"),
+        ("roughness.svg?rail=low", "/v1/runs/{id}/roughness.svg"),
+        (
+            "transfer-function.svg",
+            "/v1/runs/{id}/transfer-function.svg",
+        ),
+    ] {
+        let r = app.get(&format!("/v1/runs/{id}/{suffix}")).await;
+        assert_eq!(r.status, 200, "{suffix}: {}", r.text);
+        api.check("get", template, &r);
+    }
+    let r = app
+        .get(&format!("/v1/runs/{id}/roughness.svg?rail=middle"))
+        .await;
+    assert_eq!(r.status, 400, "{}", r.text);
+    api.check("get", "/v1/runs/{id}/roughness.svg", &r);
+    let r = app
+        .get("/v1/runs/00000000-0000-0000-0000-000000000000/transfer-function.svg")
+        .await;
+    assert_eq!(r.status, 404);
+    api.check("get", "/v1/runs/{id}/transfer-function.svg", &r);
+    let r = app.get("/").await;
+    assert_eq!(r.status, 200);
+    api.check("get", "/", &r);
+    assert!(
+        !r.text.contains("src=\"http") && !r.text.contains("href=\"http"),
+        "the dashboard loads no external assets"
+    );
     for path in ["/v1/presets", "/healthz", "/readyz", "/metrics"] {
         let r = app.get(path).await;
         assert_eq!(r.status, 200, "{path}");
@@ -155,7 +185,13 @@ async fn every_route_answers_as_openapi_yaml_says() {
         );
     }
 
-    let documented = api.operations();
+    // Guidance and calibration routes are exercised by tests/api_guidance.rs and
+    // tests/api_calibration.rs (they need sweeps and campaigns); every other one here.
+    let documented: std::collections::BTreeSet<_> = api
+        .operations()
+        .into_iter()
+        .filter(|(p, _)| !p.starts_with("/v1/guidance") && !p.starts_with("/v1/calibrations"))
+        .collect();
     let checked = api.checked.lock().unwrap().clone();
     assert_eq!(
         documented, checked,

@@ -30,6 +30,12 @@ pub enum Code {
     IdempotencyConflict,
     /// The run already succeeded or failed.
     RunFinished,
+    /// The job has not succeeded (yet), so it has no result to show.
+    NotReady,
+    /// No stored guidance sweep covers the query; start one with POST /v1/guidance.
+    NoSweep,
+    /// The queried radius lies outside every matching sweep's range (never extrapolated).
+    OutsideSweep,
     NotFound,
     MethodNotAllowed,
     /// Missing or invalid bearer token.
@@ -52,6 +58,9 @@ impl Code {
             Code::PayloadTooLarge => "payload_too_large",
             Code::IdempotencyConflict => "idempotency_conflict",
             Code::RunFinished => "run_finished",
+            Code::NotReady => "not_ready",
+            Code::NoSweep => "no_sweep",
+            Code::OutsideSweep => "outside_sweep",
             Code::NotFound => "not_found",
             Code::MethodNotAllowed => "method_not_allowed",
             Code::Unauthorized => "unauthorized",
@@ -68,8 +77,9 @@ impl Code {
                 StatusCode::UNPROCESSABLE_ENTITY
             }
             Code::PayloadTooLarge => StatusCode::PAYLOAD_TOO_LARGE,
-            Code::IdempotencyConflict | Code::RunFinished => StatusCode::CONFLICT,
-            Code::NotFound => StatusCode::NOT_FOUND,
+            Code::IdempotencyConflict | Code::RunFinished | Code::NotReady => StatusCode::CONFLICT,
+            Code::OutsideSweep => StatusCode::UNPROCESSABLE_ENTITY,
+            Code::NotFound | Code::NoSweep => StatusCode::NOT_FOUND,
             Code::MethodNotAllowed => StatusCode::METHOD_NOT_ALLOWED,
             Code::Unauthorized => StatusCode::UNAUTHORIZED,
             Code::Forbidden => StatusCode::FORBIDDEN,
@@ -88,6 +98,9 @@ impl Code {
             Code::PayloadTooLarge => "Request body too large",
             Code::IdempotencyConflict => "Idempotency-Key reused with a different request",
             Code::RunFinished => "Run already finished",
+            Code::NotReady => "Job has no result yet",
+            Code::NoSweep => "No guidance sweep covers this query",
+            Code::OutsideSweep => "Outside the swept range",
             Code::NotFound => "Not found",
             Code::MethodNotAllowed => "Method not allowed",
             Code::Unauthorized => "Authentication required",

@@ -5,7 +5,11 @@
 //!
 //! Must not: run engine computations on the async runtime (workers do), or write SQL.
 
+mod calibrations;
+mod dashboard;
 pub mod error;
+mod guidance;
+mod plots;
 mod runs;
 pub mod server;
 mod time;
@@ -45,11 +49,29 @@ pub fn router(state: AppState) -> Router {
             "/v1/runs/{id}/transfer-function",
             get(runs::transfer_function),
         )
+        .route("/v1/runs/{id}/roughness.svg", get(plots::roughness_svg))
+        .route(
+            "/v1/runs/{id}/transfer-function.svg",
+            get(plots::transfer_function_svg),
+        )
         .route("/v1/runs/{id}/events", get(runs::events))
+        .route("/v1/guidance", post(guidance::submit).get(guidance::list))
+        .route("/v1/guidance/curve-radius", get(guidance::curve_radius))
+        .route("/v1/guidance/{id}", get(guidance::get_one))
+        .route("/v1/guidance/{id}/table", get(guidance::table))
+        .route("/v1/guidance/{id}/plot.svg", get(guidance::plot))
+        .route("/v1/calibrations", post(calibrations::submit))
+        .route("/v1/calibrations/{id}", get(calibrations::get_one))
+        .route("/v1/calibrations/{id}/report", get(calibrations::report))
+        .route(
+            "/v1/calibrations/{id}/figures/{name}",
+            get(calibrations::figure),
+        )
         .route("/v1/presets", get(presets))
         .route_layer(middleware::from_fn_with_state(state.clone(), authenticate));
     Router::new()
         .merge(v1)
+        .route("/", get(dashboard::page))
         .route("/healthz", get(healthz))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))

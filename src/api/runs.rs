@@ -31,11 +31,11 @@ use crate::store::{
 };
 
 const IDEMPOTENCY_KEY: &str = "idempotency-key";
-const BAND_AXIS: &str = "band_centres_m";
-const TRANSFER_AXIS: &str = "transfer_wavelengths_m";
+pub(super) const BAND_AXIS: &str = "band_centres_m";
+pub(super) const TRANSFER_AXIS: &str = "transfer_wavelengths_m";
 
 /// Key order-independent JSON text (sorted object keys), for the request hash.
-fn canonical_json(v: &Value, out: &mut String) {
+pub(super) fn canonical_json(v: &Value, out: &mut String) {
     match v {
         Value::Object(map) => {
             let sorted: BTreeMap<_, _> = map.iter().collect();
@@ -64,8 +64,8 @@ fn canonical_json(v: &Value, out: &mut String) {
     }
 }
 
-/// The public representation of a run.
-fn run_json(job: &JobRow, now: i64) -> Value {
+/// Progress (done, planned, fraction, ETA) and timings of any job, as in a run.
+pub(super) fn progress_and_timings(job: &JobRow, now: i64) -> (Value, Value) {
     let planned = job.planned_iterations;
     let done = job.iterations_done;
     let fraction = if planned == 0 {
@@ -87,23 +87,32 @@ fn run_json(job: &JobRow, now: i64) -> Value {
     let end = job.finished_at_ms.unwrap_or(now);
     let queued_seconds = (job.started_at_ms.unwrap_or(end) - job.created_at_ms).max(0) as f64 / 1e3;
     let running_seconds = job.started_at_ms.map(|s| (end - s).max(0) as f64 / 1e3);
-    json!({
-        "id": job.id,
-        "status": job.status.as_str(),
-        "progress": {
+    (
+        json!({
             "iterations_done": done,
             "planned_iterations": planned,
             "fraction": fraction,
             "eta_seconds": eta_seconds,
-        },
-        "timings": {
+        }),
+        json!({
             "created_at": rfc3339(job.created_at_ms),
             "started_at": job.started_at_ms.map(rfc3339),
             "finished_at": job.finished_at_ms.map(rfc3339),
             "updated_at": rfc3339(job.updated_at_ms),
             "queued_seconds": queued_seconds,
             "running_seconds": running_seconds,
-        },
+        }),
+    )
+}
+
+/// The public representation of a run.
+fn run_json(job: &JobRow, now: i64) -> Value {
+    let (progress, timings) = progress_and_timings(job, now);
+    json!({
+        "id": job.id,
+        "status": job.status.as_str(),
+        "progress": progress,
+        "timings": timings,
         "attempt": job.attempt,
         "cancel_requested": job.cancel_requested,
         "error": job.error,
@@ -114,6 +123,8 @@ fn run_json(job: &JobRow, now: i64) -> Value {
             "iterations": format!("/v1/runs/{}/iterations", job.id),
             "roughness": format!("/v1/runs/{}/roughness", job.id),
             "transfer_function": format!("/v1/runs/{}/transfer-function", job.id),
+            "roughness_svg": format!("/v1/runs/{}/roughness.svg", job.id),
+            "transfer_function_svg": format!("/v1/runs/{}/transfer-function.svg", job.id),
             "events": format!("/v1/runs/{}/events", job.id),
             "cancel": format!("/v1/runs/{}/cancel", job.id),
         },
@@ -155,7 +166,7 @@ fn scenario_error(e: ScenarioError) -> ApiError {
 }
 
 /// `unknown field `x`` / `missing field `x`` in a serde message -> `x`.
-fn serde_field(message: &str) -> Option<String> {
+pub(super) fn serde_field(message: &str) -> Option<String> {
     let start = message.find('`')? + 1;
     let len = message[start..].find('`')?;
     Some(message[start..start + len].to_owned())
@@ -180,19 +191,19 @@ fn parse_request(body: &[u8]) -> Result<ScenarioRequest, ApiError> {
     Ok(request)
 }
 
-pub(super) async fn submit(
-    State(state): State<AppState>,
-    headers: HeaderMap,
+/// Refuse new work while draining; map body read failures (size limit) to problems.
+pub(super) fn accept_body(
+    jobs: &crate::jobs::Jobs,
     body: Result<Bytes, BytesRejection>,
-) -> Result<Response, ApiError> {
-    let jobs = &state.jobs;
+    what: &str,
+) -> Result<Bytes, ApiError> {
     if jobs.is_draining() {
         return Err(ApiError::new(
             Code::Unavailable,
-            "shutting down; not taking new runs",
+            format!("shutting down; not taking new {what}"),
         ));
     }
-    let body = body.map_err(|e| {
+    body.map_err(|e| {
         if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
             ApiError::new(
                 Code::PayloadTooLarge,
@@ -201,22 +212,43 @@ pub(super) async fn submit(
         } else {
             ApiError::new(Code::InvalidJson, format!("could not read body: {e}"))
         }
-    })?;
-    let key = match headers.get(IDEMPOTENCY_KEY) {
-        None => None,
+    })
+}
+
+/// The optional `Idempotency-Key` header (1..=200 visible ASCII characters).
+pub(super) fn idempotency_key(headers: &HeaderMap) -> Result<Option<&str>, ApiError> {
+    match headers.get(IDEMPOTENCY_KEY) {
+        None => Ok(None),
         Some(v) => {
             let s = v.to_str().ok().filter(|s| {
                 (1..=200).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_graphic())
             });
-            Some(s.ok_or_else(|| {
+            Ok(Some(s.ok_or_else(|| {
                 ApiError::parameter(
                     "Idempotency-Key",
                     "must be 1..=200 visible ASCII characters",
                     Some("1..=200 visible ASCII characters".into()),
                 )
-            })?)
+            })?))
         }
-    };
+    }
+}
+
+/// Hex SHA-256 of the key-sorted JSON of a request (for `Idempotency-Key`).
+pub(super) fn request_sha256(request: &Value) -> String {
+    let mut canonical = String::new();
+    canonical_json(request, &mut canonical);
+    hex::encode(Sha256::digest(canonical.as_bytes()))
+}
+
+pub(super) async fn submit(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let jobs = &state.jobs;
+    let body = accept_body(jobs, body, "runs")?;
+    let key = idempotency_key(&headers)?;
     let request = parse_request(&body)?;
     let scenario = resolve(&request).map_err(scenario_error)?;
     let planned = scenario.planned_iterations();
@@ -236,9 +268,7 @@ pub(super) async fn submit(
     }
     let request_value =
         serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
-    let mut canonical = String::new();
-    canonical_json(&request_value, &mut canonical);
-    let sha = hex::encode(Sha256::digest(canonical.as_bytes()));
+    let sha = request_sha256(&request_value);
     let resolved = scenario.resolved_json();
     let axes = output_axes(&scenario);
     let id = uuid::Uuid::new_v4().to_string();
@@ -285,13 +315,23 @@ pub(super) async fn submit(
     }
 }
 
-async fn load(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+/// A job of the given kind (another kind's id is not found here).
+pub(super) async fn load_kind(
+    state: &AppState,
+    id: &str,
+    kind: JobKind,
+) -> Result<JobRow, ApiError> {
     state
         .jobs
         .store
         .get_job(id)
         .await?
-        .ok_or_else(|| ApiError::not_found(&format!("run {id}")))
+        .filter(|j| j.kind == kind)
+        .ok_or_else(|| ApiError::not_found(&format!("{} {id}", kind.as_str())))
+}
+
+pub(super) async fn load(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    load_kind(state, id, JobKind::Run).await
 }
 
 pub(super) async fn get_one(
@@ -303,7 +343,7 @@ pub(super) async fn get_one(
 }
 
 /// Parse the query: only `allowed` names, each at most once.
-fn query_params(
+pub(super) fn query_params(
     q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
     allowed: &[&str],
 ) -> Result<HashMap<String, String>, ApiError> {
@@ -324,7 +364,7 @@ fn query_params(
     Ok(out)
 }
 
-fn int_param(
+pub(super) fn int_param(
     params: &HashMap<String, String>,
     name: &str,
     default: u32,
@@ -399,6 +439,7 @@ pub(super) async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
+    load(&state, &id).await?;
     let outcome = state
         .jobs
         .store
@@ -470,12 +511,12 @@ pub(super) async fn iterations(
 }
 
 #[derive(Clone, Copy, PartialEq)]
-enum Format {
+pub(super) enum Format {
     Json,
     Csv,
 }
 
-fn format_param(params: &HashMap<String, String>) -> Result<Format, ApiError> {
+pub(super) fn format_param(params: &HashMap<String, String>) -> Result<Format, ApiError> {
     match params.get("format").map(String::as_str) {
         None | Some("json") => Ok(Format::Json),
         Some("csv") => Ok(Format::Csv),
@@ -488,27 +529,27 @@ fn format_param(params: &HashMap<String, String>) -> Result<Format, ApiError> {
 }
 
 /// One rail's spectra in one iteration: (quantity, values) in the caller's order.
-struct RailSeries {
-    rail: String,
-    quantities: Vec<(String, Vec<f64>)>,
+pub(super) struct RailSeries {
+    pub rail: String,
+    pub quantities: Vec<(String, Vec<f64>)>,
 }
 
 /// One iteration of a history.
-struct HistoryRow {
-    index: u32,
-    passages: f64,
-    days: f64,
-    rails: Vec<RailSeries>,
+pub(super) struct HistoryRow {
+    pub index: u32,
+    pub passages: f64,
+    pub days: f64,
+    pub rails: Vec<RailSeries>,
 }
 
 /// One history (roughness or transfer function) of a run.
-struct History {
-    job: JobRow,
-    axis: Vec<f64>,
-    iterations: Vec<HistoryRow>,
+pub(super) struct History {
+    pub job: JobRow,
+    pub axis: Vec<f64>,
+    pub iterations: Vec<HistoryRow>,
 }
 
-async fn history(
+pub(super) async fn history(
     state: &AppState,
     id: &str,
     axis: &str,

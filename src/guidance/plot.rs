@@ -19,6 +19,7 @@ fn series_of(sw: &SweepResult, value: impl Fn(&super::CaseResult) -> f64) -> Vec
                 name: format!("{} / {}", f.name, s.name),
                 points: pts,
                 dashed: !s.baseline,
+                colour: None,
             });
         }
     }

@@ -1,5 +1,5 @@
-//! Run lifecycle: submission, the queue claim with lease and heartbeat, worker threads,
-//! cancellation, re-queue of expired leases, and progress events.
+//! Job lifecycle (runs, guidance sweeps, calibrations): submission, the queue claim with lease
+//! and heartbeat, worker threads, cancellation, re-queue of expired leases, and progress events.
 //!
 //! queued -> running -> succeeded | failed | cancelled. Workers are dedicated OS threads (CPU
 //! work never runs on the async runtime); they reach the store through the runtime handle.
@@ -9,7 +9,13 @@
 //!
 //! Must not: know HTTP, or write SQL (that is `store`).
 
+mod tasks;
 mod worker;
+
+pub use tasks::{
+    CALIBRATION_STEPS, CalibrationJob, CalibrationSettings, GuidanceJob, REPORT_JSON, REPORT_MD,
+    SWEEP_RESULT,
+};
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -1,4 +1,6 @@
-//! One worker thread: claim, run the engine with a storing observer, heartbeat, finish.
+//! One worker thread: claim (runs first, then guidance sweeps, then calibrations), run the
+//! engine with a storing observer, heartbeat, finish. Guidance and calibration jobs are
+//! executed by `tasks`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -20,14 +22,22 @@ pub(super) fn worker_loop(jobs: Arc<Jobs>, rt: Handle, k: usize) {
     let owner = format!("{}/w{k}", jobs.instance);
     tracing::info!(worker = %owner, "worker started");
     while !jobs.is_draining() {
-        let now = now_ms();
-        let claimed =
-            rt.block_on(
-                jobs.store
-                    .claim_next(JobKind::Run, &owner, now, lease_until(&jobs, now)),
-            );
+        let claimed = rt.block_on(async {
+            for kind in JobKind::ALL {
+                let now = now_ms();
+                if let Some(claim) = jobs
+                    .store
+                    .claim_next(kind, &owner, now, lease_until(&jobs, now))
+                    .await?
+                {
+                    return Ok(Some((kind, claim)));
+                }
+            }
+            Ok::<_, StoreError>(None)
+        });
         match claimed {
-            Ok(Some(claim)) => execute(&jobs, &rt, claim),
+            Ok(Some((JobKind::Run, claim))) => execute(&jobs, &rt, claim),
+            Ok(Some((kind, claim))) => super::tasks::execute_task(&jobs, &rt, kind, claim),
             Ok(None) => {
                 rt.block_on(async {
                     let _ = tokio::time::timeout(IDLE_POLL, jobs.wake.notified()).await;
@@ -42,7 +52,7 @@ pub(super) fn worker_loop(jobs: Arc<Jobs>, rt: Handle, k: usize) {
     tracing::info!(worker = %owner, "worker stopped");
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+pub(super) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = payload.downcast_ref::<&str>() {
         (*s).to_owned()
     } else if let Some(s) = payload.downcast_ref::<String>() {
@@ -133,6 +143,40 @@ impl Observer for StoringObserver<'_> {
     }
 }
 
+/// Renew the lease every `lease/3` until aborted; learn of cancellation; flag a lost lease.
+pub(super) fn spawn_heartbeat(
+    jobs: &Arc<Jobs>,
+    rt: &Handle,
+    fence: &Fence,
+    flags: &Arc<RunFlags>,
+) -> tokio::task::JoinHandle<()> {
+    let jobs = Arc::clone(jobs);
+    let fence = fence.clone();
+    let flags = Arc::clone(flags);
+    rt.spawn(async move {
+        loop {
+            tokio::time::sleep(jobs.config.heartbeat()).await;
+            let now = now_ms();
+            match jobs
+                .store
+                .heartbeat(&fence, now, lease_until(&jobs, now))
+                .await
+            {
+                Ok(cancel) => {
+                    if cancel {
+                        flags.cancel.store(true, Ordering::SeqCst);
+                    }
+                }
+                Err(StoreError::Fenced { .. }) => {
+                    flags.lease_lost.store(true, Ordering::SeqCst);
+                    break;
+                }
+                Err(e) => tracing::warn!(job_id = %fence.id, error = %e, "heartbeat failed"),
+            }
+        }
+    })
+}
+
 /// How a claimed run ends, decided once from everything the worker saw.
 enum Ending {
     Finish(JobStatus, Option<String>),
@@ -157,33 +201,7 @@ fn execute(jobs: &Arc<Jobs>, rt: &Handle, claim: Claim) {
     if let Ok(mut map) = jobs.running.lock() {
         map.insert(fence.id.clone(), Arc::clone(&flags));
     }
-    let heartbeat = {
-        let jobs = Arc::clone(jobs);
-        let fence = fence.clone();
-        let flags = Arc::clone(&flags);
-        rt.spawn(async move {
-            loop {
-                tokio::time::sleep(jobs.config.heartbeat()).await;
-                let now = now_ms();
-                match jobs
-                    .store
-                    .heartbeat(&fence, now, lease_until(&jobs, now))
-                    .await
-                {
-                    Ok(cancel) => {
-                        if cancel {
-                            flags.cancel.store(true, Ordering::SeqCst);
-                        }
-                    }
-                    Err(StoreError::Fenced { .. }) => {
-                        flags.lease_lost.store(true, Ordering::SeqCst);
-                        break;
-                    }
-                    Err(e) => tracing::warn!(run_id = %fence.id, error = %e, "heartbeat failed"),
-                }
-            }
-        })
-    };
+    let heartbeat = spawn_heartbeat(jobs, rt, &fence, &flags);
 
     let ending = match Scenario::from_resolved_json(&job.resolved) {
         Err(e) => Ending::Finish(

@@ -81,6 +81,16 @@ impl JobStatus {
     }
 }
 
+impl FromStr for JobKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.as_str() == s)
+            .ok_or_else(|| format!("unknown kind `{s}`"))
+    }
+}
+
 impl FromStr for JobStatus {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -91,7 +101,7 @@ impl FromStr for JobStatus {
     }
 }
 
-/// What a job computes. Only `Run` has routes and a worker today.
+/// What a job computes: a growth run, a guidance sweep or a calibration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JobKind {
     Run,
@@ -100,6 +110,9 @@ pub enum JobKind {
 }
 
 impl JobKind {
+    /// Every kind, in the order workers look for queued work.
+    pub const ALL: [JobKind; 3] = [JobKind::Run, JobKind::Guidance, JobKind::Calibration];
+
     pub fn as_str(self) -> &'static str {
         match self {
             JobKind::Run => "run",
@@ -114,6 +127,7 @@ impl JobKind {
 pub struct JobRow {
     pub seq: i64,
     pub id: String,
+    pub kind: JobKind,
     pub status: JobStatus,
     pub request: Value,
     pub request_sha256: String,
@@ -134,7 +148,7 @@ pub struct JobRow {
     pub updated_at_ms: i64,
 }
 
-const COLS: &str = "seq, id, status, request, request_sha256, idempotency_key, resolved, \
+const COLS: &str = "seq, id, kind, status, request, request_sha256, idempotency_key, resolved, \
     planned_iterations, iterations_done, attempt, lease_owner, lease_expires_at_ms, \
     cancel_requested, error, created_at_ms, started_at_ms, attempt_started_at_ms, \
     attempt_start_iteration, finished_at_ms, updated_at_ms";
@@ -153,10 +167,12 @@ impl TryFrom<&SqliteRow> for JobRow {
     type Error = StoreError;
     fn try_from(row: &SqliteRow) -> Result<Self, StoreError> {
         let status: String = row.try_get("status")?;
+        let kind: String = row.try_get("kind")?;
         let start_iter: Option<i64> = row.try_get("attempt_start_iteration")?;
         Ok(JobRow {
             seq: row.try_get("seq")?,
             id: row.try_get("id")?,
+            kind: kind.parse().map_err(StoreError::Corrupt)?,
             status: status.parse().map_err(StoreError::Corrupt)?,
             request: json_col(row, "request")?,
             request_sha256: row.try_get("request_sha256")?,
@@ -260,6 +276,14 @@ pub struct StoredSpectrum {
     pub rail: String,
     pub quantity: String,
     pub values: Vec<f64>,
+}
+
+/// A named result document of a guidance or calibration job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobResult {
+    pub name: String,
+    pub content_type: String,
+    pub data: Vec<u8>,
 }
 
 /// Spectra quantities kept as BLOBs; everything else of a rail's iteration is JSON.
@@ -596,6 +620,92 @@ impl Store {
         }
         tx.commit().await?;
         Ok(())
+    }
+
+    /// Record progress of a non-run job (fenced; renews the lease). Returns whether
+    /// cancellation was requested.
+    pub async fn set_progress(
+        &self,
+        fence: &Fence,
+        done: u32,
+        now_ms: i64,
+        lease_expires_at_ms: i64,
+    ) -> Result<bool, StoreError> {
+        let mut tx = self.write.begin_with("BEGIN IMMEDIATE").await?;
+        let cancel = fenced_touch(&mut tx, fence, now_ms, lease_expires_at_ms, Some(done)).await?;
+        tx.commit().await?;
+        Ok(cancel)
+    }
+
+    /// End a job as succeeded together with its result documents, in one fenced transaction:
+    /// a job is never `succeeded` without its results, and a stale worker writes none.
+    pub async fn finish_with_results(
+        &self,
+        fence: &Fence,
+        results: &[JobResult],
+        now_ms: i64,
+    ) -> Result<(), StoreError> {
+        let mut tx = self.write.begin_with("BEGIN IMMEDIATE").await?;
+        let r = sqlx::query(
+            "UPDATE jobs SET status = 'succeeded', error = NULL, finished_at_ms = ?1, \
+             updated_at_ms = ?1, iterations_done = planned_iterations, \
+             lease_owner = NULL, lease_expires_at_ms = NULL \
+             WHERE id = ?2 AND lease_owner = ?3 AND attempt = ?4 AND status = 'running'",
+        )
+        .bind(now_ms)
+        .bind(&fence.id)
+        .bind(&fence.owner)
+        .bind(i64::from(fence.attempt))
+        .execute(&mut *tx)
+        .await?;
+        if r.rows_affected() != 1 {
+            tx.rollback().await?;
+            return Err(fenced(fence));
+        }
+        for res in results {
+            sqlx::query(
+                "INSERT OR REPLACE INTO job_results (job_id, name, content_type, data) \
+                 VALUES (?1, ?2, ?3, ?4)",
+            )
+            .bind(&fence.id)
+            .bind(&res.name)
+            .bind(&res.content_type)
+            .bind(&res.data)
+            .execute(&mut *tx)
+            .await?;
+        }
+        tx.commit().await?;
+        Ok(())
+    }
+
+    /// One stored result document of a job.
+    pub async fn result(&self, id: &str, name: &str) -> Result<Option<JobResult>, StoreError> {
+        let row = sqlx::query(
+            "SELECT name, content_type, data FROM job_results WHERE job_id = ?1 AND name = ?2",
+        )
+        .bind(id)
+        .bind(name)
+        .fetch_optional(&self.read)
+        .await?;
+        row.map(|r| {
+            Ok(JobResult {
+                name: r.try_get("name")?,
+                content_type: r.try_get("content_type")?,
+                data: r.try_get("data")?,
+            })
+        })
+        .transpose()
+    }
+
+    /// Names of the stored result documents of a job, sorted.
+    pub async fn result_names(&self, id: &str) -> Result<Vec<String>, StoreError> {
+        let rows = sqlx::query("SELECT name FROM job_results WHERE job_id = ?1 ORDER BY name")
+            .bind(id)
+            .fetch_all(&self.read)
+            .await?;
+        rows.iter()
+            .map(|r| r.try_get("name").map_err(StoreError::from))
+            .collect()
     }
 
     /// Give a running job back to the queue (graceful shutdown); it resumes from its last

@@ -1,0 +1,326 @@
+//! `/v1/calibrations` handlers (issue 7): submit a measured campaign as a job of kind
+//! `calibration`, read its status and report (JSON or Markdown) and its SVG figures.
+//!
+//! The campaign is validated here (`Campaign::from_json_str`, every field named) and stored
+//! in its wire form; the options a client may set are [`CalibrationSettings`]. Must not:
+//! calibrate (workers do).
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::rejection::{BytesRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::AppState;
+use super::error::{ApiError, Code};
+use super::runs::{
+    accept_body, idempotency_key, load_kind, progress_and_timings, query_params, request_sha256,
+    serde_field,
+};
+use crate::calibration::{CalibrationError, Campaign, CampaignError};
+use crate::engine::scenario::FieldError;
+use crate::jobs::{
+    CALIBRATION_STEPS, CalibrationJob, CalibrationSettings, REPORT_JSON, REPORT_MD, now_ms,
+};
+use crate::store::{Inserted, JobKind, JobRow, JobStatus, NewJob};
+
+/// Body of `POST /v1/calibrations`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CalibrationRequest {
+    /// A measured campaign (DESIGN.md §6).
+    pub campaign: Value,
+    #[serde(default)]
+    pub options: CalibrationSettings,
+}
+
+fn campaign_error(e: CampaignError) -> ApiError {
+    match e {
+        CampaignError::Parse(message) => ApiError::with_fields(
+            Code::InvalidJson,
+            format!("campaign does not match the campaign schema: {message}"),
+            vec![FieldError {
+                field: format!("campaign.{}", serde_field(&message).unwrap_or_default())
+                    .trim_end_matches('.')
+                    .to_owned(),
+                message,
+                allowed: Some("DESIGN.md §6 campaign format".into()),
+            }],
+        ),
+        CampaignError::Invalid(fields) => ApiError::with_fields(
+            Code::ValidationFailed,
+            format!("{} invalid campaign field(s)", fields.len()),
+            fields
+                .into_iter()
+                .map(|f| FieldError {
+                    field: format!("campaign.{}", f.field),
+                    ..f
+                })
+                .collect(),
+        ),
+    }
+}
+
+fn options_error(e: CalibrationError) -> ApiError {
+    match e {
+        CalibrationError::InvalidOption {
+            field,
+            message,
+            allowed,
+        } => ApiError::with_fields(
+            Code::ValidationFailed,
+            format!("options.{field}: {message}"),
+            vec![FieldError {
+                field: format!("options.{field}"),
+                message,
+                allowed: Some(allowed),
+            }],
+        ),
+        other => ApiError::new(Code::ValidationFailed, other.to_string()),
+    }
+}
+
+fn links(id: &str, figures: &[String]) -> Value {
+    let mut figs = serde_json::Map::new();
+    for f in figures {
+        figs.insert(
+            f.trim_end_matches(".svg").to_owned(),
+            json!(format!("/v1/calibrations/{id}/figures/{f}")),
+        );
+    }
+    json!({
+        "self": format!("/v1/calibrations/{id}"),
+        "report_json": format!("/v1/calibrations/{id}/report?format=json"),
+        "report_md": format!("/v1/calibrations/{id}/report?format=md"),
+        "figures": figs,
+    })
+}
+
+async fn figure_names(state: &AppState, job: &JobRow) -> Result<Vec<String>, ApiError> {
+    Ok(state
+        .jobs
+        .store
+        .result_names(&job.id)
+        .await?
+        .into_iter()
+        .filter(|n| n.ends_with(".svg"))
+        .collect())
+}
+
+async fn report_value(state: &AppState, job: &JobRow) -> Result<Option<Value>, ApiError> {
+    if job.status != JobStatus::Succeeded {
+        return Ok(None);
+    }
+    let doc = state
+        .jobs
+        .store
+        .result(&job.id, REPORT_JSON)
+        .await?
+        .ok_or_else(|| ApiError::new(Code::Internal, "calibration has no stored report"))?;
+    serde_json::from_slice(&doc.data)
+        .map(Some)
+        .map_err(|_| ApiError::new(Code::Internal, "stored report is unreadable"))
+}
+
+async fn calibration_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value, ApiError> {
+    let (progress, timings) = progress_and_timings(job, now);
+    let report = report_value(state, job).await?;
+    let figures = figure_names(state, job).await?;
+    let input: Option<CalibrationJob> = serde_json::from_value(job.resolved.clone()).ok();
+    Ok(json!({
+        "id": job.id,
+        "status": job.status.as_str(),
+        "progress": progress,
+        "timings": timings,
+        "attempt": job.attempt,
+        "error": job.error,
+        "idempotency_key": job.idempotency_key,
+        "campaign_name": input.as_ref().and_then(|c| c.campaign.get("name").cloned()),
+        "options": input.as_ref().map(|c| &c.options),
+        "verdict": report.as_ref().and_then(|r| r.get("verdict").cloned()),
+        "summary": report.as_ref().and_then(|r| r.get("summary").cloned()),
+        "report": report,
+        "links": links(&job.id, &figures),
+    }))
+}
+
+pub(super) async fn submit(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let jobs = &state.jobs;
+    let body = accept_body(jobs, body, "calibrations")?;
+    let key = idempotency_key(&headers)?;
+    let value: Value = serde_json::from_slice(&body)
+        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
+    let request: CalibrationRequest = serde_json::from_value(value).map_err(|e| {
+        let message = e.to_string();
+        ApiError::with_fields(
+            Code::InvalidJson,
+            format!("body does not match the calibration request schema: {message}"),
+            vec![FieldError {
+                field: serde_field(&message).unwrap_or_else(|| "body".into()),
+                message,
+                allowed: Some(
+                    "fields: campaign, options {seed, bootstrap_replicates, \
+                     stability_resamples, max_effects}"
+                        .into(),
+                ),
+            }],
+        )
+    })?;
+    let campaign =
+        Campaign::from_json_str(&request.campaign.to_string()).map_err(campaign_error)?;
+    request
+        .options
+        .options()
+        .validate()
+        .map_err(options_error)?;
+    let job = CalibrationJob {
+        campaign: serde_json::to_value(campaign.to_wire())
+            .map_err(|e| ApiError::new(Code::Internal, e.to_string()))?,
+        options: request.options.clone(),
+    };
+    let request_value =
+        serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    let resolved =
+        serde_json::to_value(&job).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    let id = uuid::Uuid::new_v4().to_string();
+    let inserted = jobs
+        .store
+        .insert_job(NewJob {
+            id: &id,
+            kind: JobKind::Calibration,
+            request: &request_value,
+            request_sha256: &request_sha256(&request_value),
+            idempotency_key: key,
+            resolved: &resolved,
+            planned_iterations: CALIBRATION_STEPS,
+            axes: vec![],
+            now_ms: now_ms(),
+        })
+        .await?;
+    let (status, row, replayed) = match inserted {
+        Inserted::Created(row) => {
+            tracing::info!(job_id = %row.id, campaign = %campaign.name, "calibration queued");
+            jobs.job_queued(&row);
+            (StatusCode::ACCEPTED, row, false)
+        }
+        Inserted::Existing(row) => (StatusCode::OK, row, true),
+        Inserted::KeyConflict(row) => {
+            return Err(ApiError::with_fields(
+                Code::IdempotencyConflict,
+                format!(
+                    "Idempotency-Key was used for calibration {} with a different request body",
+                    row.id
+                ),
+                vec![FieldError {
+                    field: "Idempotency-Key".into(),
+                    message: "already used with a different request".into(),
+                    allowed: None,
+                }],
+            ));
+        }
+    };
+    let mut resp = (
+        status,
+        Json(calibration_json(&state, &row, now_ms()).await?),
+    )
+        .into_response();
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/calibrations/{}", row.id)) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    if replayed {
+        resp.headers_mut()
+            .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    Ok(resp)
+}
+
+pub(super) async fn get_one(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = load_kind(&state, &id, JobKind::Calibration).await?;
+    Ok(Json(calibration_json(&state, &job, now_ms()).await?).into_response())
+}
+
+async fn require_succeeded(state: &AppState, id: &str) -> Result<JobRow, ApiError> {
+    let job = load_kind(state, id, JobKind::Calibration).await?;
+    if job.status != JobStatus::Succeeded {
+        return Err(ApiError::new(
+            Code::NotReady,
+            format!(
+                "calibration {} is {}; its report exists once it succeeded",
+                job.id,
+                job.status.as_str()
+            ),
+        ));
+    }
+    Ok(job)
+}
+
+fn document(state_doc: crate::store::JobResult) -> Response {
+    let ct = HeaderValue::from_str(&state_doc.content_type)
+        .unwrap_or(HeaderValue::from_static("application/octet-stream"));
+    let mut resp = (StatusCode::OK, state_doc.data).into_response();
+    resp.headers_mut().insert(header::CONTENT_TYPE, ct);
+    resp
+}
+
+pub(super) async fn report(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["format"])?;
+    let name = match params.get("format").map(String::as_str) {
+        None | Some("json") => REPORT_JSON,
+        Some("md") => REPORT_MD,
+        Some(other) => {
+            return Err(ApiError::parameter(
+                "format",
+                format!("`{other}` is not a report format"),
+                Some("one of: json, md".into()),
+            ));
+        }
+    };
+    let job = require_succeeded(&state, &id).await?;
+    let doc = state
+        .jobs
+        .store
+        .result(&job.id, name)
+        .await?
+        .ok_or_else(|| ApiError::new(Code::Internal, format!("{name} missing")))?;
+    Ok(document(doc))
+}
+
+pub(super) async fn figure(
+    State(state): State<AppState>,
+    Path((id, name)): Path<(String, String)>,
+) -> Result<Response, ApiError> {
+    let job = require_succeeded(&state, &id).await?;
+    let names = figure_names(&state, &job).await?;
+    if !names.contains(&name) {
+        return Err(ApiError::with_fields(
+            Code::NotFound,
+            format!("calibration {id} has no figure `{name}`"),
+            vec![FieldError {
+                field: "name".into(),
+                message: format!("`{name}` is not a figure of this report"),
+                allowed: Some(format!("one of: {}", names.join(", "))),
+            }],
+        ));
+    }
+    let doc = state
+        .jobs
+        .store
+        .result(&job.id, &name)
+        .await?
+        .ok_or_else(|| ApiError::not_found(&format!("figure {name}")))?;
+    Ok(document(doc))
+}

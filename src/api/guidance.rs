@@ -1,0 +1,561 @@
+//! `/v1/guidance` handlers (issue 6): submit a curve-radius sweep as a job of kind
+//! `guidance`, read its status and result, its table (CSV/JSON) and SVG plots, and answer a
+//! planner's question from the newest succeeded sweep that covers it.
+//!
+//! The request is parsed here into a validated `SweepSpec` (defaults from
+//! [`guidance::engine::default_sweep`]); every case's scenario is resolved at submission so
+//! a sweep never fails later on an input error. Must not: compute cases (workers do).
+
+use axum::Json;
+use axum::body::Bytes;
+use axum::extract::rejection::{BytesRejection, QueryRejection};
+use axum::extract::{Path, Query, State};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use super::AppState;
+use super::error::{ApiError, Code};
+use super::runs::{
+    Format, accept_body, format_param, idempotency_key, int_param, load_kind, progress_and_timings,
+    query_params, request_sha256, serde_field,
+};
+use crate::engine::scenario::FieldError;
+use crate::guidance::{
+    self, GuidanceError, InterventionLevel, RiskThresholds, SpeedPlan, SweepResult, Variant,
+};
+use crate::jobs::{GuidanceJob, SWEEP_RESULT, now_ms};
+use crate::store::{Inserted, JobKind, JobRow, JobStatus, NewJob};
+
+/// Preset of a sweep when the request names none (the reference bogie and curve).
+const DEFAULT_PRESET: &str = "stockholm-r120";
+
+/// How many of the newest succeeded sweeps `curve-radius` looks through.
+const SWEEPS_SCANNED: u32 = 200;
+
+/// Speed tolerance of `curve-radius`: the sweep's speed at the queried radius must lie
+/// within max(2.5 km/h, 5 %) of the asked speed (2.5 km/h is the step of the thesis pairing).
+fn speed_matches(asked_km_h: f64, swept_km_h: f64) -> bool {
+    (asked_km_h - swept_km_h).abs() <= (0.05 * asked_km_h).max(2.5) + 1e-9
+}
+
+/// Body of `POST /v1/guidance`; every field optional (defaults: issue 6 sweep).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceRequest {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radii_m: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedPlan>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frictions: Option<Vec<Variant>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub suspensions: Option<Vec<Variant>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub passages_per_day: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub intervention: Option<InterventionLevel>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<RiskThresholds>,
+    /// Scenario overrides merged into every case (JSON merge patch over the preset).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub overrides: Option<Value>,
+}
+
+fn invalid(field: &str, message: impl Into<String>, allowed: &str) -> ApiError {
+    let message = message.into();
+    ApiError::with_fields(
+        Code::ValidationFailed,
+        format!("{field}: {message}"),
+        vec![FieldError {
+            field: field.into(),
+            message,
+            allowed: Some(allowed.into()),
+        }],
+    )
+}
+
+fn guidance_error(e: GuidanceError) -> ApiError {
+    match e {
+        GuidanceError::Invalid {
+            field,
+            message,
+            allowed,
+        } => invalid(&field, message, &allowed),
+        other => ApiError::new(Code::ValidationFailed, other.to_string()),
+    }
+}
+
+/// Parse, fill defaults, validate (including every case's scenario).
+fn resolve(request: &GuidanceRequest) -> Result<GuidanceJob, ApiError> {
+    let preset = request.preset.as_deref().unwrap_or(DEFAULT_PRESET);
+    let mut spec = guidance::engine::default_sweep(preset).map_err(|message| {
+        let known: Vec<String> = crate::engine::presets::list()
+            .into_iter()
+            .map(|p| p.name)
+            .collect();
+        ApiError::with_fields(
+            Code::UnknownPreset,
+            message.clone(),
+            vec![FieldError {
+                field: "preset".into(),
+                message,
+                allowed: Some(format!("one of: {}", known.join(", "))),
+            }],
+        )
+    })?;
+    if let Some(v) = &request.radii_m {
+        spec.radii_m = v.clone();
+    }
+    if let Some(v) = &request.speed {
+        spec.speed = v.clone();
+    }
+    if let Some(v) = &request.frictions {
+        spec.frictions = v.clone();
+    }
+    if let Some(v) = &request.suspensions {
+        spec.suspensions = v.clone();
+    }
+    if let Some(v) = request.passages_per_day {
+        spec.passages_per_day = v;
+    }
+    if let Some(v) = &request.intervention {
+        spec.intervention = v.clone();
+    }
+    if let Some(v) = &request.thresholds {
+        spec.thresholds = v.clone();
+    }
+    spec.validate().map_err(guidance_error)?;
+    let th = &spec.thresholds;
+    if !(th.severe_within_days.is_finite()
+        && th.severe_within_days > 0.0
+        && th.moderate_within_days > th.severe_within_days
+        && th.moderate_within_days.is_finite()
+        && th.floor_db_per_1e5.is_finite()
+        && th.floor_db_per_1e5 >= 0.0)
+    {
+        return Err(invalid(
+            "thresholds",
+            "need 0 < severe_within_days < moderate_within_days and floor_db_per_1e5 >= 0",
+            "0 < severe < moderate (days), floor >= 0",
+        ));
+    }
+    if let Some(o) = &request.overrides
+        && !o.is_object()
+    {
+        return Err(invalid("overrides", "must be a JSON object", "object"));
+    }
+    for (i, case) in spec.cases().iter().enumerate() {
+        guidance::engine::case_scenario(&spec.preset, case, request.overrides.as_ref()).map_err(
+            |message| {
+                invalid(
+                    "overrides",
+                    format!(
+                        "case {i} (R = {} m, {}/{}) is not a valid scenario: {message}",
+                        case.radius_m, case.friction.name, case.suspension.name
+                    ),
+                    "overrides that keep every case a valid scenario",
+                )
+            },
+        )?;
+    }
+    Ok(GuidanceJob {
+        spec,
+        overrides: request.overrides.clone(),
+    })
+}
+
+fn parse_request(body: &[u8]) -> Result<GuidanceRequest, ApiError> {
+    let value: Value = serde_json::from_slice(body)
+        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
+    serde_json::from_value(value).map_err(|e| {
+        let message = e.to_string();
+        let field = serde_field(&message).unwrap_or_else(|| "body".into());
+        ApiError::with_fields(
+            Code::InvalidJson,
+            format!("body does not match the guidance request schema: {message}"),
+            vec![FieldError {
+                field,
+                message,
+                allowed: Some(
+                    "fields: preset, radii_m, speed, frictions, suspensions, passages_per_day, \
+                     intervention, thresholds, overrides"
+                        .into(),
+                ),
+            }],
+        )
+    })
+}
+
+/// The stored sweep result of a job (None unless it succeeded).
+async fn sweep_result(state: &AppState, job: &JobRow) -> Result<Option<SweepResult>, ApiError> {
+    if job.status != JobStatus::Succeeded {
+        return Ok(None);
+    }
+    let Some(doc) = state.jobs.store.result(&job.id, SWEEP_RESULT).await? else {
+        return Err(ApiError::new(
+            Code::Internal,
+            format!("sweep {} succeeded but has no stored result", job.id),
+        ));
+    };
+    serde_json::from_slice(&doc.data).map(Some).map_err(|e| {
+        tracing::error!(job_id = %job.id, error = %e, "stored sweep result unreadable");
+        ApiError::new(Code::Internal, "stored sweep result is unreadable")
+    })
+}
+
+fn links(id: &str) -> Value {
+    json!({
+        "self": format!("/v1/guidance/{id}"),
+        "table_csv": format!("/v1/guidance/{id}/table?format=csv"),
+        "table_json": format!("/v1/guidance/{id}/table?format=json"),
+        "growth_svg": format!("/v1/guidance/{id}/plot.svg?kind=growth"),
+        "interval_svg": format!("/v1/guidance/{id}/plot.svg?kind=interval"),
+    })
+}
+
+/// Safe radius of every friction × suspension variant of a sweep.
+fn safe_radii(sw: &SweepResult) -> Vec<Value> {
+    let mut out = Vec::new();
+    for f in &sw.spec.frictions {
+        for s in &sw.spec.suspensions {
+            out.push(json!({
+                "friction": f.name,
+                "suspension": s.name,
+                "safe_radius_m": sw.safe_radius(&f.name, &s.name),
+            }));
+        }
+    }
+    out
+}
+
+fn sweep_json(job: &JobRow, result: Option<&SweepResult>, now: i64) -> Value {
+    let (progress, timings) = progress_and_timings(job, now);
+    let input: Option<GuidanceJob> = serde_json::from_value(job.resolved.clone()).ok();
+    json!({
+        "id": job.id,
+        "status": job.status.as_str(),
+        "progress": progress,
+        "timings": timings,
+        "attempt": job.attempt,
+        "error": job.error,
+        "idempotency_key": job.idempotency_key,
+        "preset": input.as_ref().map(|g| g.spec.preset.clone()),
+        "spec": input.as_ref().map(|g| &g.spec),
+        "overrides": input.as_ref().and_then(|g| g.overrides.clone()),
+        "result": result.map(|r| json!({
+            "cases": r.cases,
+            "safe_radii": safe_radii(r),
+            "moderate_rate_threshold_db_per_1e5": guidance::moderate_rate_threshold(&r.spec),
+        })),
+        "links": links(&job.id),
+    })
+}
+
+pub(super) async fn submit(
+    State(state): State<AppState>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let jobs = &state.jobs;
+    let body = accept_body(jobs, body, "sweeps")?;
+    let key = idempotency_key(&headers)?;
+    let request = parse_request(&body)?;
+    let job = resolve(&request)?;
+    let request_value =
+        serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    let resolved =
+        serde_json::to_value(&job).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    let planned = u32::try_from(job.spec.cases().len()).unwrap_or(u32::MAX);
+    let id = uuid::Uuid::new_v4().to_string();
+    let inserted = jobs
+        .store
+        .insert_job(NewJob {
+            id: &id,
+            kind: JobKind::Guidance,
+            request: &request_value,
+            request_sha256: &request_sha256(&request_value),
+            idempotency_key: key,
+            resolved: &resolved,
+            planned_iterations: planned,
+            axes: vec![],
+            now_ms: now_ms(),
+        })
+        .await?;
+    let (status, row, replayed) = match inserted {
+        Inserted::Created(row) => {
+            tracing::info!(job_id = %row.id, cases = planned, "guidance sweep queued");
+            jobs.job_queued(&row);
+            (StatusCode::ACCEPTED, row, false)
+        }
+        Inserted::Existing(row) => (StatusCode::OK, row, true),
+        Inserted::KeyConflict(row) => {
+            return Err(ApiError::with_fields(
+                Code::IdempotencyConflict,
+                format!(
+                    "Idempotency-Key was used for sweep {} with a different request body",
+                    row.id
+                ),
+                vec![FieldError {
+                    field: "Idempotency-Key".into(),
+                    message: "already used with a different request".into(),
+                    allowed: None,
+                }],
+            ));
+        }
+    };
+    let result = sweep_result(&state, &row).await?;
+    let mut resp = (status, Json(sweep_json(&row, result.as_ref(), now_ms()))).into_response();
+    if let Ok(v) = HeaderValue::from_str(&format!("/v1/guidance/{}", row.id)) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    if replayed {
+        resp.headers_mut()
+            .insert("idempotent-replayed", HeaderValue::from_static("true"));
+    }
+    Ok(resp)
+}
+
+pub(super) async fn list(
+    State(state): State<AppState>,
+    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["status", "limit"])?;
+    let limit = int_param(&params, "limit", 20, 1, 100)?;
+    let status = match params.get("status") {
+        None => None,
+        Some(s) => Some(s.parse::<JobStatus>().map_err(|m| {
+            ApiError::parameter(
+                "status",
+                m,
+                Some("one of: queued, running, succeeded, failed, cancelled".into()),
+            )
+        })?),
+    };
+    let rows = state
+        .jobs
+        .store
+        .list_jobs(JobKind::Guidance, status, None, limit)
+        .await?;
+    let now = now_ms();
+    let items: Vec<Value> = rows.iter().map(|j| sweep_json(j, None, now)).collect();
+    Ok(Json(json!({ "items": items })).into_response())
+}
+
+pub(super) async fn get_one(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let job = load_kind(&state, &id, JobKind::Guidance).await?;
+    let result = sweep_result(&state, &job).await?;
+    Ok(Json(sweep_json(&job, result.as_ref(), now_ms())).into_response())
+}
+
+/// The result of a succeeded sweep, or `not_ready` naming its status.
+async fn require_result(state: &AppState, id: &str) -> Result<(JobRow, SweepResult), ApiError> {
+    let job = load_kind(state, id, JobKind::Guidance).await?;
+    match sweep_result(state, &job).await? {
+        Some(r) => Ok((job, r)),
+        None => Err(ApiError::new(
+            Code::NotReady,
+            format!(
+                "sweep {} is {}; its table and plots exist once it succeeded",
+                job.id,
+                job.status.as_str()
+            ),
+        )),
+    }
+}
+
+pub(super) async fn table(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let format = format_param(&query_params(q, &["format"])?)?;
+    let (job, result) = require_result(&state, &id).await?;
+    Ok(match format {
+        Format::Csv => (
+            StatusCode::OK,
+            [(header::CONTENT_TYPE, "text/csv; charset=utf-8")],
+            result.table_csv(),
+        )
+            .into_response(),
+        Format::Json => Json(json!({
+            "sweep_id": job.id,
+            "preset": result.spec.preset,
+            "passages_per_day": result.spec.passages_per_day,
+            "cases": result.cases,
+            "safe_radii": safe_radii(&result),
+        }))
+        .into_response(),
+    })
+}
+
+pub(super) fn svg_response(svg: String) -> Response {
+    (
+        StatusCode::OK,
+        [(header::CONTENT_TYPE, "image/svg+xml")],
+        svg,
+    )
+        .into_response()
+}
+
+pub(super) async fn plot(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["kind"])?;
+    let kind = params.get("kind").map(String::as_str).unwrap_or("growth");
+    if !["growth", "interval"].contains(&kind) {
+        return Err(ApiError::parameter(
+            "kind",
+            format!("`{kind}` is not a plot of a sweep"),
+            Some("one of: growth, interval".into()),
+        ));
+    }
+    let (_, result) = require_result(&state, &id).await?;
+    Ok(svg_response(if kind == "growth" {
+        guidance::plot::growth_svg(&result)
+    } else {
+        guidance::plot::interval_svg(&result)
+    }))
+}
+
+fn number_param(
+    params: &std::collections::HashMap<String, String>,
+    name: &str,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<Option<f64>, ApiError> {
+    match params.get(name) {
+        None => Ok(None),
+        Some(s) => s
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && (lo..=hi).contains(v))
+            .map(Some)
+            .ok_or_else(|| {
+                ApiError::parameter(
+                    name,
+                    format!("`{s}` is not a number in range"),
+                    Some(format!("{lo}..={hi} {unit}")),
+                )
+            }),
+    }
+}
+
+/// `GET /v1/guidance/curve-radius`: the newest succeeded sweep of the preset whose radius
+/// range, friction variants and speed cover the query answers it (interpolated between the
+/// bracketing radii, never extrapolated).
+pub(super) async fn curve_radius(
+    State(state): State<AppState>,
+    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+) -> Result<Response, ApiError> {
+    let params = query_params(q, &["preset", "radius_m", "speed_km_h", "friction"])?;
+    let preset = params
+        .get("preset")
+        .cloned()
+        .unwrap_or_else(|| DEFAULT_PRESET.to_owned());
+    let radius_m = number_param(&params, "radius_m", 0.0, 1e6, "m")?.ok_or_else(|| {
+        ApiError::parameter(
+            "radius_m",
+            "required",
+            Some("a curve radius in metres".into()),
+        )
+    })?;
+    let speed_km_h = number_param(&params, "speed_km_h", 1.0, 400.0, "km/h")?;
+    let friction = number_param(&params, "friction", 0.01, 1.5, "")?;
+    let rows = state
+        .jobs
+        .store
+        .list_jobs(
+            JobKind::Guidance,
+            Some(JobStatus::Succeeded),
+            None,
+            SWEEPS_SCANNED,
+        )
+        .await?;
+    let mut ranges: Vec<String> = Vec::new();
+    let mut misses: Vec<String> = Vec::new();
+    for row in &rows {
+        let Some(preset_of) = row.resolved.pointer("/spec/preset").and_then(Value::as_str) else {
+            continue;
+        };
+        if preset_of != preset {
+            continue;
+        }
+        let Some(sweep) = sweep_result(&state, row).await? else {
+            continue;
+        };
+        let query = guidance::Query { radius_m, friction };
+        match sweep.answer(&query) {
+            Ok(answer) => {
+                if let Some(v) = speed_km_h
+                    && !speed_matches(v, answer.speed_km_h)
+                {
+                    misses.push(format!(
+                        "sweep {} runs {:.1} km/h at {radius_m} m",
+                        row.id, answer.speed_km_h
+                    ));
+                    continue;
+                }
+                return Ok(Json(json!({
+                    "sweep_id": row.id,
+                    "preset": preset,
+                    "query": {
+                        "radius_m": radius_m,
+                        "speed_km_h": speed_km_h,
+                        "friction": friction,
+                    },
+                    "overrides": row.resolved.get("overrides").cloned().unwrap_or(Value::Null),
+                    "answer": answer,
+                    "links": links(&row.id),
+                }))
+                .into_response());
+            }
+            Err(GuidanceError::OutsideSweep { min_m, max_m, .. }) => {
+                ranges.push(format!("{min_m}..={max_m} m (sweep {})", row.id));
+            }
+            Err(e) => misses.push(format!("sweep {}: {e}", row.id)),
+        }
+    }
+    if !ranges.is_empty() && misses.is_empty() {
+        return Err(ApiError::with_fields(
+            Code::OutsideSweep,
+            format!(
+                "radius {radius_m} m is outside the swept range of every sweep of `{preset}`; \
+                 answers are interpolated, never extrapolated — POST /v1/guidance with radii_m \
+                 covering it"
+            ),
+            vec![FieldError {
+                field: "radius_m".into(),
+                message: format!("{radius_m} m is outside the swept range"),
+                allowed: Some(ranges.join(", ")),
+            }],
+        ));
+    }
+    let mut detail =
+        format!("no succeeded guidance sweep of preset `{preset}` covers radius {radius_m} m");
+    if let Some(v) = speed_km_h {
+        detail.push_str(&format!(" at {v} km/h"));
+    }
+    if let Some(mu) = friction {
+        detail.push_str(&format!(" with µ = {mu}"));
+    }
+    if !misses.is_empty() || !ranges.is_empty() {
+        let mut all = misses.clone();
+        all.extend(ranges.iter().map(|r| format!("swept {r}")));
+        detail.push_str(&format!(" ({})", all.join("; ")));
+    }
+    detail.push_str(&format!(
+        "; start one with POST /v1/guidance {{\"preset\": \"{preset}\"}} and ask again when it \
+         has succeeded"
+    ));
+    Err(ApiError::new(Code::NoSweep, detail))
+}
