@@ -278,3 +278,33 @@ fn bad_inputs_are_rejected() {
         })
     ));
 }
+
+/// The thesis's reference curve (thesis-facts.md: R = 120 m, 30 km/h, S1002/BV50 1:40,
+/// µ 0.6 / gauge face 0.1): the leading wheelset runs in flange contact on the high rail
+/// (contact angle > 0.6 rad) and has "the large lateral creep force at its low-rail contact"
+/// that drives the corrugation: asserted |Fη|/N > 0.4 there.
+#[test]
+fn thesis_reference_curve_r120() {
+    let s = run(120.0, 30.0, |_, _| {});
+    print("R120 30 km/h", &s);
+    let flange = s.wheelsets[0]
+        .contacts
+        .iter()
+        .filter(|c| c.rail == RailSide::High)
+        .map(|c| c.contact_angle_rad)
+        .fold(0.0, f64::max);
+    assert!(
+        flange > 0.6,
+        "no flange contact on the leading high wheel (max δ {flange})"
+    );
+    let low = main(&s, 0, RailSide::Low);
+    let ratio = low.force_lateral_n.abs() / low.normal_force_n;
+    println!(
+        "leading low rail: Fη/N = {ratio:.3}, Fη = {:.1} kN",
+        low.force_lateral_n * 1e-3
+    );
+    assert!(
+        ratio > 0.4,
+        "leading low-rail lateral creep force ratio {ratio} ≤ 0.4"
+    );
+}

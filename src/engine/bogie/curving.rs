@@ -520,6 +520,7 @@ pub struct CurvingSolution {
     pub frame_yaw_rad: f64,
     pub unbalanced_lateral_acceleration_m_s2: f64,
     pub equilibrium_speed_m_s: f64,
+    /// Newton iterations of the attempt that converged (all its continuation steps).
     pub iterations: usize,
     /// Largest absolute residual at the solution (N or N·m).
     pub residual: f64,
@@ -809,31 +810,39 @@ pub fn solve_continued(
 
 /// [`solve`], and if it does not converge, [`solve_continued`] from the solution of the
 /// reference problem: `reference` bogie (e.g. the unmodified preset), zero traction and the
-/// default friction zones, same curve and speed. The error of the last attempt is returned.
+/// default friction zones, same curve and speed; if that fails too, [`solve_continued`] from
+/// the anchor case [`anchor_case`] (the thesis's R = 125 m, 32.5 km/h, which converges
+/// directly) walking radius, speed, cant, friction, stiffness and traction to the target.
+/// The error of the last attempt is returned.
 pub fn solve_with_fallback(
     bogie: &Bogie,
     geometry: &ContactGeometry,
     case: &CurvingCase,
     reference: &Bogie,
 ) -> Result<CurvingSolution, CurvingError> {
-    match solve(bogie, geometry, case) {
-        Err(CurvingError::NotConverged { .. }) => {
-            let mut base_case = case.clone();
-            base_case.traction_moment_nm = 0.0;
-            base_case.friction = FrictionZones::default();
-            let base = solve(reference, geometry, &base_case)?;
-            solve_continued(bogie, geometry, case, &base)
-        }
-        other => other,
+    let first = solve(bogie, geometry, case);
+    if !matches!(first, Err(CurvingError::NotConverged { .. })) {
+        return first;
     }
+    let mut base_case = case.clone();
+    base_case.traction_moment_nm = 0.0;
+    base_case.friction = FrictionZones::default();
+    let second = solve(reference, geometry, &base_case)
+        .and_then(|base| solve_continued(bogie, geometry, case, &base));
+    if !matches!(second, Err(CurvingError::NotConverged { .. })) {
+        return second;
+    }
+    let mut anchor = anchor_case();
+    anchor.material = case.material;
+    anchor.creep_law = case.creep_law;
+    anchor.rolling_circle_spacing_m = case.rolling_circle_spacing_m;
+    solve(reference, geometry, &anchor).and_then(|a| solve_continued(bogie, geometry, case, &a))
 }
 
-/// Contact force, moment about the wheelset centre and moment about the axle of one wheelset.
-#[derive(Debug, Clone, Copy)]
-struct Part {
-    force: [f64; 3],
-    moment: [f64; 3],
-    axle: f64,
+/// The anchor of [`solve_with_fallback`]: R = 125 m at 32.5 km/h (thesis-facts.md, "R = 125 m:
+/// ... 32.5 km/h studied"), default cant and friction, no traction.
+pub fn anchor_case() -> CurvingCase {
+    CurvingCase::new(125.0, 32.5 / 3.6)
 }
 
 /// Solve a sequence of neighbouring cases (e.g. a radius/speed sweep): each by
@@ -876,6 +885,14 @@ pub fn sweep(
             return out;
         }
     }
+}
+
+/// Contact force, moment about the wheelset centre and moment about the axle of one wheelset.
+#[derive(Debug, Clone, Copy)]
+struct Part {
+    force: [f64; 3],
+    moment: [f64; 3],
+    axle: f64,
 }
 
 /// Everything fixed during one solve.
