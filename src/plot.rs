@@ -199,7 +199,15 @@ impl Chart {
     /// Render the chart as a standalone SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = (self.width, self.height);
-        let (ml, mr, mt, mb) = (72.0, 170.0, 44.0, 56.0);
+        // Right margin fits the longest legend entry (≈ 6.6 px per character at 12 px).
+        let longest = self
+            .series
+            .iter()
+            .map(|s| s.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        let mr = (50.0 + 6.6 * longest as f64).clamp(170.0, 0.45 * w);
+        let (ml, mt, mb) = (72.0, 44.0, 56.0);
         let pw = w - ml - mr;
         let ph = h - mt - mb;
         let pts: Vec<(f64, f64)> = self
