@@ -63,6 +63,28 @@ fn c20_like_bending_modes_near_110_and_180_hz() {
     for m in &rigid {
         assert!(m.freq_hz < 50.0 && m.elastic_fraction < 0.2, "{m:?}");
     }
+    // Free–free: exactly six rigid-body modes (< 0.5 Hz), and the first bending modes move
+    // by less than 5 % when the suspension is removed (it is soft against the axle).
+    let ff = w.free_free_modes();
+    assert_eq!(
+        ff.iter().filter(|m| m.freq_hz < 0.5).count(),
+        6,
+        "free-free rigid modes"
+    );
+    for (name, f_susp) in [
+        ("symmetric vertical bending", sym.freq_hz),
+        ("antisymmetric vertical bending", anti.freq_hz),
+    ] {
+        let f = ff
+            .iter()
+            .find(|m| m.description == format!("1st {name}"))
+            .expect("free-free mode")
+            .freq_hz;
+        assert!(
+            (f - f_susp).abs() / f_susp < 0.05,
+            "free-free {name} {f} vs suspended {f_susp}"
+        );
+    }
     // Unsprung mass within presets.md §7 range 1.2–1.6 t.
     let mass = w.total_mass_kg();
     assert!((1200.0..=1600.0).contains(&mass), "wheelset mass {mass} kg");
@@ -202,4 +224,32 @@ fn harmonic_force_reproduces_receptance() {
             "{which:?}: stepped {h_fit} vs receptance {h} (error {e:.4}, tol 1 %)"
         );
     }
+}
+
+/// Rotation at 30 km/h adds skew gyroscopic terms, which do no work (Genta 2005 §4.2): the
+/// undamped rotating wheelset keeps purely imaginary eigenvalues (|Re λ| < 1e-8 |λ|), while
+/// the vertical–horizontal coupling does change the contact receptance (by > 0.1 % at
+/// 110 Hz, so the option is not a no-op).
+#[test]
+fn gyroscopic_terms_are_conservative() {
+    let mut p = WheelsetParams::c20_like();
+    p.modal_damping_ratio = 0.0;
+    p.primary_ns_m = [0.0; 3];
+    p.rolling_speed_m_s = 30.0 / 3.6;
+    let rot = WheelsetModel::new(p).expect("rotating");
+    for l in rot.modal().eigenvalues() {
+        assert!(
+            l.re.abs() < 1e-8 * l.norm(),
+            "gyroscopic system gained damping: {l}"
+        );
+    }
+    let still = WheelsetModel::c20_like().expect("preset");
+    let mut p = WheelsetParams::c20_like();
+    p.rolling_speed_m_s = 30.0 / 3.6;
+    let rolling = WheelsetModel::new(p).expect("rotating damped");
+    let a = (0, WheelDirection::Lateral);
+    let h0 = still.receptance(a, a, 110.0).expect("h");
+    let h1 = rolling.receptance(a, a, 110.0).expect("h");
+    let d = (h1 - h0).norm() / h0.norm();
+    assert!(d > 1e-3, "rotation changed the receptance by only {d:e}");
 }

@@ -44,7 +44,10 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
             "stockholm-r120-year",
             "stockholm-r120 over a one-year grinding interval",
             "thesis-facts.md: grinding interval one year",
-            json!({ "iterations": { "days": 365.0 }, "max_wear_steps": 80 }),
+            // A coarser step bound (10 %) so a year fits in the step budget; halving it is
+            // checked by `validate`.
+            json!({ "iterations": { "days": 365.0, "max_change_fraction": 0.1 },
+                    "max_wear_steps": 400 }),
         ),
         (
             "stockholm-r100",
@@ -78,12 +81,15 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
         ),
         (
             "ci-small",
-            "stockholm-r120 on a short coarse segment with 4 wear steps: runs in milliseconds, \
-             for service tests (not for physics)",
+            "stockholm-r120 on a short coarse segment with 4 wear steps, kinematic steady \
+             state and modal-list wheelset: runs in milliseconds, for service tests (not for \
+             physics)",
             "stockholm-r120 with reduced numerics",
             json!({
                 "max_wear_steps": 4,
+                "vehicle": { "wheelset_model": "modal_list" },
                 "numerics": { "segment_length_m": 1.024, "dx_m": 1.0e-3,
+                              "steady_state": "kinematic_estimate",
                               "contact_grid_nx": 8, "contact_grid_ny": 8 },
                 "evaluate": { "rails": ["low"] },
                 "outputs": { "profiles_every": 2, "profile_dx_m": 8.0e-3 }
@@ -112,7 +118,7 @@ fn stockholm_r120() -> Value {
         // thesis-facts.md: reference curve R = 120 m; validation load case 30 km/h [V].
         "radius_m": 120.0,
         "speed_km_h": 30.0,
-        // Enough steps for a year at the adaptive step bound (tested in validate).
+        // 40 wear steps: a few weeks of traffic at the 5 % step bound (a year: `-year`).
         "max_wear_steps": 40,
         // presets.md §5/§7: 3,500 bogie passages per track per day [C/U].
         "passages_per_day": 3500.0,
@@ -159,7 +165,9 @@ fn stockholm_r120() -> Value {
                   "vertical_participation": 0.3, "high_rail_lateral_ratio": 1.0 }
             ],
             // thesis-facts.md: the validation case has no driving moment; 10.5 kN m variant.
-            "traction_moment_nm": 0.0
+            "traction_moment_nm": 0.0,
+            // The finite-element C20-like wheelset of the structures pillar (issue 4).
+            "wheelset_model": "fe_c20"
         },
         "track": {
             // presets.md §3/§7: BV50, 50 kg/m, I_y 1.93e-5, I_z 3.4e-6 m⁴, E 210 GPa [U/C];
@@ -195,6 +203,8 @@ fn stockholm_r120() -> Value {
             "max_wear_step_passages": 50000.0
         },
         "numerics": {
+            // The steady curving equilibrium of the curving pillar (issue 3).
+            "steady_state": "curving_solver",
             "passage_model": "linear_frequency",
             // 10 m of rail (about 15 bays): 40 wavelengths of the longest band.
             "segment_length_m": 10.0,
