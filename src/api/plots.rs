@@ -183,3 +183,22 @@ pub(super) async fn transfer_function_svg(
     let rail = pick_rail(&h, asked).unwrap_or_else(|| "low".into());
     Ok(svg_response(stack_vertical(&transfer_charts(&h, &rail))))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iso_limit_is_placed_on_the_matching_bands_only() {
+        // Reference: roughness.rs ISO3095_LIMIT_DB at the 1/3-octave centres 250 mm..3.15 mm
+        // (published-tables.md §2.5); exact values, bands off the ISO grid (> 3 %) left out.
+        let mut axis = third_octave_centres_m();
+        axis.push(0.001);
+        let pts = iso_limit_points_cm(&axis);
+        assert_eq!(pts.len(), 20, "20 ISO bands, the 1 mm band dropped");
+        for (k, (x_cm, y)) in pts.iter().enumerate() {
+            assert_eq!(*y, ISO3095_LIMIT_DB[k], "band {k} level");
+            assert!((x_cm - axis[k] * 100.0).abs() < 1e-12, "band {k} in cm");
+        }
+    }
+}
