@@ -374,6 +374,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
     let wheelbase = 2.2;
     let steps = 50_000;
     let t2 = Instant::now();
+    let cpu0 = thread_cpu_ns();
     let mut checksum = 0.0;
     for k in 0..steps {
         let time = k as f64 * dt;
@@ -418,6 +419,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         sys.step(&rail, &wheel)?;
     }
     let t_steps = t2.elapsed();
+    let cpu_ns = thread_cpu_ns().zip(cpu0).map(|(b, a)| b.saturating_sub(a));
     let pm = track.rail_point(0, track.middle_midspan_x_m())?;
     let g_rail = sys.rail_step_flexibility(TrackDirection::Vertical, &pm, &pm);
     let g_wheel = sys.wheel_step_flexibility(
@@ -439,6 +441,9 @@ pub fn bench() -> anyhow::Result<ExitCode> {
     })
     .sum();
     let per_step_us = t_steps.as_secs_f64() / steps as f64 * 1e6;
+    let cpu_per_step = cpu_ns
+        .map(|ns| format!("{:.2} us/step CPU", ns as f64 / 1e3 / steps as f64))
+        .unwrap_or_else(|| "CPU time n/a".to_string());
     println!("structures benchmark (this build's profile)");
     println!(
         "  track bv50-ballasted-metro build: {:.2} s ({} + {} real modes kept <= {} Hz)",
@@ -453,16 +458,24 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         ws.modal().n_real_modes()
     );
     println!(
-        "  {} steps (dt {} s, 2 wheelsets, 4 moving contacts, {} complex modes): {:.3} s = {:.2} us/step (checksum {:.3e})",
+        "  {} steps (dt {} s, 2 wheelsets, 4 moving contacts, {} complex modes): {:.3} s wall = {:.2} us/step wall, {} (checksum {:.3e})",
         steps,
         dt,
         sys.n_complex_modes(),
         t_steps.as_secs_f64(),
         per_step_us,
+        cpu_per_step,
         checksum
     );
     println!(
         "  vertical mid-span rail: static residual flexibility {r_rail:.3e} m/N, step flexibility {g_rail:.3e} m/N; wheel 0 step flexibility {g_wheel:.3e} m/N"
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// CPU time of this thread in ns from /proc/thread-self/schedstat (Linux), so that the
+/// figure is meaningful on a shared, oversubscribed machine; None elsewhere.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
 }

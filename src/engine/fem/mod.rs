@@ -14,6 +14,7 @@
 pub mod band;
 pub mod beam;
 pub mod eigen;
+pub mod kernels;
 pub mod modal;
 pub mod system;
 

@@ -21,6 +21,7 @@ use faer::{Mat, c64};
 
 use super::FemError;
 use super::eigen::RealModes;
+use super::kernels;
 
 /// A point of the structure as a linear combination of up to four DOFs (interpolation of a
 /// beam deflection inside an element, or a rigid-body offset from a node).
@@ -327,6 +328,8 @@ pub struct ModalStepper {
     f_im: Vec<f64>,
     /// Loads of the last step (for the static residual term), capacity kept.
     last_loads: Vec<(PointMap, f64)>,
+    /// AVX2 + FMA kernels available (bit-identical to the plain ones).
+    fast: bool,
 }
 
 impl ModalStepper {
@@ -366,6 +369,7 @@ impl ModalStepper {
             f_re: vec![0.0; nc],
             f_im: vec![0.0; nc],
             last_loads: Vec::with_capacity(16),
+            fast: super::kernels::fast_path_available(),
         })
     }
 
@@ -403,41 +407,31 @@ impl ModalStepper {
     pub fn step(&mut self, loads: &[(PointMap, f64)]) {
         let m = &*self.model;
         let nc = m.lambda.len();
-        // Equal-length slices let the compiler drop bounds checks and vectorise.
-        let f_re = &mut self.f_re[..nc];
-        let f_im = &mut self.f_im[..nc];
-        f_re.iter_mut().for_each(|x| *x = 0.0);
-        f_im.iter_mut().for_each(|x| *x = 0.0);
+        let fast = self.fast;
+        self.f_re.iter_mut().for_each(|x| *x = 0.0);
+        self.f_im.iter_mut().for_each(|x| *x = 0.0);
         for (p, f) in loads {
             for (d, w) in p.iter() {
-                let s = f * w;
                 let ir = &m.in_re[d * nc..(d + 1) * nc];
                 let ii = &m.in_im[d * nc..(d + 1) * nc];
-                for k in 0..nc {
-                    f_re[k] += s * ir[k];
-                    f_im[k] += s * ii[k];
-                }
+                kernels::axpy2(fast, f * w, ir, ii, &mut self.f_re, &mut self.f_im);
             }
         }
-        let (e_re, e_im) = (&self.e_re[..nc], &self.e_im[..nc]);
-        let (g_re, g_im) = (&self.g_re[..nc], &self.g_im[..nc]);
-        let (l_re, l_im) = (&m.lambda_re[..nc], &m.lambda_im[..nc]);
-        let eta_re = &mut self.eta_re[..nc];
-        let eta_im = &mut self.eta_im[..nc];
-        let leta_re = &mut self.leta_re[..nc];
-        let leta_im = &mut self.leta_im[..nc];
-        for k in 0..nc {
-            let (er, ei) = (e_re[k], e_im[k]);
-            let (nr, ni) = (eta_re[k], eta_im[k]);
-            let (gr, gi) = (g_re[k], g_im[k]);
-            let (fr, fi) = (f_re[k], f_im[k]);
-            let new_r = er * nr - ei * ni + gr * fr - gi * fi;
-            let new_i = er * ni + ei * nr + gr * fi + gi * fr;
-            eta_re[k] = new_r;
-            eta_im[k] = new_i;
-            leta_re[k] = l_re[k] * new_r - l_im[k] * new_i;
-            leta_im[k] = l_re[k] * new_i + l_im[k] * new_r;
-        }
+        kernels::update(
+            fast,
+            &self.e_re,
+            &self.e_im,
+            &self.g_re,
+            &self.g_im,
+            &self.f_re,
+            &self.f_im,
+            &m.lambda_re,
+            &m.lambda_im,
+            &mut self.eta_re,
+            &mut self.eta_im,
+            &mut self.leta_re,
+            &mut self.leta_im,
+        );
         self.time_s += self.dt_s;
         if m.residual.is_some() {
             self.last_loads.clear();
@@ -445,32 +439,22 @@ impl ModalStepper {
         }
     }
 
-    /// Σ_k (or·sr − oi·si) over the point's DOFs, for two state vectors at once
-    /// (displacement: η, velocity: λη). Eight independent accumulators break the addition
-    /// chain so the loop vectorises; the order is fixed, so results stay bit-reproducible.
+    /// Σ_k Re(o_k η_k) and Σ_k Re(o_k λ_k η_k) over the point's DOFs (displacement and
+    /// velocity in one pass; see [`super::kernels::dot2`]).
     fn project2(&self, p: &PointMap) -> (f64, f64) {
         let m = &*self.model;
         let nc = m.lambda.len();
         let (mut u, mut v) = (0.0, 0.0);
         for (d, w) in p.iter() {
-            let or = &m.out_re[d * nc..(d + 1) * nc];
-            let oi = &m.out_im[d * nc..(d + 1) * nc];
-            let mut au = [0.0f64; 8];
-            let mut av = [0.0f64; 8];
-            let chunks = nc / 8 * 8;
-            for base in (0..chunks).step_by(8) {
-                for l in 0..8 {
-                    let k = base + l;
-                    au[l] += or[k] * self.eta_re[k] - oi[k] * self.eta_im[k];
-                    av[l] += or[k] * self.leta_re[k] - oi[k] * self.leta_im[k];
-                }
-            }
-            let mut su = au.iter().sum::<f64>();
-            let mut sv = av.iter().sum::<f64>();
-            for k in chunks..nc {
-                su += or[k] * self.eta_re[k] - oi[k] * self.eta_im[k];
-                sv += or[k] * self.leta_re[k] - oi[k] * self.leta_im[k];
-            }
+            let (su, sv) = kernels::dot2(
+                self.fast,
+                &m.out_re[d * nc..(d + 1) * nc],
+                &m.out_im[d * nc..(d + 1) * nc],
+                &self.eta_re,
+                &self.eta_im,
+                &self.leta_re,
+                &self.leta_im,
+            );
             u += w * su;
             v += w * sv;
         }

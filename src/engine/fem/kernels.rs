@@ -1,0 +1,227 @@
+//! Hot loops of the modal stepper, written once and compiled twice: plain (the target's
+//! baseline) and with AVX2 + FMA enabled, chosen at run time. Rust never fuses a·b + c
+//! into an FMA on its own and the loops keep a fixed summation order (eight independent
+//! accumulators), so both versions give bit-identical results.
+//!
+//! Owns: axpy, the modal update and the response dot products. Must not: allocate.
+
+/// True when the AVX2 + FMA versions can run on this CPU (checked once per stepper).
+pub fn fast_path_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[inline(always)]
+fn axpy2_impl(s: f64, x_re: &[f64], x_im: &[f64], y_re: &mut [f64], y_im: &mut [f64]) {
+    let n = y_re.len().min(y_im.len()).min(x_re.len()).min(x_im.len());
+    let (x_re, x_im) = (&x_re[..n], &x_im[..n]);
+    let (y_re, y_im) = (&mut y_re[..n], &mut y_im[..n]);
+    for k in 0..n {
+        y_re[k] += s * x_re[k];
+        y_im[k] += s * x_im[k];
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn update_impl(
+    e_re: &[f64],
+    e_im: &[f64],
+    g_re: &[f64],
+    g_im: &[f64],
+    f_re: &[f64],
+    f_im: &[f64],
+    l_re: &[f64],
+    l_im: &[f64],
+    eta_re: &mut [f64],
+    eta_im: &mut [f64],
+    leta_re: &mut [f64],
+    leta_im: &mut [f64],
+) {
+    let n = eta_re.len();
+    let (e_re, e_im, g_re, g_im) = (&e_re[..n], &e_im[..n], &g_re[..n], &g_im[..n]);
+    let (f_re, f_im, l_re, l_im) = (&f_re[..n], &f_im[..n], &l_re[..n], &l_im[..n]);
+    let (eta_im, leta_re, leta_im) = (&mut eta_im[..n], &mut leta_re[..n], &mut leta_im[..n]);
+    for k in 0..n {
+        let (er, ei) = (e_re[k], e_im[k]);
+        let (nr, ni) = (eta_re[k], eta_im[k]);
+        let (gr, gi) = (g_re[k], g_im[k]);
+        let (fr, fi) = (f_re[k], f_im[k]);
+        let new_r = er * nr - ei * ni + gr * fr - gi * fi;
+        let new_i = er * ni + ei * nr + gr * fi + gi * fr;
+        eta_re[k] = new_r;
+        eta_im[k] = new_i;
+        leta_re[k] = l_re[k] * new_r - l_im[k] * new_i;
+        leta_im[k] = l_re[k] * new_i + l_im[k] * new_r;
+    }
+}
+
+#[inline(always)]
+fn dot2_impl(
+    o_re: &[f64],
+    o_im: &[f64],
+    a_re: &[f64],
+    a_im: &[f64],
+    b_re: &[f64],
+    b_im: &[f64],
+) -> (f64, f64) {
+    let n = o_re.len();
+    let (o_im, a_re, a_im, b_re, b_im) =
+        (&o_im[..n], &a_re[..n], &a_im[..n], &b_re[..n], &b_im[..n]);
+    let mut au = [0.0f64; 8];
+    let mut av = [0.0f64; 8];
+    let chunks = n / 8 * 8;
+    for base in (0..chunks).step_by(8) {
+        for l in 0..8 {
+            let k = base + l;
+            au[l] += o_re[k] * a_re[k] - o_im[k] * a_im[k];
+            av[l] += o_re[k] * b_re[k] - o_im[k] * b_im[k];
+        }
+    }
+    let mut su = ((au[0] + au[1]) + (au[2] + au[3])) + ((au[4] + au[5]) + (au[6] + au[7]));
+    let mut sv = ((av[0] + av[1]) + (av[2] + av[3])) + ((av[4] + av[5]) + (av[6] + av[7]));
+    for k in chunks..n {
+        su += o_re[k] * a_re[k] - o_im[k] * a_im[k];
+        sv += o_re[k] * b_re[k] - o_im[k] * b_im[k];
+    }
+    (su, sv)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn axpy2_avx2(s: f64, x_re: &[f64], x_im: &[f64], y_re: &mut [f64], y_im: &mut [f64]) {
+    axpy2_impl(s, x_re, x_im, y_re, y_im)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn update_avx2(
+    e_re: &[f64],
+    e_im: &[f64],
+    g_re: &[f64],
+    g_im: &[f64],
+    f_re: &[f64],
+    f_im: &[f64],
+    l_re: &[f64],
+    l_im: &[f64],
+    eta_re: &mut [f64],
+    eta_im: &mut [f64],
+    leta_re: &mut [f64],
+    leta_im: &mut [f64],
+) {
+    update_impl(
+        e_re, e_im, g_re, g_im, f_re, f_im, l_re, l_im, eta_re, eta_im, leta_re, leta_im,
+    )
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn dot2_avx2(
+    o_re: &[f64],
+    o_im: &[f64],
+    a_re: &[f64],
+    a_im: &[f64],
+    b_re: &[f64],
+    b_im: &[f64],
+) -> (f64, f64) {
+    dot2_impl(o_re, o_im, a_re, a_im, b_re, b_im)
+}
+
+/// y += s·x for split complex vectors.
+#[inline]
+pub fn axpy2(fast: bool, s: f64, x_re: &[f64], x_im: &[f64], y_re: &mut [f64], y_im: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if fast {
+        // SAFETY: `fast` is only true when fast_path_available() found AVX2 and FMA.
+        return unsafe { axpy2_avx2(s, x_re, x_im, y_re, y_im) };
+    }
+    let _ = fast;
+    axpy2_impl(s, x_re, x_im, y_re, y_im)
+}
+
+/// η ← e·η + g·f and λη, elementwise complex (split storage).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    fast: bool,
+    e_re: &[f64],
+    e_im: &[f64],
+    g_re: &[f64],
+    g_im: &[f64],
+    f_re: &[f64],
+    f_im: &[f64],
+    l_re: &[f64],
+    l_im: &[f64],
+    eta_re: &mut [f64],
+    eta_im: &mut [f64],
+    leta_re: &mut [f64],
+    leta_im: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if fast {
+        // SAFETY: `fast` is only true when fast_path_available() found AVX2 and FMA.
+        return unsafe {
+            update_avx2(
+                e_re, e_im, g_re, g_im, f_re, f_im, l_re, l_im, eta_re, eta_im, leta_re, leta_im,
+            )
+        };
+    }
+    let _ = fast;
+    update_impl(
+        e_re, e_im, g_re, g_im, f_re, f_im, l_re, l_im, eta_re, eta_im, leta_re, leta_im,
+    )
+}
+
+/// (Σ Re(o·a), Σ Re(o·b)) for split complex vectors.
+#[inline]
+pub fn dot2(
+    fast: bool,
+    o_re: &[f64],
+    o_im: &[f64],
+    a_re: &[f64],
+    a_im: &[f64],
+    b_re: &[f64],
+    b_im: &[f64],
+) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    if fast {
+        // SAFETY: `fast` is only true when fast_path_available() found AVX2 and FMA.
+        return unsafe { dot2_avx2(o_re, o_im, a_re, a_im, b_re, b_im) };
+    }
+    let _ = fast;
+    dot2_impl(o_re, o_im, a_re, a_im, b_re, b_im)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 and plain versions agree bit for bit (determinism across machines).
+    #[test]
+    fn fast_and_plain_paths_are_bit_identical() {
+        let n = 203;
+        let v = |s: f64| {
+            (0..n)
+                .map(|i| ((i as f64 + s) * 0.37).sin())
+                .collect::<Vec<f64>>()
+        };
+        let (a, b, c, d, e, f) = (v(0.1), v(0.2), v(0.3), v(0.4), v(0.5), v(0.6));
+        let plain = dot2(false, &a, &b, &c, &d, &e, &f);
+        let fast = dot2(fast_path_available(), &a, &b, &c, &d, &e, &f);
+        assert_eq!(plain.0.to_bits(), fast.0.to_bits());
+        assert_eq!(plain.1.to_bits(), fast.1.to_bits());
+        let (mut y1, mut z1) = (v(0.7), v(0.8));
+        let (mut y2, mut z2) = (y1.clone(), z1.clone());
+        axpy2(false, 0.3, &a, &b, &mut y1, &mut z1);
+        axpy2(fast_path_available(), 0.3, &a, &b, &mut y2, &mut z2);
+        assert!(y1.iter().zip(&y2).all(|(p, q)| p.to_bits() == q.to_bits()));
+        assert!(z1.iter().zip(&z2).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
