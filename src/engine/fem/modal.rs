@@ -328,6 +328,9 @@ pub struct ModalStepper {
     f_im: Vec<f64>,
     /// Loads of the last step (for the static residual term), capacity kept.
     last_loads: Vec<(PointMap, f64)>,
+    /// Residual displacement R·f at every DOF touched by the last loads (dof, value):
+    /// reads at the load positions (the usual case) then need no matrix lookups.
+    residual_at: Vec<(u32, f64)>,
     /// AVX2 + FMA kernels available (bit-identical to the plain ones).
     fast: bool,
 }
@@ -369,6 +372,7 @@ impl ModalStepper {
             f_re: vec![0.0; nc],
             f_im: vec![0.0; nc],
             last_loads: Vec::with_capacity(16),
+            residual_at: Vec::with_capacity(64),
             fast: super::kernels::fast_path_available(),
         })
     }
@@ -392,6 +396,7 @@ impl ModalStepper {
     pub fn reset(&mut self) {
         self.time_s = 0.0;
         self.last_loads.clear();
+        self.residual_at.clear();
         for v in [
             &mut self.eta_re,
             &mut self.eta_im,
@@ -433,9 +438,24 @@ impl ModalStepper {
             &mut self.leta_im,
         );
         self.time_s += self.dt_s;
-        if m.residual.is_some() {
+        if let Some(r) = &m.residual {
             self.last_loads.clear();
             self.last_loads.extend_from_slice(loads);
+            self.residual_at.clear();
+            for (p, _) in loads {
+                for (d, _) in p.iter() {
+                    if self.residual_at.iter().any(|(e, _)| *e as usize == d) {
+                        continue;
+                    }
+                    let mut u = 0.0;
+                    for (q, f) in loads {
+                        for (db, wb) in q.iter() {
+                            u += f * wb * r[(d, db)];
+                        }
+                    }
+                    self.residual_at.push((d as u32, u));
+                }
+            }
         }
     }
 
@@ -465,8 +485,18 @@ impl ModalStepper {
     /// displacement includes the static residual, see [`Self::displacement`].
     pub fn motion(&self, p: &PointMap) -> (f64, f64) {
         let (mut u, v) = self.project2(p);
-        for (q, f) in &self.last_loads {
-            u += f * self.model.residual_flexibility(p, q);
+        if self.last_loads.is_empty() {
+            return (u, v);
+        }
+        for (d, w) in p.iter() {
+            match self.residual_at.iter().find(|(e, _)| *e as usize == d) {
+                Some((_, r)) => u += w * r,
+                None => {
+                    for (q, f) in &self.last_loads {
+                        u += f * w * self.model.residual_flexibility(&PointMap::dof(d), q);
+                    }
+                }
+            }
         }
         (u, v)
     }
