@@ -618,14 +618,30 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
     ] {
         let k = f / v;
         let h = low.transfer(k).norm();
-        let without = low.transfer_without_mode(k, mode).norm();
-        let _ = write!(
-            participation,
-            "{f:.0} Hz: |H| {:.2e}, without {mode} {:.2e} ({:+.1} dB); ",
-            h,
-            without,
-            20.0 * (without / h).log10()
-        );
+        let fe = low.fe_modes_near(f, 0.15);
+        if s.spec().vehicle.wheelset_model == "fe_c20" {
+            let _ = write!(
+                participation,
+                "{f:.0} Hz: |H| {h:.2e}, FE wheelset modes within 15 %: {}; ",
+                if fe.is_empty() {
+                    "none".to_string()
+                } else {
+                    fe.iter()
+                        .map(|(fr, d)| format!("{d} {fr:.0} Hz"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                }
+            );
+        } else {
+            let without = low.transfer_without_mode(k, mode).norm();
+            let _ = write!(
+                participation,
+                "{f:.0} Hz: |H| {:.2e}, without {mode} {:.2e} ({:+.1} dB); ",
+                h,
+                without,
+                20.0 * (without / h).log10()
+            );
+        }
     }
     let p180 = near(180.0);
     let p110 = near(110.0);
@@ -815,6 +831,46 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
             if resumed_ok { "identical" } else { "DIFFERENT" }
         ),
         pass: resumed_ok,
+    });
+
+    // 9. The curving pillar's equilibrium as the operating point (R 120 m).
+    let curving = resolve_or_explain(&ScenarioRequest {
+        preset: Some(base.into()),
+        overrides: Some(json!({ "numerics": { "steady_state": "curving_solver" } })),
+        outputs: None,
+    })?;
+    let kin = crate::engine::passage::kinematic_steady_contacts(&s, Rail::Low);
+    let cur = crate::engine::passage::curving_steady_contacts(&curving, Rail::Low);
+    let describe = |r: &Result<Vec<_>, crate::engine::passage::PassageError>| match r {
+        Ok(v) => v
+            .iter()
+            .map(|(_, c): &(_, crate::engine::passage::SteadyContact)| {
+                format!(
+                    "AoA {:.1} mrad, xi {:.2e}, eta {:.2e}, N {:.1} kN, {}",
+                    c.angle_of_attack_rad * 1e3,
+                    c.creepage_longitudinal,
+                    c.creepage_lateral,
+                    c.normal_force_n * 1e-3,
+                    if c.full_sliding {
+                        "sliding"
+                    } else {
+                        "adhesion+slip"
+                    }
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; "),
+        Err(e) => format!("error: {e}"),
+    };
+    findings.push(Finding {
+        finding: "leading low-rail contact from the curving solver (R120)".into(),
+        published: "full sliding at the low rail for R < 150 m".into(),
+        ours: format!(
+            "curving solver: {}; kinematic estimate used: {}",
+            describe(&cur),
+            describe(&kin)
+        ),
+        pass: matches!(&cur, Ok(v) if v.iter().all(|(_, c)| c.full_sliding)),
     });
 
     // Print the table.

@@ -231,17 +231,20 @@ fn linearise(l: &Laws) -> Result<Linearised, PassageError> {
 // ---------------------------------------------------------------------------------------
 // Steady state.
 
-/// Steady contacts from a kinematic estimate (`numerics.steady_state = "kinematic_estimate"`;
-/// the default is [`curving_steady_contacts`]): the leading wheelset runs
-/// in flange contact on the high rail with angle of attack ψ = (a/R)(0.2 + 0.6 s), where a is
-/// the wheelbase and s = k_ψ/(k_ψ + 2 f11 l0²) the share of the primary yaw stiffness
-/// k_ψ = 2 kx l0² against the creep yaw stiffness. The constants are chosen so that the
-/// thesis' soft bogie (kx × 0.01) has an angle of attack about three times smaller
-/// (thesis-facts.md, curving) and ψ lies between a/(2R) and a/R for a stiff bogie. Lateral
-/// creepage η = ψ; longitudinal creepage ξ = ±0.3 l0/R (the rolling-radius difference in
-/// flange contact makes up most of l0/R) plus the traction moment through Kalker's C11. The
-/// trailing wheelset is near radial (ψ/10) with ξ = ±l0/R (thesis: near radial, large
-/// longitudinal creep forces). Loads: quasi-static transfer from the cant deficiency.
+/// Steady contacts from a kinematic estimate (`numerics.steady_state = "kinematic_estimate"`,
+/// the preset default; [`curving_steady_contacts`] uses the curving solver): the leading
+/// wheelset runs in flange contact on the high rail with angle of attack
+/// ψ = (a/R)(0.3 + 0.8 s), where a is the wheelbase and s = k_ψ/(k_ψ + 2 f11 l0²) the share of
+/// the primary yaw stiffness k_ψ = 2 kx l0² against the creep yaw stiffness. The constants
+/// are fitted so that (i) at R = 120 m the angle of attack matches `bogie::curving::solve`
+/// for the C20-like bogie (16 mrad, ≈ 0.88 a/R) and (ii) the thesis' soft bogie (kx × 0.01)
+/// has an angle of attack about three times smaller (thesis-facts.md, curving). Lateral
+/// creepage η = -ψ (track frame, +y toward the high rail, the curving solver's sign);
+/// longitudinal creepage ξ = ±0.13 l0/R (+ on the low rail; the curving solver gives
+/// 8.2e-4 at R = 120 m: the rolling-radius difference in flange contact makes up most of
+/// l0/R) plus the traction moment through Kalker's C11. The trailing wheelset is near radial
+/// (ψ/10) with ξ = ±l0/R (thesis: near radial, large longitudinal creep forces). Loads:
+/// quasi-static transfer from the cant deficiency.
 pub fn kinematic_steady_contacts(
     scenario: &Scenario,
     rail: Rail,
@@ -271,17 +274,17 @@ pub fn kinematic_steady_contacts(
     let f11 = shear_modulus() * h.a_m * h.b_m * c11;
     let k_psi = 2.0 * s.vehicle.primary.kx_n_m * l0 * l0;
     let share = k_psi / (k_psi + 2.0 * f11 * l0 * l0);
-    let psi_lead = s.vehicle.wheelbase_m / r * (0.2 + 0.6 * share);
+    let psi_lead = s.vehicle.wheelbase_m / r * (0.3 + 0.8 * share);
     let sign = match rail {
-        Rail::Low => -1.0,
-        Rail::High => 1.0,
+        Rail::Low => 1.0,
+        Rail::High => -1.0,
     };
     let xi_traction = s.vehicle.traction_moment_nm / (2.0 * s.vehicle.wheel_radius_m * f11);
     let mut wheelsets = Vec::new();
     let trailing_on = scenario.effect("trailing_wheelset").is_some()
         || s.evaluate.wheelsets.iter().any(|w| w == "trailing");
     if s.evaluate.wheelsets.iter().any(|w| w == "leading") {
-        wheelsets.push((Wheelset::Leading, psi_lead, sign * 0.3 * l0 / r));
+        wheelsets.push((Wheelset::Leading, psi_lead, sign * 0.13 * l0 / r));
     }
     if trailing_on {
         wheelsets.push((Wheelset::Trailing, psi_lead / 10.0, sign * l0 / r));
@@ -294,7 +297,7 @@ pub fn kinematic_steady_contacts(
             normal_force_n: n,
             friction: mu,
             creepage_longitudinal: xi_geo + xi_traction,
-            creepage_lateral: psi,
+            creepage_lateral: -psi,
             angle_of_attack_rad: psi,
             a_m: h.a_m,
             b_m: h.b_m,
@@ -803,6 +806,21 @@ impl LinearPassage {
             .iter()
             .map(|c| c.weight * c.at(k_per_m, Some(mode)))
             .sum()
+    }
+
+    /// Modes of the FE wheelset within `tolerance` (relative) of `freq_hz`, as (frequency,
+    /// description); empty with the modal-list wheelset.
+    pub fn fe_modes_near(&self, freq_hz: f64, tolerance: f64) -> Vec<(f64, String)> {
+        match self.cases.first().and_then(|c| c.fe.as_ref()) {
+            Some(fe) => fe
+                .model
+                .modes()
+                .iter()
+                .filter(|m| (m.freq_hz / freq_hz - 1.0).abs() <= tolerance)
+                .map(|m| (m.freq_hz, m.description.clone()))
+                .collect(),
+            None => Vec::new(),
+        }
     }
 
     /// Mode names of the model (after any gyroscopic split, deduplicated).

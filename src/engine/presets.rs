@@ -89,7 +89,6 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
                 "max_wear_steps": 4,
                 "vehicle": { "wheelset_model": "modal_list" },
                 "numerics": { "segment_length_m": 1.024, "dx_m": 1.0e-3,
-                              "steady_state": "kinematic_estimate",
                               "contact_grid_nx": 8, "contact_grid_ny": 8 },
                 "evaluate": { "rails": ["low"] },
                 "outputs": { "profiles_every": 2, "profile_dx_m": 8.0e-3 }
@@ -203,8 +202,11 @@ fn stockholm_r120() -> Value {
             "max_wear_step_passages": 50000.0
         },
         "numerics": {
-            // The steady curving equilibrium of the curving pillar (issue 3).
-            "steady_state": "curving_solver",
+            // The kinematic angle-of-attack estimate (passage::kinematic_steady_contacts).
+            // `curving_solver` (bogie::curving::solve, issue 3) is selectable; at the time of
+            // writing it converges for R = 120 m / 60 mm cant but not for R 100/150 m or
+            // mu 0.3 (residual reported as an error), so it is not the preset default.
+            "steady_state": "kinematic_estimate",
             "passage_model": "linear_frequency",
             // 10 m of rail (about 15 bays): 40 wavelengths of the longest band.
             "segment_length_m": 10.0,
