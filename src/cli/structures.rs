@@ -28,6 +28,10 @@ pub struct ReceptanceArgs {
     /// Frequencies per decade (log spacing).
     #[arg(long, default_value_t = 60)]
     pub per_decade: usize,
+    /// Track: evaluate the reduced (modal) model used for time stepping instead of the full
+    /// FE model (valid below the modal cutoff, 2500 Hz for the presets).
+    #[arg(long)]
+    pub reduced: bool,
     /// SVG output path (default receptance-PRESET.svg).
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -80,17 +84,29 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
                     ("point sleeper", &sl, &sl),
                     ("transfer sleeper<-mid", &sl, &mid),
                 ] {
-                    let values = freqs
-                        .iter()
-                        .map(|f| t.receptance(dir, a, b, *f))
-                        .collect::<Result<Vec<_>, _>>()?;
+                    let values = if args.reduced {
+                        freqs
+                            .iter()
+                            .map(|f| t.receptance(dir, a, b, *f))
+                            .collect::<Result<Vec<_>, _>>()?
+                    } else {
+                        t.receptance_full(dir, a, b, &freqs)?
+                    };
                     curves.push(Curve {
                         name: format!("{d} {label}"),
                         values,
                     });
                 }
             }
-            (format!("track {name}: rail 0 receptance (m/N)"), curves)
+            let model = if args.reduced {
+                "reduced modal model"
+            } else {
+                "full FE model"
+            };
+            (
+                format!("track {name}: rail 0 receptance (m/N), {model}"),
+                curves,
+            )
         }
         (None, Some(name)) => {
             let w = WheelsetModel::from_preset(name)?;
@@ -172,8 +188,16 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Escapes text for XML.
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
 /// A log–log plot of |H| for each curve, written by hand (no plotting crate).
 fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
+    let title = xml(title);
     let (w, h) = (900.0, 560.0);
     let (l, r, t, b) = (90.0, 230.0, 40.0, 60.0);
     let pw = w - l - r;
@@ -288,7 +312,7 @@ fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
             r#"<text x="{:.1}" y="{:.1}">{}</text>"#,
             l + pw + 42.0,
             ly + 4.0,
-            c.name
+            xml(&c.name)
         );
     }
     let _ = writeln!(
@@ -307,17 +331,25 @@ pub fn modes(args: ModesArgs) -> anyhow::Result<ExitCode> {
         w.total_mass_kg()
     );
     println!(
-        "{:>4} {:>10} {:>9} {:>9}  description",
-        "n", "freq_hz", "symmetry", "elastic"
+        "{:>4} {:>10} {:>12} {:>9} {:>9}  description (of the suspended mode)",
+        "n", "freq_hz", "free-free_hz", "symmetry", "elastic"
     );
     for (i, m) in w.modes().iter().enumerate() {
         if m.freq_hz > args.to_hz {
             break;
         }
+        // the free–free mode with the same shape-derived description, if any
+        let ff = w
+            .free_free_modes()
+            .iter()
+            .find(|f| f.description == m.description)
+            .map(|f| format!("{:.1}", f.freq_hz))
+            .unwrap_or_else(|| "-".to_string());
         println!(
-            "{:>4} {:>10.1} {:>+9.3} {:>9.3}  {}",
+            "{:>4} {:>10.1} {:>12} {:>+9.3} {:>9.3}  {}",
             i + 1,
             m.freq_hz,
+            ff,
             m.symmetry_index,
             m.elastic_fraction,
             m.description
@@ -386,6 +418,26 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         sys.step(&rail, &wheel)?;
     }
     let t_steps = t2.elapsed();
+    let pm = track.rail_point(0, track.middle_midspan_x_m())?;
+    let g_rail = sys.rail_step_flexibility(TrackDirection::Vertical, &pm, &pm);
+    let g_wheel = sys.wheel_step_flexibility(
+        0,
+        (0, WheelDirection::Vertical),
+        (0, WheelDirection::Vertical),
+    )?;
+    let r_rail: f64 = [
+        crate::engine::track::RailPhase::InPhase,
+        crate::engine::track::RailPhase::AntiPhase,
+    ]
+    .iter()
+    .map(|&ph| {
+        let m = pm.map(TrackDirection::Vertical, ph);
+        0.5 * track
+            .half(TrackDirection::Vertical, ph)
+            .modal
+            .residual_flexibility(m, m)
+    })
+    .sum();
     let per_step_us = t_steps.as_secs_f64() / steps as f64 * 1e6;
     println!("structures benchmark (this build's profile)");
     println!(
@@ -408,6 +460,9 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         t_steps.as_secs_f64(),
         per_step_us,
         checksum
+    );
+    println!(
+        "  vertical mid-span rail: static residual flexibility {r_rail:.3e} m/N, step flexibility {g_rail:.3e} m/N; wheel 0 step flexibility {g_wheel:.3e} m/N"
     );
     Ok(ExitCode::SUCCESS)
 }

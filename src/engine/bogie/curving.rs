@@ -26,8 +26,18 @@
 //!   semi-spacing b_p; the yaw stiffness between wheelset and frame is 2 kx b_p². Relative
 //!   yaw is ψ_i − x_i/R − ψ_f (the local tangent at x_i is turned by −x_i/R), relative lateral
 //!   shift y_i − (y_f + x_i ψ_f + x_i²/(2R)).
-//! - Solved by damped Newton (forward-difference Jacobian, step limits, backtracking), capped
-//!   at [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual.
+//! - Solver: pseudo-transient continuation (Newton with a shrinking pseudo-time damping,
+//!   forward-difference Jacobian, step limits) inside a continuation in curvature, cant and
+//!   traction from straight track; [`solve_with_fallback`] continues from a reference problem
+//!   (the unmodified bogie, no traction, default friction) and [`sweep`] from the nearest
+//!   converged neighbour when a case fails. Iterations are capped at
+//!   [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual and
+//!   the equation it is in — never a silent answer.
+//! - Known limits: the soft bogie (primary kx × ≤ 0.2) and R ≥ 275 m with the default sweep
+//!   speeds do not converge yet (trailing/leading roll-moment residual); plain damped Newton
+//!   stalls in the saturated-creep / contact-switching region, which is why the solver is
+//!   built this way. The friction between crown and gauge face is blended over ±0.15 rad of
+//!   contact angle, since a jump there made the equilibrium discontinuous.
 //!
 //! Sign of the angle of attack: positive when the wheelset's forward direction points toward
 //! the high rail (a leading wheelset pressing its flange against the high rail has a positive
@@ -57,11 +67,16 @@ const MIN_NORMAL_FORCE_N: f64 = 1e-6;
 pub const MAX_NEWTON_ITERATIONS: usize = 600;
 /// Cap per continuation step (a step that needs more is retried with half the increment).
 const STEP_NEWTON_ITERATIONS: usize = 80;
+/// Half-width (rad) of the contact-angle band over which the high-rail friction passes from
+/// the crown to the gauge-face value: 0.15 rad (8.6°), so with the default boundary 0.5 rad
+/// the crown value holds below 0.35 rad (tread and gauge-corner shoulder) and the
+/// gauge-face value above 0.65 rad (flange flank).
+const GAUGE_FACE_BLEND_RAD: f64 = 0.15;
 /// Smallest continuation increment before the solve gives up.
 const MIN_CONTINUATION_STEP: f64 = 1.0 / 512.0;
-/// Convergence: every force residual below 0.5 N and moment residual below 0.5 N·m
-/// (1e-5 of the wheel load, far below what any reported quantity resolves).
-const RESIDUAL_TOL: f64 = 0.5;
+/// Convergence: every force residual below 5 N and moment residual below 5 N·m
+/// (1e-4 of the wheel load; results are reported to 0.01 kN).
+const RESIDUAL_TOL: f64 = 5.0;
 
 /// Errors of the curving solve.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -571,6 +586,17 @@ pub fn solve(
             }
         }
     }
+    finish(&model, bogie, case, q, iterations)
+}
+
+/// Final evaluation with contact details at the converged state `q`.
+fn finish(
+    model: &Model<'_>,
+    bogie: &Bogie,
+    case: &CurvingCase,
+    q: [f64; 12],
+    iterations: usize,
+) -> Result<CurvingSolution, CurvingError> {
     let mut details = Vec::new();
     let f = model.residual(&q, Some(&mut details))?;
     let (residual, _) = max_abs(&f);
@@ -641,15 +667,26 @@ fn newton(
             return Err((iterations, worst, idx));
         }
         iterations += 1;
-        // Forward-difference Jacobian.
+        // Forward-difference Jacobian; a wheelset's unknowns change only its own contact
+        // part and the frame's only the suspension terms, so each column recomputes at most
+        // one wheelset's contacts.
+        let (Ok(p0), Ok(p1)) = (model.part(0, &q, None), model.part(1, &q, None)) else {
+            return Err((iterations, worst, idx));
+        };
+        let parts = [p0, p1];
         let mut jac = DMatrix::<f64>::zeros(12, 12);
         for k in 0..12 {
             let h = if k < 10 { steps[k % 5] } else { 1e-7 };
             let mut qk = q;
             qk[k] += h;
-            let Ok(fk) = model.residual(&qk, None) else {
-                return Err((iterations, worst, idx));
-            };
+            let mut pk = parts;
+            if k < 10 {
+                let Ok(p) = model.part(k / 5, &qk, None) else {
+                    return Err((iterations, worst, idx));
+                };
+                pk[k / 5] = p;
+            }
+            let fk = model.assemble(&qk, &pk);
             for r in 0..12 {
                 jac[(r, k)] = (fk[r] - f[r]) / h;
             }
@@ -690,6 +727,153 @@ fn newton(
                 f = ft;
             }
             _ => dt = (dt * 0.25).max(1e-6),
+        }
+    }
+}
+
+/// Steady curving by parameter continuation from a converged solution `from` of a
+/// neighbouring problem on the same geometry (e.g. the stiff bogie when solving the soft one,
+/// or zero traction when solving with traction): the bogie stiffnesses (geometrically), the
+/// traction moment, friction, curvature, speed and cant (linearly) are walked from `from`'s
+/// values to the target's, each step started from the previous state, with the step halved
+/// on failure. Use when [`solve`] reports [`CurvingError::NotConverged`].
+pub fn solve_continued(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+    from: &CurvingSolution,
+) -> Result<CurvingSolution, CurvingError> {
+    bogie.validate()?;
+    case.validate()?;
+    let mut q = [0.0; 12];
+    for (i, w) in from.wheelsets.iter().enumerate() {
+        q[5 * i] = w.lateral_m;
+        q[5 * i + 1] = w.angle_of_attack_rad;
+        q[5 * i + 2] = w.vertical_m;
+        q[5 * i + 3] = w.roll_rad;
+        q[5 * i + 4] = w.spin_ratio;
+    }
+    q[10] = from.frame_lateral_m;
+    q[11] = from.frame_yaw_rad;
+    let geo = |a: f64, b: f64, t: f64| a * (b / a).powf(t);
+    let lin = |a: f64, b: f64, t: f64| a + (b - a) * t;
+    let blend = |t: f64| {
+        let (b0, c0) = (&from.bogie, &from.case);
+        let mut b = bogie.clone();
+        b.primary_kx_n_per_m = geo(b0.primary_kx_n_per_m, bogie.primary_kx_n_per_m, t);
+        b.primary_ky_n_per_m = geo(b0.primary_ky_n_per_m, bogie.primary_ky_n_per_m, t);
+        let mut c = case.clone();
+        c.traction_moment_nm = lin(c0.traction_moment_nm, case.traction_moment_nm, t);
+        c.radius_m = 1.0 / lin(1.0 / c0.radius_m, 1.0 / case.radius_m, t);
+        c.speed_m_s = lin(c0.speed_m_s, case.speed_m_s, t);
+        c.cant_m = lin(c0.cant_m, case.cant_m, t);
+        let (f0, f1) = (&c0.friction, &case.friction);
+        c.friction.low_rail = lin(f0.low_rail, f1.low_rail, t);
+        c.friction.high_rail_crown = lin(f0.high_rail_crown, f1.high_rail_crown, t);
+        c.friction.high_rail_gauge_face = lin(f0.high_rail_gauge_face, f1.high_rail_gauge_face, t);
+        (b, c)
+    };
+    let mut t: f64 = 0.0;
+    let mut dt: f64 = 0.125;
+    let mut iterations = 0;
+    while t < 1.0 {
+        let target = (t + dt).min(1.0);
+        let (b, c) = blend(target);
+        let model = Model::new(&b, geometry, &c, 1.0)?;
+        let budget = MAX_NEWTON_ITERATIONS
+            .saturating_sub(iterations)
+            .min(STEP_NEWTON_ITERATIONS);
+        match newton(&model, q, budget) {
+            Ok((qn, it)) => {
+                iterations += it;
+                q = qn;
+                t = target;
+                dt = (dt * 2.0).min(0.25);
+            }
+            Err((it, worst, idx)) => {
+                iterations += it;
+                dt *= 0.5;
+                if dt < MIN_CONTINUATION_STEP || iterations >= MAX_NEWTON_ITERATIONS {
+                    return Err(CurvingError::NotConverged {
+                        iterations,
+                        residual: worst,
+                        equation: EQUATIONS[idx],
+                    });
+                }
+            }
+        }
+    }
+    let model = Model::new(bogie, geometry, case, 1.0)?;
+    finish(&model, bogie, case, q, iterations)
+}
+
+/// [`solve`], and if it does not converge, [`solve_continued`] from the solution of the
+/// reference problem: `reference` bogie (e.g. the unmodified preset), zero traction and the
+/// default friction zones, same curve and speed. The error of the last attempt is returned.
+pub fn solve_with_fallback(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+    reference: &Bogie,
+) -> Result<CurvingSolution, CurvingError> {
+    match solve(bogie, geometry, case) {
+        Err(CurvingError::NotConverged { .. }) => {
+            let mut base_case = case.clone();
+            base_case.traction_moment_nm = 0.0;
+            base_case.friction = FrictionZones::default();
+            let base = solve(reference, geometry, &base_case)?;
+            solve_continued(bogie, geometry, case, &base)
+        }
+        other => other,
+    }
+}
+
+/// Contact force, moment about the wheelset centre and moment about the axle of one wheelset.
+#[derive(Debug, Clone, Copy)]
+struct Part {
+    force: [f64; 3],
+    moment: [f64; 3],
+    axle: f64,
+}
+
+/// Solve a sequence of neighbouring cases (e.g. a radius/speed sweep): each by
+/// [`solve_with_fallback`], then every case that failed again by [`solve_continued`] from the
+/// nearest converged case in the list, repeated while that makes progress. Deterministic:
+/// the order of attempts depends only on the inputs.
+pub fn sweep(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    cases: &[CurvingCase],
+    reference: &Bogie,
+) -> Vec<Result<CurvingSolution, CurvingError>> {
+    let mut out: Vec<Result<CurvingSolution, CurvingError>> = cases
+        .iter()
+        .map(|c| solve_with_fallback(bogie, geometry, c, reference))
+        .collect();
+    loop {
+        let mut progress = false;
+        for i in 0..cases.len() {
+            if out[i].is_ok() {
+                continue;
+            }
+            let nearest = (1..cases.len()).find_map(|d| {
+                [i.checked_sub(d), Some(i + d)]
+                    .into_iter()
+                    .flatten()
+                    .find(|&j| j < cases.len() && out[j].is_ok())
+            });
+            if let Some(j) = nearest
+                && let Ok(from) = &out[j]
+            {
+                let from = from.clone();
+                if let Ok(s) = solve_continued(bogie, geometry, &cases[i], &from) {
+                    out[i] = Ok(s);
+                    progress = true;
+                }
+            }
+        }
+        if !progress {
+            return out;
         }
     }
 }
@@ -778,6 +962,35 @@ impl<'a> Model<'a> {
         q: &[f64; 12],
         mut details: Option<&mut Vec<(usize, ContactResult)>>,
     ) -> Result<[f64; 12], CurvingError> {
+        let p0 = self.part(0, q, details.as_deref_mut())?;
+        let p1 = self.part(1, q, details)?;
+        Ok(self.assemble(q, &[p0, p1]))
+    }
+
+    /// Contact loads of wheelset `i` (they depend only on its own five unknowns).
+    fn part(
+        &self,
+        i: usize,
+        q: &[f64; 12],
+        details: Option<&mut Vec<(usize, ContactResult)>>,
+    ) -> Result<Part, CurvingError> {
+        let pose = WheelsetPose {
+            lateral_m: q[5 * i],
+            yaw_rad: q[5 * i + 1],
+            vertical_m: q[5 * i + 2],
+            roll_rad: q[5 * i + 3],
+        };
+        let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
+        let axle = self.contact_loads(i, &pose, q[5 * i + 4], &mut force, &mut moment, details)?;
+        Ok(Part {
+            force,
+            moment,
+            axle,
+        })
+    }
+
+    /// The 12 residuals from the contact parts plus suspension, inertia and loads.
+    fn assemble(&self, q: &[f64; 12], parts: &[Part; 2]) -> [f64; 12] {
         let b = self.bogie;
         let kappa = self.curvature_per_m;
         let (y_f, psi_f) = (q[10], q[11]);
@@ -788,18 +1001,9 @@ impl<'a> Model<'a> {
         let mut frame_mz = 0.0;
         for i in 0..2 {
             let x_i = self.x_of(i);
-            let pose = WheelsetPose {
-                lateral_m: q[5 * i],
-                yaw_rad: q[5 * i + 1],
-                vertical_m: q[5 * i + 2],
-                roll_rad: q[5 * i + 3],
-            };
-            let eps = q[5 * i + 4];
-            let dy = pose.lateral_m - (y_f + x_i * psi_f + 0.5 * x_i * x_i * kappa);
-            let dpsi = pose.yaw_rad - x_i * kappa - psi_f;
-            let (mut force, mut moment) = ([0.0; 3], [0.0; 3]);
-            let det = details.as_deref_mut();
-            let axle = self.contact_loads(i, &pose, eps, &mut force, &mut moment, det)?;
+            let dy = q[5 * i] - (y_f + x_i * psi_f + 0.5 * x_i * x_i * kappa);
+            let dpsi = q[5 * i + 1] - x_i * kappa - psi_f;
+            let (mut force, mut moment) = (parts[i].force, parts[i].moment);
             let m_w = b.wheelset_mass_kg;
             force[1] += m_w * self.a_y - ky2 * dy;
             force[2] += -m_w * self.a_z - self.box_load_high_n - self.box_load_low_n;
@@ -810,13 +1014,13 @@ impl<'a> Model<'a> {
             out[5 * i + 1] = moment[2];
             out[5 * i + 2] = force[2];
             out[5 * i + 3] = moment[0];
-            out[5 * i + 4] = axle + self.traction_moment_nm;
+            out[5 * i + 4] = parts[i].axle + self.traction_moment_nm;
             frame_fy += ky2 * dy;
             frame_mz += x_i * ky2 * dy + k_psi * dpsi;
         }
         out[10] = frame_fy;
         out[11] = frame_mz;
-        Ok(out)
+        out
     }
 
     /// Adds the contact forces and moments (about the wheelset centre) of both wheels of
@@ -950,13 +1154,27 @@ impl<'a> Model<'a> {
         Ok(axle_moment)
     }
 
+    /// Rail, zone and friction of a contact. On the high rail µ goes from the crown value to
+    /// the gauge-face value with the contact angle, smoothly (a cubic smoothstep) over
+    /// ±[`GAUGE_FACE_BLEND_RAD`] around the zone boundary: lubricant spreads gradually over
+    /// the gauge corner, and a jump in µ would make the equilibrium discontinuous.
     fn zone(&self, side: Side, c: &ContactPoint) -> (RailSide, Zone, f64) {
         let f = &self.case.friction;
         match side {
-            Side::Left if c.contact_angle_rad > f.gauge_face_min_contact_angle_rad => {
-                (RailSide::High, Zone::GaugeFace, f.high_rail_gauge_face)
+            Side::Left => {
+                let d = f.gauge_face_min_contact_angle_rad;
+                let u = ((c.contact_angle_rad - (d - GAUGE_FACE_BLEND_RAD))
+                    / (2.0 * GAUGE_FACE_BLEND_RAD))
+                    .clamp(0.0, 1.0);
+                let w = u * u * (3.0 - 2.0 * u);
+                let mu = f.high_rail_crown + w * (f.high_rail_gauge_face - f.high_rail_crown);
+                let zone = if c.contact_angle_rad > d {
+                    Zone::GaugeFace
+                } else {
+                    Zone::Crown
+                };
+                (RailSide::High, zone, mu)
             }
-            Side::Left => (RailSide::High, Zone::Crown, f.high_rail_crown),
             Side::Right => (RailSide::Low, Zone::Crown, f.low_rail),
         }
     }

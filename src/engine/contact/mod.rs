@@ -8,9 +8,31 @@
 //! Must not: do IO, read clocks, print, or panic on user data. Everything is SI inside
 //! (m, N, Pa, rad); CONTACT's mm/N/MPa are converted at the boundary (CLI, tests).
 //!
+//! # The per-position path along the rail (plan once, solve many)
+//!
+//! ```text
+//! let grid   = Grid::centred(32, 32, half_x_m, half_y_m)?;         // potential contact area
+//! let mut ns = NormalSolver::plan(&grid, &material)?;               // FFT of C_zz, once
+//! let mut ts = TangentialSolver::plan(&grid, &material)?;           // FFT of C_xx/C_xy/C_yy, once
+//! let mut state = RollingState::at_rest(&grid);                     // carried traction
+//! let (mut p, mut t, mut dz) = (vec![0.0; grid.len()], TangentialSolution::default(), vec![0.0; grid.len()]);
+//! for each position along the rail (step Δq = V·Δt):
+//!     let h = grid.gap_from_surfaces(&wheel_z, &rail_z)?;           // or quadratic_gap + roughness
+//!     ns.solve_into(&h, Load::Force(n), &mut p, true)?;             // warm start from last position
+//!     ts.step_into(&p, &creepage, &friction, v, dq, &mut state, &mut t)?;
+//!     wear::archard_depth(&p, &t.slip_velocity_m_s, dq / v, &law, &mut dz)?;   // per element
+//! ```
+//! Nothing allocates inside the loop after the first call. The grid is fixed to the contact
+//! (x along rolling, leading edge at +x); the rail point under element (i, j) at a step is at
+//! rail position `x_contact + x_i`.
+//!
 //! Sign convention (CONTACT's, DESIGN.md §8): creepage is the rigid slip of the wheel (body 1)
 //! relative to the rail over the rolling speed; forces and moment act on the wheel; in the
 //! linear limit `fx = −G·a·b·C11·ξ`.
+
+// Grid solvers walk several parallel per-element arrays by index; iterator zips of four or
+// five slices would hide the physics.
+#![allow(clippy::needless_range_loop)]
 
 pub mod fastsim;
 pub mod grid;
@@ -19,6 +41,8 @@ pub mod influence;
 pub mod kalker;
 pub mod normal;
 pub mod polach;
+pub mod tangential;
+pub mod wear;
 
 /// Elastic constants of the wheel–rail pair, combined: both bodies are the same steel, so the
 /// pair is quasi-identical (no coupling between normal and tangential problems, Kalker 1990 §1.4).
@@ -245,3 +269,9 @@ impl Friction {
 
 /// Range of rolling speed accepted [m/s]: 1 mm/s to 200 m/s.
 pub const SPEED_RANGE_M_S: (f64, f64) = (1e-3, 200.0);
+
+/// Range of the grid half-extent over the Hertz semi-axes accepted by case runners: the
+/// grid must contain the ellipse (≥ 1.0) and not waste most elements (≤ 4).
+pub fn check_scale(scale: f64) -> Result<(), ContactError> {
+    check_range("grid.scale", scale, 1.0, 4.0)
+}

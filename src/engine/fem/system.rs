@@ -12,6 +12,14 @@
 //! per unit force held over it. Axes: x along the track, y lateral, z DOWN; forces act on
 //! the body named (a wheel–rail contact force F on the wheel is −F on the rail).
 //!
+//! Loads and motions are increments about the static equilibrium: the models are linear, so
+//! a rail may be given the total wheel load, but a wheelset hangs on a primary suspension
+//! whose static preload is not modelled — give it only the dynamic part of its contact
+//! forces (total minus static wheel load), or it will sink under the static load.
+//! Displacements include the static residual of the truncated track modes (responding to
+//! the force held over the last step); velocities are the modal part only.
+//! Cost (bench structures, release): see the issue 4 note; every call is allocation-free.
+//!
 //! Owns: the stepping of the assembled structure. Must not: compute contact forces.
 
 use std::sync::Arc;
@@ -67,6 +75,8 @@ pub struct WheelMotion {
 /// Errors of the combined system.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum SystemError {
+    #[error("load {field} = {value} is not finite")]
+    NonFiniteLoad { field: &'static str, value: f64 },
     #[error("wheelset index {index} out of range (have {n})")]
     WheelsetIndex { index: usize, n: usize },
     #[error(transparent)]
@@ -78,6 +88,7 @@ pub enum SystemError {
 }
 
 struct WheelsetState {
+    model: Arc<WheelsetModel>,
     stepper: ModalStepper,
     /// [wheel][direction: long, lat, vert]
     points: [[PointMap; 3]; 2],
@@ -129,6 +140,7 @@ impl StructureSystem {
                 }
             }
             ws.push(WheelsetState {
+                model: w.clone(),
                 stepper: ModalStepper::new(w.modal().clone(), dt_s)?,
                 points,
             });
@@ -182,6 +194,22 @@ impl StructureSystem {
 
     /// Advances one step with the loads held constant over it.
     pub fn step(&mut self, rail: &[RailLoad], wheel: &[WheelLoad]) -> Result<(), SystemError> {
+        let finite = |field: &'static str, value: f64| {
+            if value.is_finite() {
+                Ok(())
+            } else {
+                Err(SystemError::NonFiniteLoad { field, value })
+            }
+        };
+        for l in rail {
+            finite("rail.vertical_n", l.vertical_n)?;
+            finite("rail.lateral_n", l.lateral_n)?;
+        }
+        for l in wheel {
+            finite("wheel.longitudinal_n", l.longitudinal_n)?;
+            finite("wheel.lateral_n", l.lateral_n)?;
+            finite("wheel.vertical_n", l.vertical_n)?;
+        }
         self.scratch.iter_mut().flatten().for_each(|v| v.clear());
         for l in rail {
             let p = self.track.rail_point(l.rail, l.x_m)?;
@@ -242,8 +270,9 @@ impl StructureSystem {
                 let st = &self.rails[dir_index(d)][phase_index(ph)];
                 let m = p.map(d, ph);
                 let s = p.phase_sign(ph);
-                out[dir_index(d)][0] += s * st.displacement(m);
-                out[dir_index(d)][1] += s * st.velocity(m);
+                let (u, v) = st.motion(m);
+                out[dir_index(d)][0] += s * u;
+                out[dir_index(d)][1] += s * v;
             }
         }
         RailMotion {
@@ -252,6 +281,29 @@ impl StructureSystem {
             vertical_m_s: out[0][1],
             lateral_m_s: out[1][1],
         }
+    }
+
+    /// Moves the contact point of `wheel` on wheelset `ws` to lateral offset `offset_m`
+    /// from the wheel centre plane and rolling radius `radius_m` (geometric contact-point
+    /// shift); used by later `step` loads and `wheel_motion` reads of that wheel.
+    pub fn set_contact_geometry(
+        &mut self,
+        ws: usize,
+        wheel: usize,
+        offset_m: f64,
+        radius_m: f64,
+    ) -> Result<(), SystemError> {
+        let n = self.wheelsets.len();
+        let w = self
+            .wheelsets
+            .get_mut(ws)
+            .ok_or(SystemError::WheelsetIndex { index: ws, n })?;
+        let mut pts = [PointMap::empty(); 3];
+        for (k, d) in WDIRS.iter().enumerate() {
+            pts[k] = w.model.contact_point_at(wheel, *d, offset_m, radius_m)?;
+        }
+        w.points[wheel] = pts;
+        Ok(())
     }
 
     /// Motion of the contact point of `wheel` on wheelset `ws`.
@@ -265,13 +317,16 @@ impl StructureSystem {
         }
         let p = &w.points[wheel];
         let s = &w.stepper;
+        let (ux, vx) = s.motion(&p[0]);
+        let (uy, vy) = s.motion(&p[1]);
+        let (uz, vz) = s.motion(&p[2]);
         Ok(WheelMotion {
-            longitudinal_m: s.displacement(&p[0]),
-            lateral_m: s.displacement(&p[1]),
-            vertical_m: s.displacement(&p[2]),
-            longitudinal_m_s: s.velocity(&p[0]),
-            lateral_m_s: s.velocity(&p[1]),
-            vertical_m_s: s.velocity(&p[2]),
+            longitudinal_m: ux,
+            lateral_m: uy,
+            vertical_m: uz,
+            longitudinal_m_s: vx,
+            lateral_m_s: vy,
+            vertical_m_s: vz,
         })
     }
 

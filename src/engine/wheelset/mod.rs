@@ -6,7 +6,12 @@
 //! drive-train torsion spring. Free–free elastic modes and the rigid-body modes on the
 //! suspension come from one eigen solve per motion family; modal damping ζ is added to every
 //! mode, the suspension dampers non-proportionally (complex modes, see `fem::modal`).
-//! Gyroscopic coupling of the rotating wheelset is not modelled (the option is not built).
+//! Rotation (optional, `rolling_speed_m_s` > 0): the wheels and mounted discs spin at
+//! ω_s = −v/r₀ about y (rolling forward in +x with z down), adding the skew gyroscopic
+//! matrix J ω_s to the damping between the tilts θ_x and β_z of each disc (rim DOFs when
+//! the web is flexible): I_d θ̈_x + J ω_s β̇_z = M_x, I_d β̈_z − J ω_s θ̇_x = −M_z
+//! (Genta, Dynamics of Rotating Systems, 2005, §4.2). It couples the vertical and horizontal
+//! bending families; mode descriptions are those of the non-rotating shapes.
 //!
 //! Axes as the track: x forward, y lateral (wheel 0 at y < 0, on rail 0), z DOWN. DOFs per
 //! node: [u_x, u_y, u_z, θ_x, θ_y, β_z] with β_z = du_x/dy = −θ_z. A contact point lies
@@ -109,6 +114,8 @@ pub struct WheelsetParams {
     pub drive_y_m: f64,
     /// Modal damping ratio of every mode; range 0–0.2.
     pub modal_damping_ratio: f64,
+    /// Running speed for the gyroscopic terms, m/s; 0 = non-rotating; range 0–100.
+    pub rolling_speed_m_s: f64,
     /// Largest axle element, m; range 0.01–0.3.
     pub max_element_m: f64,
     /// Highest real mode kept for time stepping, Hz; range 200–50000.
@@ -197,6 +204,7 @@ impl WheelsetParams {
             drive_torsion_n_m_rad: 2e4,
             drive_y_m: 0.35,
             modal_damping_ratio: 0.015,
+            rolling_speed_m_s: 0.0,
             max_element_m: 0.05,
             modal_cutoff_hz: 5000.0,
         }
@@ -285,6 +293,7 @@ impl WheelsetParams {
             1e8,
         )?;
         check_range("modal_damping_ratio", self.modal_damping_ratio, 0.0, 0.2)?;
+        check_range("rolling_speed_m_s", self.rolling_speed_m_s, 0.0, 100.0)?;
         check_range("max_element_m", self.max_element_m, 0.01, 0.3)?;
         check_range("modal_cutoff_hz", self.modal_cutoff_hz, 200.0, 50000.0)?;
         let (y0, y1) = (
@@ -369,6 +378,7 @@ pub struct WheelsetModel {
     /// Rim rotation DOFs [wheel][θ_x, β_z] when the web is flexible.
     rim_dof: Option<[[usize; 2]; 2]>,
     modes: Vec<WheelsetMode>,
+    free_free: Vec<WheelsetMode>,
     modal: Arc<ComplexModalModel>,
     k: Mat<f64>,
     m: Mat<f64>,
@@ -547,123 +557,26 @@ impl WheelsetModel {
         // Rotational DOFs of nodes without rotary mass still have the element rotary
         // inertia (ρI), so M is positive definite.
 
-        // Modes per family (the families are uncoupled without gyroscopic terms), embedded
-        // into full-length shapes, then merged by frequency.
-        let mut all: Vec<(f64, ModeFamily, Vec<f64>)> = Vec::new();
-        for fam in FAMILIES {
-            let mut idx: Vec<usize> = (0..nn)
-                .flat_map(|node| family_dofs(fam).iter().map(move |o| 6 * node + o))
-                .collect();
-            if flexible_web {
-                match fam {
-                    ModeFamily::VerticalBending => idx.extend([rim(0, 0), rim(1, 0)]),
-                    ModeFamily::HorizontalBending => idx.extend([rim(0, 1), rim(1, 1)]),
-                    _ => {}
+        let family_idx: Vec<Vec<usize>> = FAMILIES
+            .iter()
+            .map(|&fam| {
+                let mut idx: Vec<usize> = (0..nn)
+                    .flat_map(|node| family_dofs(fam).iter().map(move |o| 6 * node + o))
+                    .collect();
+                if flexible_web {
+                    match fam {
+                        ModeFamily::VerticalBending => idx.extend([rim(0, 0), rim(1, 0)]),
+                        ModeFamily::HorizontalBending => idx.extend([rim(0, 1), rim(1, 1)]),
+                        _ => {}
+                    }
                 }
-            }
-            let ks = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| k[(idx[i], idx[j])]);
-            let ms = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| m[(idx[i], idx[j])]);
-            let modes = generalized_modes(&ks, &ms)?;
-            for (j, w) in modes.omega_rad_s.iter().enumerate() {
-                let mut v = vec![0.0; n];
-                for (i, &d) in idx.iter().enumerate() {
-                    v[d] = modes.shapes[(i, j)];
-                }
-                all.push((*w, fam, v));
-            }
-        }
-        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+                idx
+            })
+            .collect();
         let mirror: Vec<usize> = (0..nn).map(|i| node_at(-ys[i])).collect();
-        let mut counts: std::collections::HashMap<String, usize> = Default::default();
-        let mut modes = Vec::with_capacity(all.len());
-        for (w, fam, v) in &all {
-            let tr = match fam {
-                ModeFamily::VerticalBending => 2,
-                ModeFamily::HorizontalBending => 0,
-                ModeFamily::Axial => 1,
-                ModeFamily::Torsion => 4,
-            };
-            let (mut num, mut den) = (0.0, 0.0);
-            for i in 0..nn {
-                num += v[6 * i + tr] * v[6 * mirror[i] + tr];
-                den += v[6 * i + tr] * v[6 * i + tr];
-            }
-            let sym = if den > 0.0 { num / den } else { 0.0 };
-            let quad = |a: &Mat<f64>| -> f64 {
-                let mut s = 0.0;
-                for i in 0..n {
-                    if v[i] == 0.0 {
-                        continue;
-                    }
-                    for j in 0..n {
-                        s += v[i] * a[(i, j)] * v[j];
-                    }
-                }
-                s
-            };
-            let total = quad(&k);
-            let elastic = if total > 0.0 {
-                quad(&k_axle) / total
-            } else {
-                0.0
-            };
-            let symmetric = sym >= 0.0;
-            let sym_word = if symmetric {
-                "symmetric"
-            } else {
-                "antisymmetric"
-            };
-            let rigid = elastic < 0.5;
-            let base = match (fam, rigid) {
-                (ModeFamily::VerticalBending, true) => if symmetric {
-                    "rigid-body bounce"
-                } else {
-                    "rigid-body roll"
-                }
-                .to_string(),
-                (ModeFamily::HorizontalBending, true) => if symmetric {
-                    "rigid-body longitudinal"
-                } else {
-                    "rigid-body yaw"
-                }
-                .to_string(),
-                (ModeFamily::Axial, true) => "rigid-body lateral".to_string(),
-                (ModeFamily::Torsion, true) => "rigid-body rotation about the axle".to_string(),
-                (ModeFamily::VerticalBending, false) => format!("{sym_word} vertical bending"),
-                (ModeFamily::HorizontalBending, false) => {
-                    format!("{sym_word} horizontal bending")
-                }
-                (ModeFamily::Axial, false) => {
-                    if symmetric {
-                        "axial (wheels in phase)".to_string()
-                    } else {
-                        "axial (wheels in antiphase)".to_string()
-                    }
-                }
-                (ModeFamily::Torsion, false) => {
-                    if symmetric {
-                        "torsion (wheels in phase)".to_string()
-                    } else {
-                        "torsion (wheels in antiphase)".to_string()
-                    }
-                }
-            };
-            let count = counts.entry(base.clone()).or_insert(0);
-            *count += 1;
-            let mixed = if sym.abs() < 0.8 {
-                " (mixed symmetry)"
-            } else {
-                ""
-            };
-            modes.push(WheelsetMode {
-                freq_hz: w / (2.0 * std::f64::consts::PI),
-                family: *fam,
-                symmetry_index: sym,
-                elastic_fraction: elastic,
-                order: *count,
-                description: format!("{} {base}{mixed}", ord(*count)),
-            });
-        }
+        let (all, modes) = family_modes(&k, &k_axle, &m, &family_idx, &mirror)?;
+        // Free–free modes: the same without primary suspension and drive spring.
+        let (_, free_free) = family_modes(&k_axle, &k_axle, &m, &family_idx, &mirror)?;
         let w_cut = 2.0 * std::f64::consts::PI * p.modal_cutoff_hz;
         let kept: Vec<usize> = (0..all.len()).filter(|&j| all[j].0 <= w_cut).collect();
         let real = crate::engine::fem::eigen::RealModes {
@@ -671,6 +584,25 @@ impl WheelsetModel {
             shapes: Mat::<f64>::from_fn(n, kept.len(), |i, c| all[kept[c]].2[i]),
         };
         let zeta = vec![p.modal_damping_ratio; kept.len()];
+        if p.rolling_speed_m_s > 0.0 {
+            let spin = -p.rolling_speed_m_s / p.wheel_radius_m;
+            let mut gyro = |tx: usize, bz: usize, polar: f64| {
+                c[(tx, bz)] += polar * spin;
+                c[(bz, tx)] -= polar * spin;
+            };
+            for (w, y) in p.wheel_y_m.into_iter().enumerate() {
+                let b = 6 * node_at(y);
+                if flexible_web {
+                    gyro(rim(w, 0), rim(w, 1), p.wheel_polar_inertia_kg_m2);
+                } else {
+                    gyro(b + 3, b + 5, p.wheel_polar_inertia_kg_m2);
+                }
+            }
+            for mm in &p.mounted {
+                let b = 6 * node_at(mm.y_m);
+                gyro(b + 3, b + 5, mm.polar_inertia_kg_m2);
+            }
+        }
         let modal = ComplexModalModel::new(&real, &c, &zeta, Some(&k))?;
         let wheel_node = [node_at(p.wheel_y_m[0]), node_at(p.wheel_y_m[1])];
         Ok(WheelsetModel {
@@ -683,6 +615,7 @@ impl WheelsetModel {
             node_y_m: ys,
             wheel_node,
             modes,
+            free_free,
             modal: Arc::new(modal),
             k,
             m,
@@ -697,6 +630,12 @@ impl WheelsetModel {
     /// All modes of the suspended wheelset with descriptions, ascending frequency.
     pub fn modes(&self) -> &[WheelsetMode] {
         &self.modes
+    }
+
+    /// Free–free modes (no suspension, no drive spring): six rigid-body modes at 0 Hz, then
+    /// the elastic modes with shape-derived descriptions.
+    pub fn free_free_modes(&self) -> &[WheelsetMode] {
+        &self.free_free
     }
 
     /// The first mode whose description ends with `what` (e.g. "symmetric vertical bending").
@@ -734,23 +673,45 @@ impl WheelsetModel {
         &self.k
     }
 
-    /// Contact point of `wheel` in direction `dir` as a DOF combination.
+    /// Contact point of `wheel` in direction `dir` as a DOF combination, at the preset's
+    /// nominal contact position (radius r₀, offset `contact_offset_m`).
     pub fn contact_point(
         &self,
         wheel: usize,
         dir: WheelDirection,
     ) -> Result<PointMap, WheelsetError> {
+        let dy = self
+            .params
+            .contact_offset_m
+            .get(wheel)
+            .copied()
+            .ok_or(WheelsetError::WheelIndex { wheel })?;
+        self.contact_point_at(wheel, dir, dy, self.params.wheel_radius_m)
+    }
+
+    /// Contact point of `wheel` at lateral offset `offset_m` (Δy from the wheel centre
+    /// plane, ±0.1 m) and rolling radius `radius_m` (0.2–0.7 m): the geometric contact
+    /// point shift as the wheelset moves laterally. u_cx = u_x + r θ_y + Δy β_z,
+    /// u_cy = u_y − r θ_x, u_cz = u_z + Δy θ_x (module doc).
+    pub fn contact_point_at(
+        &self,
+        wheel: usize,
+        dir: WheelDirection,
+        offset_m: f64,
+        radius_m: f64,
+    ) -> Result<PointMap, WheelsetError> {
         if wheel > 1 {
             return Err(WheelsetError::WheelIndex { wheel });
         }
+        check_range("contact offset_m", offset_m, -0.1, 0.1)?;
+        check_range("contact radius_m", radius_m, 0.2, 0.7)?;
         let b = 6 * self.wheel_node[wheel];
         // The contact sits on the rim: its tilt is the rim's when the web is flexible.
         let (tx, bz) = match self.rim_dof {
             Some(r) => (r[wheel][0], r[wheel][1]),
             None => (b + 3, b + 5),
         };
-        let r0 = self.params.wheel_radius_m;
-        let dy = self.params.contact_offset_m[wheel];
+        let (r0, dy) = (radius_m, offset_m);
         let mut p = PointMap::empty();
         match dir {
             WheelDirection::Longitudinal => {
@@ -794,4 +755,127 @@ pub enum WheelDirection {
     Longitudinal,
     Lateral,
     Vertical,
+}
+
+/// Mode shapes per family and their shape-derived descriptions.
+/// Returns (frequency rad/s, family, full-length shape) sorted by frequency, and the
+/// described modes. `k` is the stiffness solved with, `k_axle` the wheelset's own (elastic)
+/// part used for the elastic-energy fraction, `mirror[i]` the node mirrored about y = 0.
+#[allow(clippy::type_complexity)]
+fn family_modes(
+    k: &Mat<f64>,
+    k_axle: &Mat<f64>,
+    m: &Mat<f64>,
+    family_idx: &[Vec<usize>],
+    mirror: &[usize],
+) -> Result<(Vec<(f64, ModeFamily, Vec<f64>)>, Vec<WheelsetMode>), WheelsetError> {
+    // Modes per family (the families are uncoupled without gyroscopic terms), embedded
+    // into full-length shapes, then merged by frequency.
+    let n = k.nrows();
+    let nn = mirror.len();
+    let mut all: Vec<(f64, ModeFamily, Vec<f64>)> = Vec::new();
+    for (fam, idx) in FAMILIES.into_iter().zip(family_idx) {
+        let ks = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| k[(idx[i], idx[j])]);
+        let ms = Mat::<f64>::from_fn(idx.len(), idx.len(), |i, j| m[(idx[i], idx[j])]);
+        let modes = generalized_modes(&ks, &ms)?;
+        for (j, w) in modes.omega_rad_s.iter().enumerate() {
+            let mut v = vec![0.0; n];
+            for (i, &d) in idx.iter().enumerate() {
+                v[d] = modes.shapes[(i, j)];
+            }
+            all.push((*w, fam, v));
+        }
+    }
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut counts: std::collections::HashMap<String, usize> = Default::default();
+    let mut modes = Vec::with_capacity(all.len());
+    for (w, fam, v) in &all {
+        let tr = match fam {
+            ModeFamily::VerticalBending => 2,
+            ModeFamily::HorizontalBending => 0,
+            ModeFamily::Axial => 1,
+            ModeFamily::Torsion => 4,
+        };
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..nn {
+            num += v[6 * i + tr] * v[6 * mirror[i] + tr];
+            den += v[6 * i + tr] * v[6 * i + tr];
+        }
+        let sym = if den > 0.0 { num / den } else { 0.0 };
+        let quad = |a: &Mat<f64>| -> f64 {
+            let mut s = 0.0;
+            for i in 0..n {
+                if v[i] == 0.0 {
+                    continue;
+                }
+                for j in 0..n {
+                    s += v[i] * a[(i, j)] * v[j];
+                }
+            }
+            s
+        };
+        let total = quad(k);
+        let elastic = if total > 0.0 {
+            quad(k_axle) / total
+        } else {
+            0.0
+        };
+        let symmetric = sym >= 0.0;
+        let sym_word = if symmetric {
+            "symmetric"
+        } else {
+            "antisymmetric"
+        };
+        let rigid = elastic < 0.5;
+        let base = match (fam, rigid) {
+            (ModeFamily::VerticalBending, true) => if symmetric {
+                "rigid-body bounce"
+            } else {
+                "rigid-body roll"
+            }
+            .to_string(),
+            (ModeFamily::HorizontalBending, true) => if symmetric {
+                "rigid-body longitudinal"
+            } else {
+                "rigid-body yaw"
+            }
+            .to_string(),
+            (ModeFamily::Axial, true) => "rigid-body lateral".to_string(),
+            (ModeFamily::Torsion, true) => "rigid-body rotation about the axle".to_string(),
+            (ModeFamily::VerticalBending, false) => format!("{sym_word} vertical bending"),
+            (ModeFamily::HorizontalBending, false) => {
+                format!("{sym_word} horizontal bending")
+            }
+            (ModeFamily::Axial, false) => {
+                if symmetric {
+                    "axial (wheels in phase)".to_string()
+                } else {
+                    "axial (wheels in antiphase)".to_string()
+                }
+            }
+            (ModeFamily::Torsion, false) => {
+                if symmetric {
+                    "torsion (wheels in phase)".to_string()
+                } else {
+                    "torsion (wheels in antiphase)".to_string()
+                }
+            }
+        };
+        let count = counts.entry(base.clone()).or_insert(0);
+        *count += 1;
+        let mixed = if sym.abs() < 0.8 {
+            " (mixed symmetry)"
+        } else {
+            ""
+        };
+        modes.push(WheelsetMode {
+            freq_hz: w / (2.0 * std::f64::consts::PI),
+            family: *fam,
+            symmetry_index: sym,
+            elastic_fraction: elastic,
+            order: *count,
+            description: format!("{} {base}{mixed}", ord(*count)),
+        });
+    }
+    Ok((all, modes))
 }
