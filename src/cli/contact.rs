@@ -405,7 +405,21 @@ pub fn run(args: ContactArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Per-solve timings (release build for the figures in the report).
+/// CPU time of this thread [s] from `/proc/thread-self/stat` (Linux; utime + stime in clock
+/// ticks of 1/100 s, the kernel's USER_HZ), so that figures stay meaningful on a shared,
+/// loaded machine. `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // Fields after the parenthesised command name: state is field 3, utime 14, stime 15.
+    let rest = &text[text.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let utime: f64 = f.get(11)?.parse().ok()?;
+    let stime: f64 = f.get(12)?.parse().ok()?;
+    Some((utime + stime) / 100.0)
+}
+
+/// Per-solve timings (release build for the figures in the report). Single thread; CPU time
+/// per solve is printed with the wall time beside it.
 pub fn bench() -> anyhow::Result<ExitCode> {
     let m = Material::STEEL;
     let h = HertzContact::from_a1_and_ratio(0.8, 0.5, 106.7e3, &m)?;
@@ -416,12 +430,20 @@ pub fn bench() -> anyhow::Result<ExitCode> {
     };
     let mu = Friction::Constant(0.33);
     let time = |label: &str, reps: usize, mut f: Box<dyn FnMut() -> anyhow::Result<()> + '_>| {
-        let t0 = Instant::now();
+        let (t0, c0) = (Instant::now(), cpu_seconds());
         for _ in 0..reps {
             f()?;
         }
-        let per = t0.elapsed().as_secs_f64() / reps as f64;
-        println!("{label:<48} {:>10.3} ms per solve ({reps} runs)", per * 1e3);
+        let wall = t0.elapsed().as_secs_f64() / reps as f64;
+        let cpu = cpu_seconds()
+            .zip(c0)
+            .map(|(c1, c0)| (c1 - c0) / reps as f64);
+        let per = cpu.unwrap_or(wall);
+        println!(
+            "{label:<48} {:>10.3} ms CPU per solve (wall {:.3} ms, {reps} runs)",
+            per * 1e3,
+            wall * 1e3
+        );
         anyhow::Ok(per)
     };
     println!(
@@ -434,7 +456,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
     };
     time(
         "FASTSIM 40x40",
-        200,
+        2000,
         Box::new(|| {
             fastsim::solve(&h, &m, &c, &mu, 10.0, &opts)?;
             Ok(())
@@ -462,7 +484,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         let mut p = vec![0.0; grid.len()];
         time(
             &format!("non-Hertzian normal {n}x{n} (cold start)"),
-            20,
+            if n <= 32 { 200 } else { 40 },
             Box::new(|| {
                 normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, false)?;
                 Ok(())
@@ -470,7 +492,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         )?;
         time(
             &format!("non-Hertzian normal {n}x{n} (warm start)"),
-            20,
+            if n <= 32 { 200 } else { 40 },
             Box::new(|| {
                 normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, true)?;
                 Ok(())
@@ -490,7 +512,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         for _ in 0..2 * n {
             tang.step_into(&p, &c, &mu, 10.0, grid.dx_m, &mut state, &mut sol)?;
         }
-        let steps = 200;
+        let steps = if n <= 32 { 1000 } else { 200 };
         let mut k = 0usize;
         let per = time(
             &format!("transient step {n}x{n} (sinusoidal creepage)"),
