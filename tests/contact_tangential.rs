@@ -71,10 +71,16 @@ fn tractcurv() -> (HertzContact, Grid, Vec<f64>, TangentialSolver) {
 
 /// Kalker linear limit, published-tables.md §2.3(b): tractcurv case 1 at ξ = 1e-5, µ = 0.33:
 /// CONTACT half-space Fx = −247.0 N; Kalker's linear theory −243.4 N. Tolerance: 1 % of
-/// CONTACT (same discretisation), and within the 243–247 N band ± 1 %.
+/// CONTACT (same discretisation), and within the 243–247 N band ± 1 %. Full stick is the
+/// slowest case for rolling from rest: the default 3 passes give −241.3 N, so 8 are used.
 #[test]
 fn kalker_linear_limit_tractcurv() {
-    let (_, _, p, mut ts) = tractcurv();
+    let (_, _, p, ts) = tractcurv();
+    let opts = TangentialOptions {
+        steady_passes: 8,
+        ..Default::default()
+    };
+    let mut ts = ts.with_options(opts).expect("options");
     let sol = ts
         .steady(&p, &long(1e-5), &Friction::Constant(0.33), 10.0)
         .expect("steady");
