@@ -33,8 +33,11 @@
 //!   converged neighbour when a case fails. Iterations are capped at
 //!   [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual and
 //!   the equation it is in — never a silent answer.
-//! - Known limits: the soft bogie (primary kx × ≤ 0.2) and R ≥ 275 m with the default sweep
-//!   speeds do not converge yet (trailing/leading roll-moment residual); plain damped Newton
+//! - Known limits (measured by `tests/curving_matrix.rs`, 9 default radii 100…300 m at
+//!   30…50 km/h × µ {0.6, 0.3} × kx scale {1, 0.01}, via [`sweep`]): 16/18 nominal cases
+//!   converge (R = 300 m fails at both µ: 4.9 kN leading lateral force / 1.4 kN·m trailing roll
+//!   moment), the soft bogie only at R ≥ 225 m with µ 0.6 (4/18; residuals in the trailing
+//!   roll moment / vertical force); the 10.5 kN·m traction case converges. Plain damped Newton
 //!   stalls in the saturated-creep / contact-switching region, which is why the solver is
 //!   built this way. The friction between crown and gauge face is blended over ±0.15 rad of
 //!   contact angle, since a jump there made the equilibrium discontinuous.
