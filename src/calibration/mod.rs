@@ -26,6 +26,7 @@
 
 pub mod campaign;
 pub mod data_only;
+pub mod engine_sim;
 pub mod fit;
 pub mod generate;
 pub mod pipeline;

@@ -1,0 +1,471 @@
+//! The real-engine simulator of the calibration (CALIBRATION.md §6.5, end-to-end case): runs
+//! `engine::growth::run` for a campaign's scenario with chosen effect parameters and reads the
+//! 1/3-octave low-rail levels at the campaign days; generates a synthetic campaign from it
+//! (hidden effect + seeded noise) and refits a short-listed effect's parameter on it, giving
+//! the before/after gap.
+//!
+//! Owns: [`EngineSimulator`] (with its run cache), [`engine_campaign`], [`refit_on_engine`].
+//! Must not: do IO, read clocks or the environment, or use a global RNG (noise comes from a
+//! ChaCha8 stream seeded by the caller). The surrogate keeps doing screening and statistics;
+//! this module only produces numbers that the report labels "engine".
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+use serde_json::{Value, json};
+
+use super::campaign::Campaign;
+use super::fit::Normals;
+use super::pipeline::CalibrationError;
+use crate::engine::effects;
+use crate::engine::growth::{self, IterationRecord, Rail};
+use crate::engine::observer::{Control, Observer};
+use crate::engine::scenario::{self, ScenarioRequest, merge_patch};
+use crate::engine::spectrum::{self, SpectrumPlan};
+
+/// One effect switched on in an engine run: registry name, parameter name, value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EngineEffect {
+    pub effect: String,
+    pub param: String,
+    pub value: f64,
+}
+
+/// Relative tolerance when matching a campaign band centre to an engine 1/3-octave centre:
+/// neighbouring 1/3-octave centres differ by 26 %, nominal vs exact centres by < 3 %.
+const BAND_MATCH_REL: f64 = 0.06;
+
+/// Cap of wear steps per engine run (never a hang): a year at the 5 % step bound and the
+/// 50 000-passage step cap needs ≈ 60 steps; 500 is the scenario maximum.
+const MAX_ENGINE_STEPS: u32 = 500;
+
+fn eng_err(field: &str, message: String) -> CalibrationError {
+    CalibrationError::Scenario {
+        field: field.into(),
+        message,
+        allowed: "a scenario the growth engine accepts".into(),
+    }
+}
+
+struct LowRailLevels {
+    days_levels: Vec<(f64, Vec<f64>)>,
+}
+
+impl Observer for LowRailLevels {
+    fn on_iteration(&mut self, it: &IterationRecord) -> Control {
+        if let Some(r) = it.rails.iter().find(|r| r.rail == Rail::Low) {
+            self.days_levels
+                .push((it.days, r.roughness_level_db.clone()));
+        }
+        Control::Continue
+    }
+}
+
+/// Runs the growth engine for one campaign (days, bands, scenario) and caches the results
+/// per effect setting (the engine is deterministic, so a cached result is the run's result).
+#[derive(Debug, Clone)]
+pub struct EngineSimulator {
+    request: Value,
+    days: Vec<f64>,
+    /// Engine band index of each campaign band.
+    band_map: Vec<usize>,
+    cache: BTreeMap<Vec<(String, String, u64)>, Vec<Vec<f64>>>,
+    /// Engine runs actually executed (cache misses).
+    pub engine_runs: usize,
+    /// Wear steps executed over all runs.
+    pub engine_steps: usize,
+}
+
+impl EngineSimulator {
+    /// `scenario` is a campaign's scenario object in `ScenarioRequest` form (`preset`,
+    /// `overrides`, `outputs`); `days` ascending ≥ 0; bands must be 1/3-octave centres the
+    /// engine reports (250 mm … 3.15 mm).
+    pub fn new(
+        scenario: &Value,
+        days: &[f64],
+        band_centres_m: &[f64],
+    ) -> Result<EngineSimulator, CalibrationError> {
+        let engine_bands = spectrum::third_octave_centres_m();
+        let mut band_map = Vec::with_capacity(band_centres_m.len());
+        for (i, &c) in band_centres_m.iter().enumerate() {
+            let j = engine_bands
+                .iter()
+                .enumerate()
+                .map(|(j, &e)| (j, ((e - c) / c).abs()))
+                .filter(|(_, d)| *d <= BAND_MATCH_REL)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(j, _)| j)
+                .ok_or_else(|| CalibrationError::Scenario {
+                    field: format!("band_centres_m[{i}]"),
+                    message: format!("{c} m is not a 1/3-octave centre the engine reports"),
+                    allowed: "1/3-octave centres 0.25 m … 3.15 mm".into(),
+                })?;
+            band_map.push(j);
+        }
+        if days.is_empty() || days.iter().any(|d| !d.is_finite() || *d < 0.0) {
+            return Err(eng_err("days", format!("{days:?} are not days ≥ 0")));
+        }
+        let sim = EngineSimulator {
+            request: scenario.clone(),
+            days: days.to_vec(),
+            band_map,
+            cache: BTreeMap::new(),
+            engine_runs: 0,
+            engine_steps: 0,
+        };
+        // Validate the scenario once up front (fails early with the engine's field errors).
+        sim.resolve(&[])?;
+        Ok(sim)
+    }
+
+    fn resolve(&self, fx: &[EngineEffect]) -> Result<scenario::Scenario, CalibrationError> {
+        let mut req = self.request.clone();
+        if !req.is_object() {
+            return Err(eng_err("scenario", "must be a JSON object".into()));
+        }
+        let last_day = self.days.iter().copied().fold(0.0, f64::max).max(0.01);
+        let mut effects_patch = serde_json::Map::new();
+        for e in fx {
+            effects_patch.insert(
+                e.effect.clone(),
+                json!({ "enabled": true, e.param.clone(): e.value }),
+            );
+        }
+        let patch = json!({ "overrides": {
+            "iterations": { "days": last_day },
+            "max_wear_steps": MAX_ENGINE_STEPS,
+            "effects": Value::Object(effects_patch),
+        }});
+        merge_patch(&mut req, &patch);
+        let request: ScenarioRequest = serde_json::from_value(req)
+            .map_err(|e| eng_err("scenario", format!("not a scenario request: {e}")))?;
+        scenario::resolve(&request).map_err(|e| eng_err("scenario", e.to_string()))
+    }
+
+    /// Low-rail levels `out[k][b]` [dB re 1 µm] at the campaign days and bands, with the
+    /// given effects on (everything else as the scenario says). Linear interpolation in days
+    /// between iterations (day 0 is the initial roughness).
+    pub fn levels(&mut self, fx: &[EngineEffect]) -> Result<Vec<Vec<f64>>, CalibrationError> {
+        let key: Vec<_> = fx
+            .iter()
+            .map(|e| (e.effect.clone(), e.param.clone(), e.value.to_bits()))
+            .collect();
+        if let Some(v) = self.cache.get(&key) {
+            return Ok(v.clone());
+        }
+        for e in fx {
+            if !e.value.is_finite() {
+                return Err(eng_err(
+                    &format!("effects.{}.{}", e.effect, e.param),
+                    "NaN".into(),
+                ));
+            }
+        }
+        let sc = self.resolve(fx)?;
+        if !sc.rails().contains(&Rail::Low) {
+            return Err(eng_err(
+                "evaluate.rails",
+                "the low rail must be evaluated".into(),
+            ));
+        }
+        let init = growth::initial_state(&sc).map_err(|e| eng_err("scenario", e.to_string()))?;
+        let (_, z0) = init
+            .rails
+            .iter()
+            .find(|(r, _)| *r == Rail::Low)
+            .ok_or_else(|| eng_err("evaluate.rails", "no low rail".into()))?;
+        let plan = SpectrumPlan::new(z0.len(), init.dx_m);
+        let mut obs = LowRailLevels {
+            days_levels: vec![(0.0, plan.band_levels_db(z0))],
+        };
+        let outcome = growth::run(&sc, None, &mut obs)
+            .map_err(|e| eng_err("scenario", format!("engine run failed: {e}")))?;
+        self.engine_runs += 1;
+        self.engine_steps += outcome.iterations as usize;
+        let series = &obs.days_levels;
+        let last_day = series.last().map(|s| s.0).unwrap_or(0.0);
+        let mut out = Vec::with_capacity(self.days.len());
+        for &d in &self.days {
+            if d > last_day * (1.0 + 1e-9) + 1e-9 {
+                return Err(CalibrationError::Scenario {
+                    field: "max_wear_steps".into(),
+                    message: format!(
+                        "the engine reached day {last_day:.1} only (campaign day {d}) within \
+                         {MAX_ENGINE_STEPS} wear steps"
+                    ),
+                    allowed: "a step bound that covers the campaign".into(),
+                });
+            }
+            let i = series.partition_point(|s| s.0 < d).min(series.len() - 1);
+            let row: Vec<f64> = if i == 0 || series[i].0 <= d {
+                self.band_map.iter().map(|&j| series[i].1[j]).collect()
+            } else {
+                let (d0, l0) = &series[i - 1];
+                let (d1, l1) = &series[i];
+                let w = (d - d0) / (d1 - d0);
+                self.band_map
+                    .iter()
+                    .map(|&j| l0[j] + w * (l1[j] - l0[j]))
+                    .collect()
+            };
+            out.push(row);
+        }
+        self.cache.insert(key, out.clone());
+        Ok(out)
+    }
+}
+
+/// A synthetic campaign from the real engine: `hidden` effects on, Gaussian noise of
+/// `noise_db` per cell (independent, seeded ChaCha8), uncertainty `noise_db` on every cell.
+/// The hidden truth is stored in `truth` (ignored by the calibration).
+pub fn engine_campaign(
+    name: &str,
+    scenario: &Value,
+    passages_per_day: f64,
+    days: &[f64],
+    band_centres_m: &[f64],
+    hidden: &[EngineEffect],
+    noise_db: f64,
+    seed: u64,
+) -> Result<Campaign, CalibrationError> {
+    if !(noise_db.is_finite() && noise_db > 0.0 && noise_db <= 10.0) {
+        return Err(CalibrationError::InvalidOption {
+            field: "noise_db".into(),
+            message: format!("{noise_db} is out of range"),
+            allowed: "(0, 10] dB".into(),
+        });
+    }
+    let mut scen = scenario.clone();
+    merge_patch(
+        &mut scen,
+        &json!({ "overrides": { "passages_per_day": passages_per_day } }),
+    );
+    let mut sim = EngineSimulator::new(&scen, days, band_centres_m)?;
+    let clean = sim.levels(hidden)?;
+    let mut rng = Normals::new(seed);
+    let levels: Vec<Vec<Option<f64>>> = clean
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|l| Some(l + noise_db * rng.normal()))
+                .collect()
+        })
+        .collect();
+    Ok(Campaign {
+        name: name.into(),
+        scenario: Some(scen),
+        passages_per_day: Some(passages_per_day),
+        band_centres_m: band_centres_m.to_vec(),
+        days: days.to_vec(),
+        uncertainty_db: vec![vec![noise_db; band_centres_m.len()]; days.len()],
+        levels_db: levels,
+        truth: Some(json!({
+            "simulator": "engine::growth::run",
+            "hidden": hidden,
+            "noise_db": noise_db,
+            "seed": seed,
+            "clean_levels_db": clean,
+        })),
+    })
+}
+
+/// The before/after gap of an engine refit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EngineRefit {
+    /// Always "engine::growth::run" (the audit says which simulator produced these numbers).
+    pub simulator: String,
+    pub effect: String,
+    pub param: String,
+    /// Refitted value, and the search interval.
+    pub value: f64,
+    pub search_range: [f64; 2],
+    /// RMS of (measured − engine) per campaign band [dB] without / with the effect.
+    pub rms_before_db: Vec<f64>,
+    pub rms_after_db: Vec<f64>,
+    /// Over all observed cells.
+    pub rms_total_before_db: f64,
+    pub rms_total_after_db: f64,
+    /// χ²/n (cells weighted by their uncertainty) without / with.
+    pub chi2_red_before: f64,
+    pub chi2_red_after: f64,
+    pub engine_runs: usize,
+    pub engine_steps: usize,
+}
+
+fn gaps(c: &Campaign, pred: &[Vec<f64>]) -> (Vec<f64>, f64, f64) {
+    let nb = c.band_centres_m.len();
+    let mut ss = vec![0.0; nb];
+    let mut n = vec![0usize; nb];
+    let mut chi2 = 0.0;
+    for (k, row) in c.levels_db.iter().enumerate() {
+        for (b, v) in row.iter().enumerate() {
+            if let Some(m) = v {
+                let r = m - pred[k][b];
+                ss[b] += r * r;
+                n[b] += 1;
+                chi2 += (r / c.uncertainty_db[k][b]).powi(2);
+            }
+        }
+    }
+    let per: Vec<f64> = ss
+        .iter()
+        .zip(&n)
+        .map(|(s, &m)| {
+            if m > 0 {
+                (s / m as f64).sqrt()
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let total_n: usize = n.iter().sum();
+    let tot = (ss.iter().sum::<f64>() / total_n.max(1) as f64).sqrt();
+    (per, tot, chi2 / total_n.max(1) as f64)
+}
+
+/// Refit the first registry parameter of `effect` on the real engine by minimising χ² over
+/// its registry range (golden-section search in log space when the range spans more than a
+/// decade, linear otherwise; `evals` engine runs at most, 6..=60). Base parameters stay as the
+/// scenario says (the engine has no cheap base recalibration; the surrogate does that).
+pub fn refit_on_engine(
+    c: &Campaign,
+    effect: &str,
+    evals: usize,
+) -> Result<EngineRefit, CalibrationError> {
+    let scen = c
+        .scenario
+        .as_ref()
+        .ok_or_else(|| eng_err("scenario", "an engine refit needs a scenario".into()))?;
+    let info = effects::info(effect).ok_or_else(|| CalibrationError::InvalidOption {
+        field: "effect".into(),
+        message: format!("`{effect}` is not in the engine's effects registry"),
+        allowed: effects::registry()
+            .iter()
+            .map(|e| e.name)
+            .collect::<Vec<_>>()
+            .join(", "),
+    })?;
+    let p = info
+        .params
+        .first()
+        .ok_or_else(|| CalibrationError::InvalidOption {
+            field: "effect".into(),
+            message: format!("`{effect}` has no parameter to fit"),
+            allowed: "an effect with a parameter".into(),
+        })?;
+    if !(6..=60).contains(&evals) {
+        return Err(CalibrationError::InvalidOption {
+            field: "evals".into(),
+            message: format!("{evals} is out of range"),
+            allowed: "6..=60".into(),
+        });
+    }
+    let mut scen = scen.clone();
+    if let Some(ppd) = c.passages_per_day {
+        merge_patch(
+            &mut scen,
+            &json!({ "overrides": { "passages_per_day": ppd } }),
+        );
+    }
+    let mut sim = EngineSimulator::new(&scen, &c.days, &c.band_centres_m)?;
+    let before = sim.levels(&[])?;
+    let log = p.min > 0.0 && p.max / p.min > 10.0;
+    let (lo, hi) = if log {
+        (p.min.ln(), p.max.ln())
+    } else {
+        (p.min, p.max)
+    };
+    let to_value = |u: f64| (if log { u.exp() } else { u }).clamp(p.min, p.max);
+    let eval = |sim: &mut EngineSimulator, u: f64| -> Result<f64, CalibrationError> {
+        let fx = [EngineEffect {
+            effect: effect.into(),
+            param: p.name.into(),
+            value: to_value(u),
+        }];
+        let pred = sim.levels(&fx)?;
+        Ok(gaps(c, &pred).2)
+    };
+    // Coarse grid first (the χ² of a saturation can be flat at one end), then golden section
+    // around the best grid point.
+    let grid = 5usize;
+    let mut best = (f64::INFINITY, lo);
+    for i in 0..grid {
+        let u = lo + (hi - lo) * i as f64 / (grid - 1) as f64;
+        let f = eval(&mut sim, u)?;
+        if f < best.0 {
+            best = (f, u);
+        }
+    }
+    let step = (hi - lo) / (grid - 1) as f64;
+    let (mut a, mut b) = ((best.1 - step).max(lo), (best.1 + step).min(hi));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = b - g * (b - a);
+    let mut x2 = a + g * (b - a);
+    let mut f1 = eval(&mut sim, x1)?;
+    let mut f2 = eval(&mut sim, x2)?;
+    for _ in 0..evals.saturating_sub(grid + 2) {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = eval(&mut sim, x1)?;
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = eval(&mut sim, x2)?;
+        }
+    }
+    for (f, u) in [(f1, x1), (f2, x2)] {
+        if f < best.0 {
+            best = (f, u);
+        }
+    }
+    let value = to_value(best.1);
+    let after = sim.levels(&[EngineEffect {
+        effect: effect.into(),
+        param: p.name.into(),
+        value,
+    }])?;
+    let (rb, tb, cb) = gaps(c, &before);
+    let (ra, ta, ca) = gaps(c, &after);
+    Ok(EngineRefit {
+        simulator: "engine::growth::run".into(),
+        effect: effect.into(),
+        param: p.name.into(),
+        value,
+        search_range: [p.min, p.max],
+        rms_before_db: rb,
+        rms_after_db: ra,
+        rms_total_before_db: tb,
+        rms_total_after_db: ta,
+        chi2_red_before: cb,
+        chi2_red_after: ca,
+        engine_runs: sim.engine_runs,
+        engine_steps: sim.engine_steps,
+    })
+}
+
+/// Engine screening of a short list: refit each named effect's first parameter on the engine
+/// ([`refit_on_engine`], `evals` runs each) and order by the remaining χ²/n, best first.
+/// Effects the engine registry does not have, or without a parameter, are returned in
+/// `skipped` with the reason.
+pub fn engine_screen(
+    c: &Campaign,
+    candidates: &[&str],
+    evals: usize,
+) -> Result<(Vec<EngineRefit>, Vec<String>), CalibrationError> {
+    let mut out = Vec::new();
+    let mut skipped = Vec::new();
+    for &e in candidates {
+        match effects::info(e) {
+            Some(i) if !i.params.is_empty() => out.push(refit_on_engine(c, e, evals)?),
+            Some(_) => skipped.push(format!("{e}: no parameter in the engine registry")),
+            None => skipped.push(format!("{e}: not in the engine registry")),
+        }
+    }
+    out.sort_by(|a, b| a.chi2_red_after.total_cmp(&b.chi2_red_after));
+    Ok((out, skipped))
+}
