@@ -3,10 +3,10 @@
 //! `engine::growth::run` on the `ci-small` preset with `plastic_flow` hidden and 1.5 dB seeded
 //! noise; the surrogate pipeline screens it, and the short-listed effect is refitted on the
 //! engine, giving the before/after gap.
-use corrugation::calibration::engine_sim::{
-    EngineEffect, engine_campaign, engine_screen, refit_on_engine,
+use corrugation::calibration::engine_sim::{EngineEffect, engine_campaign, refit_on_engine};
+use corrugation::calibration::{
+    CalibrationOptions, EngineCheck, calibrate, generate::default_bands,
 };
-use corrugation::calibration::{CalibrationOptions, calibrate, generate::default_bands};
 use serde_json::json;
 
 fn campaign() -> corrugation::calibration::Campaign {
@@ -68,36 +68,35 @@ fn engine_refit_of_plastic_flow_closes_the_gap() {
     );
 }
 
+/// The surrogate pipeline's verdict on the engine campaign, then the engine screening of the
+/// whole library (`EngineCheck::Library`). Reference: the campaign's hidden truth
+/// (plastic_flow); the engine refit of the right effect must leave ≈ the 1.5 dB noise.
+///
+/// Measured (ci-small, seed 11): the surrogate says UNEXPLAINED — its plastic-flow signature
+/// (logistic cap on growing bands) is not what the engine's crest flattening does (it feeds
+/// harmonics into bands that otherwise decay by tens of dB), so plastic_flow is not
+/// identifiable in the surrogate screening. The engine screening names it. The surrogate
+/// verdict is printed, not asserted.
 #[test]
-fn surrogate_verdict_on_engine_campaign() {
+fn engine_screening_names_plastic_flow_and_closes_the_gap() {
     let c = campaign();
     let opts = CalibrationOptions {
         bootstrap_replicates: 199,
         stability_resamples: 40,
+        engine: EngineCheck::Library { evals: 10 },
         ..Default::default()
     };
     let rep = calibrate(&c, &opts, &mut |_| true).expect("calibrate");
-    println!("verdict {}: {}", rep.verdict.label(), rep.summary);
-    println!("named {:?}", rep.verdict.named_effects());
-    for s in &rep.screening {
-        println!("{s:?}");
-    }
+    println!("surrogate verdict {}: {}", rep.verdict.label(), rep.summary);
     for g in &rep.gap_table {
-        println!("{} chi2 {:.2} rms {:.2}", g.model, g.chi2_red, g.rms_db_all);
-    }
-}
-
-#[test]
-fn engine_screening_of_the_library_picks_plastic_flow() {
-    let c = campaign();
-    let names: Vec<&str> = corrugation::calibration::EffectId::ALL
-        .iter()
-        .map(|e| e.name())
-        .collect();
-    let (rows, skipped) = engine_screen(&c, &names, 10).expect("engine screen");
-    for r in &rows {
         println!(
-            "{:24} {:28} = {:10.3e}: chi2/n {:8.2} -> {:8.2}, RMS {:6.2} -> {:6.2} dB",
+            "surrogate gap: {} chi2/n {:.2} RMS {:.2} dB",
+            g.model, g.chi2_red, g.rms_db_all
+        );
+    }
+    for r in &rep.engine_refits {
+        println!(
+            "engine refit {:24} {:24} = {:10.3e}: chi2/n {:8.2} -> {:8.2}, RMS {:6.2} -> {:6.2} dB",
             r.effect,
             r.param,
             r.value,
@@ -107,10 +106,22 @@ fn engine_screening_of_the_library_picks_plastic_flow() {
             r.rms_total_after_db
         );
     }
-    println!("skipped {skipped:?}");
-    // Truth: plastic_flow hidden; the best engine refit must be it (no tolerance: a name).
+    println!("not refitted: {:?}", rep.engine_skipped);
+    println!("audit simulator: {}", rep.audit.simulator);
+    let best = rep.engine_refits.first().expect("engine refits");
     assert_eq!(
-        rows[0].effect, "plastic_flow",
-        "best engine refit should be the hidden effect"
+        best.effect, "plastic_flow",
+        "engine screening should name the hidden effect"
+    );
+    // Tolerance 2.0 dB total RMS: noise 1.5 dB plus the 10-run search resolution.
+    assert!(
+        best.rms_total_after_db < 2.0 && best.rms_total_after_db < 0.5 * best.rms_total_before_db,
+        "gap must shrink to ≈ noise: {:.2} -> {:.2} dB (tol 2.0)",
+        best.rms_total_before_db,
+        best.rms_total_after_db
+    );
+    assert!(
+        rep.audit.simulator.contains("engine::growth::run"),
+        "audit must name the engine"
     );
 }

@@ -451,7 +451,8 @@ pub fn refit_on_engine(
 /// Engine screening of a short list: refit each named effect's first parameter on the engine
 /// ([`refit_on_engine`], `evals` runs each) and order by the remaining χ²/n, best first.
 /// Effects the engine registry does not have, or without a parameter, are returned in
-/// `skipped` with the reason.
+/// `skipped` with the reason, as are effects whose engine runs fail (e.g. do not reach the last
+/// campaign day within the step cap).
 pub fn engine_screen(
     c: &Campaign,
     candidates: &[&str],
@@ -461,7 +462,10 @@ pub fn engine_screen(
     let mut skipped = Vec::new();
     for &e in candidates {
         match effects::info(e) {
-            Some(i) if !i.params.is_empty() => out.push(refit_on_engine(c, e, evals)?),
+            Some(i) if !i.params.is_empty() => match refit_on_engine(c, e, evals) {
+                Ok(r) => out.push(r),
+                Err(err) => skipped.push(format!("{e}: {err}")),
+            },
             Some(_) => skipped.push(format!("{e}: no parameter in the engine registry")),
             None => skipped.push(format!("{e}: not in the engine registry")),
         }

@@ -35,6 +35,6 @@ pub mod selftest;
 pub mod surrogate;
 
 pub use campaign::{Campaign, CampaignError, MeasuredSeriesSet};
-pub use pipeline::{CalibrationError, CalibrationOptions, calibrate};
+pub use pipeline::{CalibrationError, CalibrationOptions, EngineCheck, calibrate};
 pub use report::{CalibrationReport, Verdict};
 pub use surrogate::EffectId;

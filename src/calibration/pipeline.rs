@@ -97,6 +97,22 @@ pub struct CalibrationOptions {
     pub spot_checks: usize,
     /// Numerical gate threshold on max |ΔL|/σ_tot. Default 0.5 (§5.5).
     pub numerical_gate_threshold: f64,
+    /// Real-engine refits after the surrogate verdict (CALIBRATION.md §6.5). Default off: an
+    /// engine run per χ² evaluation is seconds to minutes at full size.
+    pub engine: EngineCheck,
+}
+
+/// Which effects are refitted on the real engine (`engine::growth::run`) after the surrogate
+/// pipeline, and with how many engine runs each (6..=60).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+#[serde(rename_all = "snake_case", tag = "mode")]
+pub enum EngineCheck {
+    #[default]
+    Off,
+    /// The named effects, else the surrogate short list (top `shortlist` screening scores).
+    Shortlist { evals: usize },
+    /// Every library effect the engine registry has (engine screening).
+    Library { evals: usize },
 }
 
 impl Default for CalibrationOptions {
@@ -120,6 +136,7 @@ impl Default for CalibrationOptions {
             min_inclusion: 0.8,
             spot_checks: 2,
             numerical_gate_threshold: 0.5,
+            engine: EngineCheck::Off,
         }
     }
 }
@@ -191,6 +208,9 @@ impl CalibrationOptions {
             10.0,
             "[0.01, 10]",
         )?;
+        if let EngineCheck::Shortlist { evals } | EngineCheck::Library { evals } = self.engine {
+            r("engine.evals", evals as f64, 6.0, 60.0, "6..=60")?;
+        }
         r(
             "numerics.max_block_fraction",
             self.numerics.max_block_fraction,
@@ -977,7 +997,7 @@ fn audit(
 ) -> Audit {
     Audit {
         engine_version: crate::engine::ENGINE_VERSION.into(),
-        simulator: "calibration::surrogate (spectral growth surrogate v1; real-engine refits not yet wired)".into(),
+        simulator: SURROGATE_NAME.into(),
         campaign_sha256: campaign_hash(c),
         seed: opts.seed,
         bootstrap_replicates: opts.bootstrap_replicates,
@@ -1048,6 +1068,8 @@ pub fn calibrate(
             warnings: vec![],
             data_only: Some(d),
             figures: None,
+            engine_refits: vec![],
+            engine_skipped: vec![],
             audit: audit(campaign, opts, gate, 0, 0, vec![]),
         });
     };
@@ -1782,7 +1804,15 @@ pub fn calibrate(
         holdout_baseline_db: hold_base_pred,
         holdout_final_db: current_hold.as_ref().map(|h| h.pred_last.clone()),
     };
-    let aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, spot);
+    let mut aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, spot);
+    let (engine_refits, engine_skipped) = engine_check(campaign, opts, &verdict, &screening)?;
+    if !engine_refits.is_empty() {
+        aud.simulator = format!(
+            "screening, statistics, verdict: {}; engine_refits: engine::growth::run ({} runs)",
+            SURROGATE_NAME,
+            engine_refits.iter().map(|r| r.engine_runs).sum::<usize>()
+        );
+    }
     check(progress, 1.0)?;
     let _ = pack;
     Ok(CalibrationReport {
@@ -1802,8 +1832,46 @@ pub fn calibrate(
         warnings,
         data_only: None,
         figures: Some(figures),
+        engine_refits,
+        engine_skipped,
         audit: aud,
     })
+}
+
+const SURROGATE_NAME: &str = "calibration::surrogate (spectral growth surrogate v1)";
+
+fn engine_check(
+    campaign: &Campaign,
+    opts: &CalibrationOptions,
+    verdict: &Verdict,
+    screening: &[ScreeningRow],
+) -> Result<(Vec<super::engine_sim::EngineRefit>, Vec<String>), CalibrationError> {
+    let (candidates, evals): (Vec<String>, usize) = match opts.engine {
+        EngineCheck::Off => return Ok((vec![], vec![])),
+        EngineCheck::Library { evals } => (
+            opts.library.iter().map(|e| e.name().to_string()).collect(),
+            evals,
+        ),
+        EngineCheck::Shortlist { evals } => {
+            let named = verdict.named_effects();
+            if !named.is_empty() {
+                (named, evals)
+            } else {
+                let mut rows: Vec<&ScreeningRow> =
+                    screening.iter().filter(|r| r.step == 1).collect();
+                rows.sort_by(|a, b| b.score.total_cmp(&a.score));
+                (
+                    rows.iter()
+                        .take(opts.shortlist)
+                        .map(|r| r.effect.clone())
+                        .collect(),
+                    evals,
+                )
+            }
+        }
+    };
+    let names: Vec<&str> = candidates.iter().map(|s| s.as_str()).collect();
+    super::engine_sim::engine_screen(campaign, &names, evals)
 }
 
 #[cfg(test)]

@@ -270,6 +270,11 @@ pub struct CalibrationReport {
     pub warnings: Vec<String>,
     pub data_only: Option<DataOnlyReport>,
     pub figures: Option<FigureData>,
+    /// Real-engine refits (`engine::growth::run`, CALIBRATION.md §6.5), best χ² first; empty
+    /// unless `CalibrationOptions::engine` asks for them.
+    pub engine_refits: Vec<super::engine_sim::EngineRefit>,
+    /// Candidates the engine could not refit, with the reason.
+    pub engine_skipped: Vec<String>,
     pub audit: Audit,
 }
 
@@ -515,6 +520,26 @@ impl CalibrationReport {
         }
         if let Some(w) = a.wall_time_s {
             s += &format!("- wall time {w:.2} s\n");
+        }
+        if !self.engine_refits.is_empty() {
+            s += "\n## Real-engine refits (engine::growth::run)\n\n";
+            s += "| effect | parameter | value | χ²/n before | χ²/n after | RMS before dB | RMS after dB | runs |\n|---|---|---|---|---|---|---|---|\n";
+            for r in &self.engine_refits {
+                s += &format!(
+                    "| {} | {} | {:.3e} | {} | {} | {} | {} | {} |\n",
+                    r.effect,
+                    r.param,
+                    r.value,
+                    f(r.chi2_red_before, 2),
+                    f(r.chi2_red_after, 2),
+                    f(r.rms_total_before_db, 2),
+                    f(r.rms_total_after_db, 2),
+                    r.engine_runs
+                );
+            }
+            for k in &self.engine_skipped {
+                s += &format!("- not refitted: {k}\n");
+            }
         }
         s
     }

@@ -7,14 +7,20 @@
 //! - `calibrate --generate [SPEC.json] [--hide EFFECT[:MDE]]... [--seed N] [--noise-db S]
 //!   [--out FILE]`: a synthetic campaign with hidden effects.
 //! - `calibrate --selftest [--seeds R]`: detection rate per effect, false-positive rate.
+//! - `calibrate --generate --engine-preset PRESET [--hide EFFECT:VALUE]... [--seed N]
+//!   [--noise-db S] [--out FILE]`: a Stockholm-like campaign (days 0…469) simulated by the real
+//!   growth engine with the hidden effects' first registry parameter at VALUE (SI).
+//! - `calibrate CAMPAIGN.json --engine shortlist:EVALS | library:EVALS`: after the surrogate
+//!   verdict, refit the named / short-listed / all library effects on the real engine.
 
 use std::{path::PathBuf, process::ExitCode, time::Instant};
 
 use anyhow::Context;
 
 use crate::calibration::{
-    CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, calibrate,
+    CalibrationOptions, Campaign, EffectId, EngineCheck, MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
+    engine_sim::{EngineEffect, engine_campaign},
     generate::{GenerateSpec, HiddenEffect, Strength, generate},
     selftest::{Scenario, run_scenario},
     surrogate::{BaseParams, Extras},
@@ -51,6 +57,12 @@ pub struct CalibrateArgs {
     /// Seeds of the null-control scenario for --selftest (FPR needs many).
     #[arg(long = "null-seeds", default_value_t = 200)]
     pub null_seeds: u64,
+    /// With --generate: simulate the campaign with the real growth engine on this preset.
+    #[arg(long = "engine-preset")]
+    pub engine_preset: Option<String>,
+    /// Real-engine refits after the verdict: `shortlist:EVALS` or `library:EVALS`.
+    #[arg(long)]
+    pub engine: Option<String>,
     /// For --selftest: strengths as `linear` MDE multiples (default) or `orthogonal` signal.
     #[arg(long, default_value = "linear")]
     pub strength: String,
@@ -74,6 +86,9 @@ fn write_report(
 pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
     if args.selftest {
         return selftest(&args);
+    }
+    if args.generate && args.engine_preset.is_some() {
+        return engine_generate(&args);
     }
     if args.generate {
         let mut spec = match &args.campaign {
@@ -150,6 +165,7 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
     let opts = CalibrationOptions {
         seed: args.seed,
         bootstrap_replicates: args.bootstrap,
+        engine: parse_engine(args.engine.as_deref())?,
         ..Default::default()
     };
     let mut last = 0.0;
@@ -176,6 +192,36 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
                 .map(|v| format!("{v:.2}"))
                 .unwrap_or_else(|| "-".into())
         );
+    }
+    if !report.engine_refits.is_empty() {
+        println!("\nreal-engine refits (engine::growth::run), best first:");
+        for r in &report.engine_refits {
+            println!(
+                "  {} {} = {:.3e}: chi2/n {:.2} -> {:.2}, RMS {:.2} -> {:.2} dB ({} runs)",
+                r.effect,
+                r.param,
+                r.value,
+                r.chi2_red_before,
+                r.chi2_red_after,
+                r.rms_total_before_db,
+                r.rms_total_after_db,
+                r.engine_runs
+            );
+        }
+        if let Some(r) = report.engine_refits.first() {
+            println!("  per band (mm: before -> after dB):");
+            for (b, lam) in campaign.band_centres_m.iter().enumerate() {
+                println!(
+                    "    {:6.1}: {:7.2} -> {:6.2}",
+                    lam * 1e3,
+                    r.rms_before_db[b],
+                    r.rms_after_db[b]
+                );
+            }
+        }
+        for k in &report.engine_skipped {
+            println!("  not refitted: {k}");
+        }
     }
     println!(
         "\nwall time {wall:.2} s (not stored in report.json, which is byte-identical per input and seed); report in {}",
@@ -285,5 +331,63 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             t0.elapsed().as_secs_f64()
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn parse_engine(v: Option<&str>) -> anyhow::Result<EngineCheck> {
+    let Some(v) = v else {
+        return Ok(EngineCheck::Off);
+    };
+    let (mode, evals) = v.split_once(':').unwrap_or((v, "12"));
+    let evals: usize = evals
+        .parse()
+        .with_context(|| format!("--engine {v}: EVALS must be an integer 6..=60"))?;
+    match mode {
+        "shortlist" => Ok(EngineCheck::Shortlist { evals }),
+        "library" => Ok(EngineCheck::Library { evals }),
+        "off" => Ok(EngineCheck::Off),
+        other => anyhow::bail!("--engine {other}: expected shortlist:EVALS, library:EVALS or off"),
+    }
+}
+
+fn engine_generate(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
+    let preset = args.engine_preset.clone().unwrap_or_default();
+    let mut hidden = Vec::new();
+    for h in &args.hide {
+        let (name, value) = h
+            .split_once(':')
+            .with_context(|| format!("--hide {h}: expected EFFECT:VALUE with --engine-preset"))?;
+        let info = crate::engine::effects::info(name)
+            .with_context(|| format!("`{name}` is not in the engine's effects registry"))?;
+        let p = info
+            .params
+            .first()
+            .with_context(|| format!("`{name}` has no parameter"))?;
+        hidden.push(EngineEffect {
+            effect: name.into(),
+            param: p.name.into(),
+            value: value.parse().with_context(|| format!("value `{value}`"))?,
+        });
+    }
+    let started = Instant::now();
+    let c = engine_campaign(
+        &format!("Stockholm-like campaign on the engine ({preset})"),
+        &serde_json::json!({ "preset": preset }),
+        3500.0,
+        &[0.0, 30.0, 60.0, 139.0, 300.0, 469.0],
+        &crate::calibration::generate::default_bands(),
+        &hidden,
+        args.noise_db,
+        args.seed,
+    )?;
+    let text = serde_json::to_string_pretty(&c.to_wire())?;
+    match &args.out {
+        Some(p) => std::fs::write(p, text)?,
+        None => println!("{text}"),
+    }
+    eprintln!(
+        "engine campaign in {:.2} s",
+        started.elapsed().as_secs_f64()
+    );
     Ok(ExitCode::SUCCESS)
 }
