@@ -74,6 +74,8 @@ pub struct EngineSimulator {
     pub engine_runs: usize,
     /// Wear steps executed over all runs.
     pub engine_steps: usize,
+    /// Runs that had to be repeated with a coarser change bound to cover the campaign.
+    pub coarsened_runs: usize,
 }
 
 impl EngineSimulator {
@@ -112,13 +114,25 @@ impl EngineSimulator {
             cache: BTreeMap::new(),
             engine_runs: 0,
             engine_steps: 0,
+            coarsened_runs: 0,
         };
         // Validate the scenario once up front (fails early with the engine's field errors).
-        sim.resolve(&[])?;
+        sim.resolve(&[], false)?;
         Ok(sim)
     }
 
-    fn resolve(&self, fx: &[EngineEffect]) -> Result<scenario::Scenario, CalibrationError> {
+    fn max_change_fraction(&self, req: &Value) -> Result<f64, CalibrationError> {
+        let request: ScenarioRequest = serde_json::from_value(req.clone())
+            .map_err(|e| eng_err("scenario", format!("not a scenario request: {e}")))?;
+        let sc = scenario::resolve(&request).map_err(|e| eng_err("scenario", e.to_string()))?;
+        Ok(sc.spec().iterations.max_change_fraction)
+    }
+
+    fn resolve(
+        &self,
+        fx: &[EngineEffect],
+        coarsen: bool,
+    ) -> Result<scenario::Scenario, CalibrationError> {
         let mut req = self.request.clone();
         if !req.is_object() {
             return Err(eng_err("scenario", "must be a JSON object".into()));
@@ -137,6 +151,13 @@ impl EngineSimulator {
             "effects": Value::Object(effects_patch),
         }});
         merge_patch(&mut req, &patch);
+        if coarsen {
+            let f = self.max_change_fraction(&req)?;
+            merge_patch(
+                &mut req,
+                &json!({ "overrides": { "iterations": { "max_change_fraction": (4.0 * f).min(0.2) } } }),
+            );
+        }
         let request: ScenarioRequest = serde_json::from_value(req)
             .map_err(|e| eng_err("scenario", format!("not a scenario request: {e}")))?;
         scenario::resolve(&request).map_err(|e| eng_err("scenario", e.to_string()))
@@ -161,7 +182,42 @@ impl EngineSimulator {
                 ));
             }
         }
-        let sc = self.resolve(fx)?;
+        match self.run_once(fx, false)? {
+            Some(out) => {
+                self.cache.insert(key, out.clone());
+                Ok(out)
+            }
+            None => {
+                // The step bound did not reach the last campaign day within the step cap:
+                // retry once with a 4× coarser change bound (≤ 0.2; the `-year` preset uses
+                // 0.1), counted in `coarsened_runs` so the report can say so.
+                self.coarsened_runs += 1;
+                match self.run_once(fx, true)? {
+                    Some(out) => {
+                        self.cache.insert(key, out.clone());
+                        Ok(out)
+                    }
+                    None => Err(CalibrationError::Scenario {
+                        field: "max_wear_steps".into(),
+                        message: format!(
+                            "the engine did not reach campaign day {} within {MAX_ENGINE_STEPS} \
+                             wear steps, even with a 4× coarser change bound",
+                            self.days.last().copied().unwrap_or(0.0)
+                        ),
+                        allowed: "a step bound that covers the campaign".into(),
+                    }),
+                }
+            }
+        }
+    }
+
+    /// One engine run; None if it stops short of the last campaign day.
+    fn run_once(
+        &mut self,
+        fx: &[EngineEffect],
+        coarsen: bool,
+    ) -> Result<Option<Vec<Vec<f64>>>, CalibrationError> {
+        let sc = self.resolve(fx, coarsen)?;
         if !sc.rails().contains(&Rail::Low) {
             return Err(eng_err(
                 "evaluate.rails",
@@ -187,14 +243,7 @@ impl EngineSimulator {
         let mut out = Vec::with_capacity(self.days.len());
         for &d in &self.days {
             if d > last_day * (1.0 + 1e-9) + 1e-9 {
-                return Err(CalibrationError::Scenario {
-                    field: "max_wear_steps".into(),
-                    message: format!(
-                        "the engine reached day {last_day:.1} only (campaign day {d}) within \
-                         {MAX_ENGINE_STEPS} wear steps"
-                    ),
-                    allowed: "a step bound that covers the campaign".into(),
-                });
+                return Ok(None);
             }
             let i = series.partition_point(|s| s.0 < d).min(series.len() - 1);
             let row: Vec<f64> = if i == 0 || series[i].0 <= d {
@@ -210,8 +259,7 @@ impl EngineSimulator {
             };
             out.push(row);
         }
-        self.cache.insert(key, out.clone());
-        Ok(out)
+        Ok(Some(out))
     }
 }
 
@@ -290,6 +338,8 @@ pub struct EngineRefit {
     pub chi2_red_after: f64,
     pub engine_runs: usize,
     pub engine_steps: usize,
+    /// Runs repeated with a 4× coarser change bound (see [`EngineSimulator::levels`]).
+    pub coarsened_runs: usize,
 }
 
 fn gaps(c: &Campaign, pred: &[Vec<f64>]) -> (Vec<f64>, f64, f64) {
@@ -445,6 +495,7 @@ pub fn refit_on_engine(
         chi2_red_after: ca,
         engine_runs: sim.engine_runs,
         engine_steps: sim.engine_steps,
+        coarsened_runs: sim.coarsened_runs,
     })
 }
 
