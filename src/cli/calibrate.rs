@@ -60,6 +60,9 @@ pub struct CalibrateArgs {
     /// With --generate: simulate the campaign with the real growth engine on this preset.
     #[arg(long = "engine-preset")]
     pub engine_preset: Option<String>,
+    /// With --engine-preset: JSON merge patch of the preset (scenario `overrides`).
+    #[arg(long = "engine-overrides")]
+    pub engine_overrides: Option<String>,
     /// Real-engine refits after the verdict: `shortlist:EVALS` or `library:EVALS`.
     #[arg(long)]
     pub engine: Option<String>,
@@ -372,7 +375,14 @@ fn engine_generate(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let c = engine_campaign(
         &format!("Stockholm-like campaign on the engine ({preset})"),
-        &serde_json::json!({ "preset": preset }),
+        &match &args.engine_overrides {
+            Some(o) => serde_json::json!({
+                "preset": preset,
+                "overrides": serde_json::from_str::<serde_json::Value>(o)
+                    .context("--engine-overrides JSON")?
+            }),
+            None => serde_json::json!({ "preset": preset }),
+        },
         3500.0,
         &[0.0, 30.0, 60.0, 139.0, 300.0, 469.0],
         &crate::calibration::generate::default_bands(),
