@@ -900,16 +900,24 @@ impl Case {
             Complex64::new(1e12, 0.0),
             self.spacing,
         );
-        let (a_zz, a_yy, a_zy) = match &self.fe {
+        let (mut a_zz, a_yy, mut a_zy) = match &self.fe {
             Some(fe) => fe.receptances(w / std::f64::consts::TAU),
             None => self.modal_receptances(w, without),
         };
         let kh = 1.5 * st.normal_force_n / st.approach_m;
-        // Relative lateral receptance at the tread contact; a flange contact ties wheel and
-        // rail laterally (stiff spring in parallel).
+        // Relative lateral receptance at the tread contact. A flange contact ties wheel and
+        // rail laterally by a spring k_f between them (taken at the tread point). Condensing
+        // the spring out of  y_rel = a_rel0 (Q + F_f) + a_zy P,  z_w = a_zz P + a_zy (Q + F_f),
+        // F_f = -k_f y_rel  gives, with s = 1/(1 + k_f a_rel0):  a_rel = s a_rel0,
+        // a_zy -> s a_zy  and  a_zz -> a_zz - k_f s a_zy²  — the flange restrains the lateral
+        // motion that the vertical force drives through the cross receptance too, not only
+        // the motion driven by the creep force.
         let mut a_rel = a_yy + a_ry;
         if st.flange_contact {
-            a_rel = 1.0 / (1.0 / a_rel + FLANGE_STIFFNESS_N_M);
+            let s = 1.0 / (1.0 + FLANGE_STIFFNESS_N_M * a_rel);
+            a_zz -= FLANGE_STIFFNESS_N_M * s * a_zy * a_zy;
+            a_zy *= s;
+            a_rel *= s;
         }
         let lag = match self.lag_factor {
             Some(f) => 1.0 / (1.0 + i * k * f * st.a_m),
