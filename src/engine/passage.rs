@@ -22,9 +22,10 @@ use serde::Serialize;
 
 use std::sync::Arc;
 
-use super::contact::Material;
+use super::contact::fastsim::{self, FastsimOptions, TractionBound};
 use super::contact::hertz::HertzContact;
 use super::contact::kalker;
+use super::contact::{Creepage, Friction, Material};
 use super::fem::modal::PointMap;
 use super::growth::Rail;
 use super::scenario::Scenario;
@@ -139,6 +140,8 @@ struct Laws {
     hardness_pa: f64,
     /// Wear regimes (threshold N/mm², severe factor) if switched on.
     regimes: Option<(f64, f64)>,
+    /// FASTSIM grid (nx, ny), `numerics.contact_grid_nx/ny`.
+    grid: (usize, usize),
 }
 
 impl Laws {
@@ -148,29 +151,56 @@ impl Laws {
             None => self.mu0,
         }
     }
-    /// Creep force magnitude and its lateral direction cosine. Saturation by the cubic law
-    /// F/µN = 1 - (1-τ)³, τ = G ab |C·γ| / (3µN) (Johnson & Vermeulen 1964; Kalker's linear
-    /// theory for small τ, full sliding at τ ≥ 1).
     fn semi_axes(&self, n: f64) -> (f64, f64) {
         let s = (n / self.n0).cbrt();
         (self.a0 * s, self.b0 * s)
     }
+    /// Creep force magnitude and its lateral direction cosine (along +η), from FASTSIM on
+    /// the Hertz ellipse at load `n` (Kalker 1982, `contact::fastsim`, elliptic bound, the
+    /// `numerics.contact_grid_nx × ny` grid) — the same creep law as the curving solver that
+    /// defines the operating point. FASTSIM saturates asymptotically: the stick zone at the
+    /// leading edge keeps a positive slope ∂T/∂η beyond the nominal saturation creepage, so
+    /// lateral slip fluctuations are damped by the creep force even "in full sliding". The
+    /// former cubic law (Johnson & Vermeulen) reached µN exactly at τ = 1 with zero slope,
+    /// which left the wheelset bending modes excited by the saturated lateral creep force
+    /// with their structural damping only (ζ = 1.5 %).
     fn force(&self, n: f64, eta: f64) -> Result<(f64, f64), PassageError> {
         let (a, b) = self.semi_axes(n);
-        let (c11, c22) = kalker_c11_c22(a / b)?;
-        let fx = c11 * self.xi;
-        let fy = c22 * eta;
-        let norm = (fx * fx + fy * fy).sqrt();
         let gamma = (self.xi * self.xi + eta * eta).sqrt();
         let mu = self.mu(gamma);
-        let tau = shear_modulus() * a * b * norm / (3.0 * mu * n);
-        let ratio = if tau < 1.0 {
-            1.0 - (1.0 - tau).powi(3)
-        } else {
-            1.0
+        let contact = HertzContact {
+            a_m: a,
+            b_m: b,
+            approach_m: 0.0,
+            p_max_pa: 3.0 * n / (2.0 * std::f64::consts::PI * a * b),
+            normal_force_n: n,
+            a1_per_m: 0.0,
+            b1_per_m: 0.0,
         };
+        let creep = Creepage {
+            longitudinal: self.xi,
+            lateral: eta,
+            spin_per_m: 0.0,
+        };
+        let opt = FastsimOptions {
+            nx: self.grid.0,
+            ny: self.grid.1,
+            bound: TractionBound::Elliptic,
+        };
+        let sol = fastsim::solve(
+            &contact,
+            &Material::STEEL,
+            &creep,
+            &Friction::Constant(mu),
+            self.speed_m_s,
+            &opt,
+        )
+        .map_err(|e| PassageError::Contact(e.to_string()))?;
+        // FASTSIM returns the force on the wheel, opposite to the creepage.
+        let (fx, fy) = (-sol.forces.fx_n, -sol.forces.fy_n);
+        let norm = fx.hypot(fy);
         let cy = if norm > 0.0 { fy / norm } else { 0.0 };
-        Ok((mu * n * ratio, cy))
+        Ok((norm, cy))
     }
     /// Wear depth per passage [m]: Archard, V = k N s / H, with the slip distance per
     /// rolled length taken from the frictional work T·γ / (µN) (exact in full sliding;
@@ -311,7 +341,8 @@ pub fn kinematic_steady_contacts(
         let (t, _) = laws.force(laws.n0, laws.eta0)?;
         let gamma = laws.xi.hypot(laws.eta0);
         st.traction_ratio = t / (laws.mu(gamma) * n);
-        st.full_sliding = t >= laws.mu(gamma) * n * (1.0 - 1e-12);
+        // FASTSIM saturates asymptotically: full sliding = traction within 1 % of µN.
+        st.full_sliding = t >= 0.99 * laws.mu(gamma) * n;
         st.wear_depth_per_passage_m = laws.wear(t, laws.n0, laws.eta0)?;
         out.push((ws, st));
     }
@@ -503,6 +534,10 @@ fn laws_for(scenario: &Scenario, st: &SteadyContact, v: f64) -> Laws {
         regimes: scenario
             .effect("wear_regimes")
             .map(|e| (e.get("threshold_n_per_mm2"), e.get("severe_factor"))),
+        grid: (
+            s.numerics.contact_grid_nx as usize,
+            s.numerics.contact_grid_ny as usize,
+        ),
     }
 }
 
