@@ -443,7 +443,10 @@ fn solve_curving(
     };
     let geometry =
         ContactGeometry::new(wheel, rail_profile, layout).map_err(|e| err(e.to_string()))?;
-    curving::solve(&bogie, &geometry, &case).map_err(|e| err(e.to_string()))
+    // Direct solve, then continuation from the unmodified preset / the R = 125 m anchor
+    // (bogie::curving::solve_with_fallback); a failure still carries the residual.
+    curving::solve_with_fallback(&bogie, &geometry, &case, &Bogie::c20_like())
+        .map_err(|e| err(e.to_string()))
 }
 
 fn contacts_from_curving(
