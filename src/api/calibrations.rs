@@ -226,19 +226,16 @@ pub(super) async fn submit(
             ));
         }
     };
-    let mut resp = (
+    let resp = (
         status,
         Json(calibration_json(&state, &row, now_ms()).await?),
     )
         .into_response();
-    if let Ok(v) = HeaderValue::from_str(&format!("/v1/calibrations/{}", row.id)) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    if replayed {
-        resp.headers_mut()
-            .insert("idempotent-replayed", HeaderValue::from_static("true"));
-    }
-    Ok(resp)
+    Ok(super::with_job_headers(
+        resp,
+        &format!("/v1/calibrations/{}", row.id),
+        replayed,
+    ))
 }
 
 pub(super) async fn get_one(

@@ -10,7 +10,7 @@ use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, QueryRejection};
 use axum::extract::{Path, Query, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -308,15 +308,12 @@ pub(super) async fn submit(
         }
     };
     let result = sweep_result(&state, &row).await?;
-    let mut resp = (status, Json(sweep_json(&row, result.as_ref(), now_ms()))).into_response();
-    if let Ok(v) = HeaderValue::from_str(&format!("/v1/guidance/{}", row.id)) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    if replayed {
-        resp.headers_mut()
-            .insert("idempotent-replayed", HeaderValue::from_static("true"));
-    }
-    Ok(resp)
+    let resp = (status, Json(sweep_json(&row, result.as_ref(), now_ms()))).into_response();
+    Ok(super::with_job_headers(
+        resp,
+        &format!("/v1/guidance/{}", row.id),
+        replayed,
+    ))
 }
 
 pub(super) async fn list(

@@ -205,3 +205,18 @@ async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError> {
     )
         .into_response())
 }
+
+/// Finish a job-submission response: `Location` of the job and, when an `Idempotency-Key`
+/// replayed an earlier submission, `idempotent-replayed: true`.
+pub(crate) fn with_job_headers(mut resp: Response, location: &str, replayed: bool) -> Response {
+    if let Ok(v) = axum::http::HeaderValue::from_str(location) {
+        resp.headers_mut().insert(header::LOCATION, v);
+    }
+    if replayed {
+        resp.headers_mut().insert(
+            "idempotent-replayed",
+            axum::http::HeaderValue::from_static("true"),
+        );
+    }
+    resp
+}
