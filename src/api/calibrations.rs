@@ -7,8 +7,8 @@
 
 use axum::Json;
 use axum::body::Bytes;
-use axum::extract::rejection::{BytesRejection, QueryRejection};
-use axum::extract::{Path, Query, State};
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{Path, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
@@ -16,16 +16,16 @@ use serde_json::{Value, json};
 
 use super::AppState;
 use super::error::{ApiError, Code};
+use super::params::{RawQuery, query_params};
 use super::runs::{
-    accept_body, idempotency_key, load_kind, progress_and_timings, query_params, request_sha256,
-    serde_field,
+    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
 };
 use crate::calibration::{CalibrationError, Campaign, CampaignError};
 use crate::engine::scenario::FieldError;
 use crate::jobs::{
     CALIBRATION_STEPS, CalibrationJob, CalibrationSettings, REPORT_JSON, REPORT_MD, now_ms,
 };
-use crate::store::{Inserted, JobKind, JobRow, JobStatus, NewJob};
+use crate::store::{JobKind, JobRow, JobStatus, NewJob};
 
 /// Body of `POST /v1/calibrations`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -204,28 +204,7 @@ pub(super) async fn submit(
             now_ms: now_ms(),
         })
         .await?;
-    let (status, row, replayed) = match inserted {
-        Inserted::Created(row) => {
-            tracing::info!(job_id = %row.id, campaign = %campaign.name, "calibration queued");
-            jobs.job_queued(&row);
-            (StatusCode::ACCEPTED, row, false)
-        }
-        Inserted::Existing(row) => (StatusCode::OK, row, true),
-        Inserted::KeyConflict(row) => {
-            return Err(ApiError::with_fields(
-                Code::IdempotencyConflict,
-                format!(
-                    "Idempotency-Key was used for calibration {} with a different request body",
-                    row.id
-                ),
-                vec![FieldError {
-                    field: "Idempotency-Key".into(),
-                    message: "already used with a different request".into(),
-                    allowed: None,
-                }],
-            ));
-        }
-    };
+    let (status, row, replayed) = super::submission_outcome(jobs, inserted, "calibration")?;
     let resp = (
         status,
         Json(calibration_json(&state, &row, now_ms()).await?),
@@ -272,7 +251,7 @@ fn document(state_doc: crate::store::JobResult) -> Response {
 pub(super) async fn report(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let params = query_params(q, &["format"])?;
     let name = match params.get("format").map(String::as_str) {

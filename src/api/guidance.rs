@@ -8,8 +8,8 @@
 
 use axum::Json;
 use axum::body::Bytes;
-use axum::extract::rejection::{BytesRejection, QueryRejection};
-use axum::extract::{Path, Query, State};
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{Path, State};
 use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
@@ -17,16 +17,18 @@ use serde_json::{Value, json};
 
 use super::AppState;
 use super::error::{ApiError, Code};
+use super::params::{
+    Format, RawQuery, format_param, int_param, number_param, query_params, status_param,
+};
 use super::runs::{
-    Format, accept_body, format_param, idempotency_key, int_param, load_kind, progress_and_timings,
-    query_params, request_sha256, serde_field,
+    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
 };
 use crate::engine::scenario::FieldError;
 use crate::guidance::{
     self, GuidanceError, InterventionLevel, RiskThresholds, SpeedPlan, SweepResult, Variant,
 };
 use crate::jobs::{GuidanceJob, SWEEP_RESULT, now_ms};
-use crate::store::{Inserted, JobKind, JobRow, JobStatus, NewJob};
+use crate::store::{JobKind, JobRow, JobStatus, NewJob};
 
 /// Preset of a sweep when the request names none (the reference bogie and curve).
 const DEFAULT_PRESET: &str = "stockholm-r120";
@@ -285,28 +287,7 @@ pub(super) async fn submit(
             now_ms: now_ms(),
         })
         .await?;
-    let (status, row, replayed) = match inserted {
-        Inserted::Created(row) => {
-            tracing::info!(job_id = %row.id, cases = planned, "guidance sweep queued");
-            jobs.job_queued(&row);
-            (StatusCode::ACCEPTED, row, false)
-        }
-        Inserted::Existing(row) => (StatusCode::OK, row, true),
-        Inserted::KeyConflict(row) => {
-            return Err(ApiError::with_fields(
-                Code::IdempotencyConflict,
-                format!(
-                    "Idempotency-Key was used for sweep {} with a different request body",
-                    row.id
-                ),
-                vec![FieldError {
-                    field: "Idempotency-Key".into(),
-                    message: "already used with a different request".into(),
-                    allowed: None,
-                }],
-            ));
-        }
-    };
+    let (status, row, replayed) = super::submission_outcome(jobs, inserted, "sweep")?;
     let result = sweep_result(&state, &row).await?;
     let resp = (status, Json(sweep_json(&row, result.as_ref(), now_ms()))).into_response();
     Ok(super::with_job_headers(
@@ -316,22 +297,10 @@ pub(super) async fn submit(
     ))
 }
 
-pub(super) async fn list(
-    State(state): State<AppState>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
-) -> Result<Response, ApiError> {
+pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
     let params = query_params(q, &["status", "limit"])?;
     let limit = int_param(&params, "limit", 20, 1, 100)?;
-    let status = match params.get("status") {
-        None => None,
-        Some(s) => Some(s.parse::<JobStatus>().map_err(|m| {
-            ApiError::parameter(
-                "status",
-                m,
-                Some("one of: queued, running, succeeded, failed, cancelled".into()),
-            )
-        })?),
-    };
+    let status = status_param(&params)?;
     let rows = state
         .jobs
         .store
@@ -370,7 +339,7 @@ async fn require_result(state: &AppState, id: &str) -> Result<(JobRow, SweepResu
 pub(super) async fn table(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let format = format_param(&query_params(q, &["format"])?)?;
     let (job, result) = require_result(&state, &id).await?;
@@ -404,7 +373,7 @@ pub(super) fn svg_response(svg: String) -> Response {
 pub(super) async fn plot(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let params = query_params(q, &["kind"])?;
     let kind = params.get("kind").map(String::as_str).unwrap_or("growth");
@@ -423,36 +392,12 @@ pub(super) async fn plot(
     }))
 }
 
-fn number_param(
-    params: &std::collections::HashMap<String, String>,
-    name: &str,
-    lo: f64,
-    hi: f64,
-    unit: &str,
-) -> Result<Option<f64>, ApiError> {
-    match params.get(name) {
-        None => Ok(None),
-        Some(s) => s
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite() && (lo..=hi).contains(v))
-            .map(Some)
-            .ok_or_else(|| {
-                ApiError::parameter(
-                    name,
-                    format!("`{s}` is not a number in range"),
-                    Some(format!("{lo}..={hi} {unit}")),
-                )
-            }),
-    }
-}
-
 /// `GET /v1/guidance/curve-radius`: the newest succeeded sweep of the preset whose radius
 /// range, friction variants and speed cover the query answers it (interpolated between the
 /// bracketing radii, never extrapolated).
 pub(super) async fn curve_radius(
     State(state): State<AppState>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let params = query_params(q, &["preset", "radius_m", "speed_km_h", "friction"])?;
     let preset = params

@@ -9,6 +9,7 @@ mod calibrations;
 mod dashboard;
 pub mod error;
 mod guidance;
+mod params;
 mod plots;
 mod runs;
 pub mod server;
@@ -219,4 +220,36 @@ pub(crate) fn with_job_headers(mut resp: Response, location: &str, replayed: boo
         );
     }
     resp
+}
+
+/// What an insert of a submitted job means for its response: `202` for a new job (workers
+/// are woken), `200` and `replayed` for an idempotent replay, and a `409` problem naming
+/// `Idempotency-Key` when the key was used with another body. `noun` names the job kind in
+/// the message ("run", "sweep", "calibration").
+pub(crate) fn submission_outcome(
+    jobs: &crate::jobs::Jobs,
+    inserted: crate::store::Inserted,
+    noun: &str,
+) -> Result<(StatusCode, crate::store::JobRow, bool), ApiError> {
+    use crate::store::Inserted;
+    match inserted {
+        Inserted::Created(row) => {
+            tracing::info!(job_id = %row.id, kind = noun, planned_iterations = row.planned_iterations, "job queued");
+            jobs.job_queued(&row);
+            Ok((StatusCode::ACCEPTED, row, false))
+        }
+        Inserted::Existing(row) => Ok((StatusCode::OK, row, true)),
+        Inserted::KeyConflict(row) => Err(ApiError::with_fields(
+            error::Code::IdempotencyConflict,
+            format!(
+                "Idempotency-Key was used for {noun} {} with a different request body",
+                row.id
+            ),
+            vec![crate::engine::scenario::FieldError {
+                field: "Idempotency-Key".into(),
+                message: "already used with a different request".into(),
+                allowed: None,
+            }],
+        )),
+    }
 }

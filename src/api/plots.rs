@@ -6,14 +6,14 @@
 
 use std::collections::HashMap;
 
-use axum::extract::rejection::QueryRejection;
-use axum::extract::{Path, Query, State};
+use axum::extract::{Path, State};
 use axum::response::Response;
 
 use super::AppState;
 use super::error::ApiError;
 use super::guidance::svg_response;
-use super::runs::{BAND_AXIS, History, TRANSFER_AXIS, history, query_params};
+use super::params::{RawQuery, query_params};
+use super::runs::{History, Spectra, spectra_history};
 use crate::engine::roughness::ISO3095_LIMIT_DB;
 use crate::engine::spectrum::third_octave_centres_m;
 use crate::plot::{Chart, Scale, Series, ramp_colour, stack_vertical};
@@ -153,16 +153,10 @@ fn short(id: &str) -> &str {
 pub(super) async fn roughness_svg(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let asked = rail_param(&query_params(q, &["rail"])?)?;
-    let h = history(
-        &state,
-        &id,
-        BAND_AXIS,
-        &[SPECTRUM_QUANTITIES[0], SPECTRUM_QUANTITIES[1]],
-    )
-    .await?;
+    let h = spectra_history(&state, &id, Spectra::Roughness).await?;
     let rail = pick_rail(&h, asked).unwrap_or_else(|| "low".into());
     Ok(svg_response(roughness_chart(&h, &rail).to_svg()))
 }
@@ -170,16 +164,10 @@ pub(super) async fn roughness_svg(
 pub(super) async fn transfer_function_svg(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let asked = rail_param(&query_params(q, &["rail"])?)?;
-    let h = history(
-        &state,
-        &id,
-        TRANSFER_AXIS,
-        &[SPECTRUM_QUANTITIES[2], SPECTRUM_QUANTITIES[3]],
-    )
-    .await?;
+    let h = spectra_history(&state, &id, Spectra::Transfer).await?;
     let rail = pick_rail(&h, asked).unwrap_or_else(|| "low".into());
     Ok(svg_response(stack_vertical(&transfer_charts(&h, &rail))))
 }

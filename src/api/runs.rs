@@ -3,7 +3,7 @@
 //!
 //! Wire types are parsed here and become engine inputs through `scenario::resolve`.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::convert::Infallible;
 use std::fmt::Write as _;
 use std::time::Duration;
@@ -11,8 +11,8 @@ use std::time::Duration;
 use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
-use axum::extract::{Path, Query, State};
-use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
+use axum::extract::{Path, State};
+use axum::http::{HeaderMap, StatusCode, header};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use futures_util::Stream;
@@ -22,13 +22,12 @@ use tokio::sync::broadcast::error::RecvError;
 
 use super::AppState;
 use super::error::{ApiError, Code};
+use super::params::{Format, RawQuery, format_param, int_param, query_params, status_param};
 use super::time::rfc3339;
 use crate::engine::growth::output_axes;
 use crate::engine::scenario::{FieldError, ScenarioError, ScenarioRequest, resolve};
 use crate::jobs::{RunEvent, now_ms};
-use crate::store::{
-    CancelOutcome, Inserted, JobKind, JobRow, JobStatus, NewJob, SPECTRUM_QUANTITIES,
-};
+use crate::store::{CancelOutcome, JobKind, JobRow, JobStatus, NewJob, SPECTRUM_QUANTITIES};
 
 const IDEMPOTENCY_KEY: &str = "idempotency-key";
 pub(super) const BAND_AXIS: &str = "band_centres_m";
@@ -129,21 +128,6 @@ fn run_json(job: &JobRow, now: i64) -> Value {
             "cancel": format!("/v1/runs/{}/cancel", job.id),
         },
     })
-}
-
-fn with_location(
-    status: StatusCode,
-    job: &JobRow,
-    extra: Option<(&'static str, &'static str)>,
-) -> Response {
-    let mut resp = (status, Json(run_json(job, now_ms()))).into_response();
-    if let Ok(v) = HeaderValue::from_str(&format!("/v1/runs/{}", job.id)) {
-        resp.headers_mut().insert(header::LOCATION, v);
-    }
-    if let Some((k, v)) = extra {
-        resp.headers_mut().insert(k, HeaderValue::from_static(v));
-    }
-    resp
 }
 
 fn scenario_error(e: ScenarioError) -> ApiError {
@@ -289,30 +273,13 @@ pub(super) async fn submit(
             now_ms: now_ms(),
         })
         .await?;
-    match inserted {
-        Inserted::Created(job) => {
-            tracing::info!(run_id = %job.id, planned_iterations = planned, "run queued");
-            jobs.job_queued(&job);
-            Ok(with_location(StatusCode::ACCEPTED, &job, None))
-        }
-        Inserted::Existing(job) => Ok(with_location(
-            StatusCode::OK,
-            &job,
-            Some(("idempotent-replayed", "true")),
-        )),
-        Inserted::KeyConflict(job) => Err(ApiError::with_fields(
-            Code::IdempotencyConflict,
-            format!(
-                "Idempotency-Key was used for run {} with a different request body",
-                job.id
-            ),
-            vec![FieldError {
-                field: "Idempotency-Key".into(),
-                message: "already used with a different request".into(),
-                allowed: None,
-            }],
-        )),
-    }
+    let (status, job, replayed) = super::submission_outcome(jobs, inserted, "run")?;
+    let resp = (status, Json(run_json(&job, now_ms()))).into_response();
+    Ok(super::with_job_headers(
+        resp,
+        &format!("/v1/runs/{}", job.id),
+        replayed,
+    ))
 }
 
 /// A job of the given kind (another kind's id is not found here).
@@ -342,67 +309,10 @@ pub(super) async fn get_one(
     Ok(Json(run_json(&job, now_ms())).into_response())
 }
 
-/// Parse the query: only `allowed` names, each at most once.
-pub(super) fn query_params(
-    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
-    allowed: &[&str],
-) -> Result<HashMap<String, String>, ApiError> {
-    let Query(pairs) = q.map_err(|e| ApiError::parameter("query", e.body_text(), None))?;
-    let mut out = HashMap::new();
-    for (k, v) in pairs {
-        if !allowed.contains(&k.as_str()) {
-            return Err(ApiError::parameter(
-                &k,
-                "unknown query parameter",
-                Some(format!("one of: {}", allowed.join(", "))),
-            ));
-        }
-        if out.insert(k.clone(), v).is_some() {
-            return Err(ApiError::parameter(&k, "given more than once", None));
-        }
-    }
-    Ok(out)
-}
-
-pub(super) fn int_param(
-    params: &HashMap<String, String>,
-    name: &str,
-    default: u32,
-    lo: u32,
-    hi: u32,
-) -> Result<u32, ApiError> {
-    match params.get(name) {
-        None => Ok(default),
-        Some(s) => s
-            .parse::<u32>()
-            .ok()
-            .filter(|v| (lo..=hi).contains(v))
-            .ok_or_else(|| {
-                ApiError::parameter(
-                    name,
-                    format!("`{s}` is not an integer in range"),
-                    Some(format!("{lo}..={hi}")),
-                )
-            }),
-    }
-}
-
-pub(super) async fn list(
-    State(state): State<AppState>,
-    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
-) -> Result<Response, ApiError> {
+pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
     let params = query_params(q, &["status", "limit", "cursor"])?;
     let limit = int_param(&params, "limit", 20, 1, 100)?;
-    let status = match params.get("status") {
-        None => None,
-        Some(s) => Some(s.parse::<JobStatus>().map_err(|m| {
-            ApiError::parameter(
-                "status",
-                m,
-                Some("one of: queued, running, succeeded, failed, cancelled".into()),
-            )
-        })?),
-    };
+    let status = status_param(&params)?;
     let before = match params.get("cursor") {
         None => None,
         Some(c) => Some(
@@ -471,7 +381,7 @@ pub(super) async fn cancel(
 pub(super) async fn iterations(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let params = query_params(q, &["from", "limit"])?;
     let from = int_param(&params, "from", 1, 1, u32::MAX - 1)?;
@@ -510,24 +420,6 @@ pub(super) async fn iterations(
     .into_response())
 }
 
-#[derive(Clone, Copy, PartialEq)]
-pub(super) enum Format {
-    Json,
-    Csv,
-}
-
-pub(super) fn format_param(params: &HashMap<String, String>) -> Result<Format, ApiError> {
-    match params.get("format").map(String::as_str) {
-        None | Some("json") => Ok(Format::Json),
-        Some("csv") => Ok(Format::Csv),
-        Some(other) => Err(ApiError::parameter(
-            "format",
-            format!("`{other}` is not a supported format"),
-            Some("one of: json, csv".into()),
-        )),
-    }
-}
-
 /// One rail's spectra in one iteration: (quantity, values) in the caller's order.
 pub(super) struct RailSeries {
     pub rail: String,
@@ -547,6 +439,31 @@ pub(super) struct History {
     pub job: JobRow,
     pub axis: Vec<f64>,
     pub iterations: Vec<HistoryRow>,
+}
+
+/// The two stored spectrum histories of a run.
+#[derive(Clone, Copy)]
+pub(super) enum Spectra {
+    /// 1/3-octave roughness levels and growth rates on the band axis.
+    Roughness,
+    /// |H| and arg H on the 1/24-octave wavelength axis.
+    Transfer,
+}
+
+/// One spectrum history of a run, with its axis and its two quantities.
+pub(super) async fn spectra_history(
+    state: &AppState,
+    id: &str,
+    which: Spectra,
+) -> Result<History, ApiError> {
+    let (axis, q) = match which {
+        Spectra::Roughness => (BAND_AXIS, [SPECTRUM_QUANTITIES[0], SPECTRUM_QUANTITIES[1]]),
+        Spectra::Transfer => (
+            TRANSFER_AXIS,
+            [SPECTRUM_QUANTITIES[2], SPECTRUM_QUANTITIES[3]],
+        ),
+    };
+    history(state, id, axis, &q).await
 }
 
 pub(super) async fn history(
@@ -690,32 +607,20 @@ fn history_response(
 pub(super) async fn roughness(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let format = format_param(&query_params(q, &["format"])?)?;
-    let h = history(
-        &state,
-        &id,
-        BAND_AXIS,
-        &[SPECTRUM_QUANTITIES[0], SPECTRUM_QUANTITIES[1]],
-    )
-    .await?;
+    let h = spectra_history(&state, &id, Spectra::Roughness).await?;
     Ok(history_response(h, format, BAND_AXIS, &[]))
 }
 
 pub(super) async fn transfer_function(
     State(state): State<AppState>,
     Path(id): Path<String>,
-    q: Result<Query<Vec<(String, String)>>, axum::extract::rejection::QueryRejection>,
+    q: RawQuery,
 ) -> Result<Response, ApiError> {
     let format = format_param(&query_params(q, &["format"])?)?;
-    let h = history(
-        &state,
-        &id,
-        TRANSFER_AXIS,
-        &[SPECTRUM_QUANTITIES[2], SPECTRUM_QUANTITIES[3]],
-    )
-    .await?;
+    let h = spectra_history(&state, &id, Spectra::Transfer).await?;
     Ok(history_response(
         h,
         format,
