@@ -10,7 +10,7 @@ use axum::Json;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, State};
-use axum::http::{HeaderMap, StatusCode, header};
+use axum::http::HeaderMap;
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
@@ -344,12 +344,7 @@ pub(super) async fn table(
     let format = format_param(&query_params(q, &["format"])?)?;
     let (job, result) = require_result(&state, &id).await?;
     Ok(match format {
-        Format::Csv => (
-            StatusCode::OK,
-            [(header::CONTENT_TYPE, "text/csv; charset=utf-8")],
-            result.table_csv(),
-        )
-            .into_response(),
+        Format::Csv => super::text_response("text/csv; charset=utf-8", result.table_csv()),
         Format::Json => Json(json!({
             "sweep_id": job.id,
             "preset": result.spec.preset,
@@ -359,15 +354,6 @@ pub(super) async fn table(
         }))
         .into_response(),
     })
-}
-
-pub(super) fn svg_response(svg: String) -> Response {
-    (
-        StatusCode::OK,
-        [(header::CONTENT_TYPE, "image/svg+xml")],
-        svg,
-    )
-        .into_response()
 }
 
 pub(super) async fn plot(
@@ -385,11 +371,14 @@ pub(super) async fn plot(
         ));
     }
     let (_, result) = require_result(&state, &id).await?;
-    Ok(svg_response(if kind == "growth" {
-        guidance::plot::growth_svg(&result)
-    } else {
-        guidance::plot::interval_svg(&result)
-    }))
+    Ok(super::text_response(
+        "image/svg+xml",
+        if kind == "growth" {
+            guidance::plot::growth_svg(&result)
+        } else {
+            guidance::plot::interval_svg(&result)
+        },
+    ))
 }
 
 /// `GET /v1/guidance/curve-radius`: the newest succeeded sweep of the preset whose radius

@@ -253,3 +253,8 @@ pub(crate) fn submission_outcome(
         )),
     }
 }
+
+/// A `200` text document (CSV table, SVG plot) of the given content type.
+pub(crate) fn text_response(content_type: &'static str, body: String) -> Response {
+    (StatusCode::OK, [(header::CONTENT_TYPE, content_type)], body).into_response()
+}

@@ -11,7 +11,6 @@ use axum::response::Response;
 
 use super::AppState;
 use super::error::ApiError;
-use super::guidance::svg_response;
 use super::params::{RawQuery, query_params};
 use super::runs::{History, Spectra, spectra_history};
 use crate::engine::roughness::ISO3095_LIMIT_DB;
@@ -158,7 +157,10 @@ pub(super) async fn roughness_svg(
     let asked = rail_param(&query_params(q, &["rail"])?)?;
     let h = spectra_history(&state, &id, Spectra::Roughness).await?;
     let rail = pick_rail(&h, asked).unwrap_or_else(|| "low".into());
-    Ok(svg_response(roughness_chart(&h, &rail).to_svg()))
+    Ok(super::text_response(
+        "image/svg+xml",
+        roughness_chart(&h, &rail).to_svg(),
+    ))
 }
 
 pub(super) async fn transfer_function_svg(
@@ -169,7 +171,10 @@ pub(super) async fn transfer_function_svg(
     let asked = rail_param(&query_params(q, &["rail"])?)?;
     let h = spectra_history(&state, &id, Spectra::Transfer).await?;
     let rail = pick_rail(&h, asked).unwrap_or_else(|| "low".into());
-    Ok(svg_response(stack_vertical(&transfer_charts(&h, &rail))))
+    Ok(super::text_response(
+        "image/svg+xml",
+        stack_vertical(&transfer_charts(&h, &rail)),
+    ))
 }
 
 #[cfg(test)]
