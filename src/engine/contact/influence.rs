@@ -140,6 +140,52 @@ impl Fft2 {
     }
 }
 
+impl Fft2 {
+    /// Forward 2-D transform of the first `rows` rows of `data` (x fastest; the other rows are
+    /// zero), the spectrum written to `t` in transposed layout (index `ki·my + kj`). The row
+    /// and column transforms are each one batched call over contiguous memory: about twice as
+    /// fast as [`Fft2::transform`]'s strided column copies on a 64×64 padded grid (bench).
+    pub fn forward_t(&mut self, data: &mut [Complex64], rows: usize, t: &mut [Complex64]) {
+        let (mx, my) = (self.mx, self.my);
+        self.fwd_x
+            .process_with_scratch(&mut data[..rows * mx], &mut self.scratch);
+        for ki in 0..mx {
+            let col = &mut t[ki * my..(ki + 1) * my];
+            for kj in 0..rows {
+                col[kj] = data[kj * mx + ki];
+            }
+            col[rows..].fill(Complex64::new(0.0, 0.0));
+        }
+        self.fwd_y.process_with_scratch(t, &mut self.scratch);
+    }
+
+    /// Inverse of [`Fft2::forward_t`] (unscaled): the transposed spectrum `t` (overwritten)
+    /// to the first `rows` rows of `data`.
+    pub fn inverse_t(&mut self, t: &mut [Complex64], rows: usize, data: &mut [Complex64]) {
+        let (mx, my) = (self.mx, self.my);
+        self.inv_y.process_with_scratch(t, &mut self.scratch);
+        for kj in 0..rows {
+            let row = &mut data[kj * mx..(kj + 1) * mx];
+            for ki in 0..mx {
+                row[ki] = t[ki * my + kj];
+            }
+        }
+        self.inv_x
+            .process_with_scratch(&mut data[..rows * mx], &mut self.scratch);
+    }
+}
+
+/// Row-major spectrum (index `kj·mx + ki`) to the transposed layout of [`Fft2::forward_t`].
+fn transposed(spec: &[f64], mx: usize, my: usize) -> Vec<f64> {
+    let mut t = vec![0.0; mx * my];
+    for kj in 0..my {
+        for ki in 0..mx {
+            t[ki * my + kj] = spec[kj * mx + ki];
+        }
+    }
+    t
+}
+
 /// Builds the padded circular kernel of `coef(offset_x, offset_y)` and returns its (real) DFT,
 /// scaled by 1/(mx·my) so that an unscaled inverse completes the convolution.
 fn kernel_spectrum(grid: &Grid, fft: &mut Fft2, coef: impl Fn(f64, f64) -> f64) -> Vec<f64> {
@@ -173,9 +219,11 @@ fn kernel_spectrum(grid: &Grid, fft: &mut Fft2, coef: impl Fn(f64, f64) -> f64) 
 #[derive(Debug, Clone)]
 pub struct NormalInfluence {
     pub(crate) grid: Grid,
+    /// Kernel spectrum in the transposed layout of [`Fft2::forward_t`].
     spectrum: Vec<f64>,
     fft: Fft2,
     buf: Vec<Complex64>,
+    tbuf: Vec<Complex64>,
     /// Self-influence C_zz(0, 0) [m/Pa].
     pub diagonal_m_per_pa: f64,
 }
@@ -188,11 +236,13 @@ impl NormalInfluence {
         let spectrum = kernel_spectrum(grid, &mut fft, |x, y| {
             normal_coefficient(x, y, dx, dy, material)
         });
+        let spectrum = transposed(&spectrum, fft.mx, fft.my);
         let buf = vec![Complex64::new(0.0, 0.0); fft.mx * fft.my];
         NormalInfluence {
             grid: *grid,
             spectrum,
             fft,
+            tbuf: buf.clone(),
             buf,
             diagonal_m_per_pa: normal_coefficient(0.0, 0.0, dx, dy, material),
         }
@@ -201,17 +251,18 @@ impl NormalInfluence {
     /// `out = C_zz * p` (both `nx*ny`, x fastest).
     pub fn apply(&mut self, p: &[f64], out: &mut [f64]) {
         let (nx, ny, mx) = (self.grid.nx, self.grid.ny, self.fft.mx);
-        self.buf.fill(Complex64::new(0.0, 0.0));
         for j in 0..ny {
+            let row = &mut self.buf[j * mx..(j + 1) * mx];
             for i in 0..nx {
-                self.buf[j * mx + i].re = p[j * nx + i];
+                row[i] = Complex64::new(p[j * nx + i], 0.0);
             }
+            row[nx..].fill(Complex64::new(0.0, 0.0));
         }
-        self.fft.transform(&mut self.buf, false, ny);
-        for (b, k) in self.buf.iter_mut().zip(&self.spectrum) {
+        self.fft.forward_t(&mut self.buf, ny, &mut self.tbuf);
+        for (b, k) in self.tbuf.iter_mut().zip(&self.spectrum) {
             *b *= *k;
         }
-        self.fft.transform(&mut self.buf, true, ny);
+        self.fft.inverse_t(&mut self.tbuf, ny, &mut self.buf);
         for j in 0..ny {
             for i in 0..nx {
                 out[j * nx + i] = self.buf[j * mx + i].re;
@@ -224,12 +275,14 @@ impl NormalInfluence {
 #[derive(Debug, Clone)]
 pub struct TangentialInfluence {
     pub(crate) grid: Grid,
+    /// Kernel spectra in the transposed layout of [`Fft2::forward_t`].
     kxx: Vec<f64>,
     kxy: Vec<f64>,
     kyy: Vec<f64>,
     fft: Fft2,
     buf: Vec<Complex64>,
     out: Vec<Complex64>,
+    tmp: Vec<Complex64>,
     /// Self-influence `[C_xx, C_yy]` at zero offset [m/Pa].
     pub diagonal_m_per_pa: [f64; 2],
     /// Upper bound of the operator's eigenvalues (max over frequencies of the 2×2 symbol).
@@ -260,6 +313,11 @@ impl TangentialInfluence {
         }
         let d = tangential_coefficients(0.0, 0.0, dx, dy, material);
         let n = fft.mx * fft.my;
+        let (kxx, kxy, kyy) = (
+            transposed(&kxx, fft.mx, fft.my),
+            transposed(&kxy, fft.mx, fft.my),
+            transposed(&kyy, fft.mx, fft.my),
+        );
         TangentialInfluence {
             grid: *grid,
             kxx,
@@ -268,6 +326,7 @@ impl TangentialInfluence {
             fft,
             buf: vec![Complex64::new(0.0, 0.0); n],
             out: vec![Complex64::new(0.0, 0.0); n],
+            tmp: vec![Complex64::new(0.0, 0.0); n],
             diagonal_m_per_pa: [d[0], d[2]],
             lipschitz_m_per_pa: lip,
         }
@@ -276,32 +335,34 @@ impl TangentialInfluence {
     /// `(ux, uy) = C * (px, py)`; slices are `[x, y]` pairs per element (x fastest).
     pub fn apply(&mut self, p: &[[f64; 2]], out: &mut [[f64; 2]]) {
         let (nx, ny, mx, my) = (self.grid.nx, self.grid.ny, self.fft.mx, self.fft.my);
-        self.buf.fill(Complex64::new(0.0, 0.0));
         for j in 0..ny {
+            let row = &mut self.buf[j * mx..(j + 1) * mx];
             for i in 0..nx {
                 let v = p[j * nx + i];
-                self.buf[j * mx + i] = Complex64::new(v[0], v[1]);
+                row[i] = Complex64::new(v[0], v[1]);
             }
+            row[nx..].fill(Complex64::new(0.0, 0.0));
         }
-        self.fft.transform(&mut self.buf, false, ny);
+        self.fft.forward_t(&mut self.buf, ny, &mut self.out);
         // Z = Px + i Py with Px, Py the spectra of the real fields:
-        // Px(k) = (Z(k) + conj Z(−k))/2, Py(k) = (Z(k) − conj Z(−k))/(2i).
-        for kj in 0..my {
-            let nj = (my - kj) % my;
-            for ki in 0..mx {
-                let ni = (mx - ki) % mx;
-                let k = kj * mx + ki;
-                let z = self.buf[k];
-                let zc = self.buf[nj * mx + ni].conj();
+        // Px(k) = (Z(k) + conj Z(−k))/2, Py(k) = (Z(k) − conj Z(−k))/(2i). Transposed layout:
+        // index ki·my + kj.
+        let t = &self.out;
+        for ki in 0..mx {
+            let ni = (mx - ki) % mx;
+            for kj in 0..my {
+                let nj = (my - kj) % my;
+                let k = ki * my + kj;
+                let z = t[k];
+                let zc = t[ni * my + nj].conj();
                 let px = 0.5 * (z + zc);
                 let py = Complex64::new(0.0, -0.5) * (z - zc);
                 let ux = px * self.kxx[k] + py * self.kxy[k];
                 let uy = px * self.kxy[k] + py * self.kyy[k];
-                self.out[k] = ux + Complex64::new(0.0, 1.0) * uy;
+                self.tmp[k] = ux + Complex64::new(0.0, 1.0) * uy;
             }
         }
-        std::mem::swap(&mut self.buf, &mut self.out);
-        self.fft.transform(&mut self.buf, true, ny);
+        self.fft.inverse_t(&mut self.tmp, ny, &mut self.buf);
         for j in 0..ny {
             for i in 0..nx {
                 let c = self.buf[j * mx + i];

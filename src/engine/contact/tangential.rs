@@ -16,12 +16,19 @@
 //!
 //! Solver: the step problem is the convex programme (Kalker's variational principle for a
 //! quasi-identical pair, Kalker 1990 §5.2) `min ½ pᵀCp + pᵀ(Δq·w − C p″)` subject to
-//! `|p_i| ≤ g_i`, whose KKT conditions are exactly the friction law above. It is solved by
-//! accelerated projected gradient (FISTA, Beck & Teboulle 2009, with O'Donoghue & Candès 2015
-//! gradient restart), step 1/L with L the largest eigenvalue of C from its FFT symbol, and
-//! every product C·p by FFT. Slip-velocity dependent friction: an outer fixed point on µ_i.
-//! (An active-set CG in the style of Polonsky & Keer was tried and cycled between stick and
-//! slip at the adhesion boundary; FISTA is slower per digit but provably convergent.)
+//! `|p_i| ≤ g_i`, whose KKT conditions are exactly the friction law above. It is solved
+//! by an active-set Newton–CG on the face of the friction discs (stick elements free, slip
+//! elements rotating along their circle with the disc curvature in the Hessian; see
+//! `active_set_cg`), every product C·p by FFT; when the sets cycle (never seen in the tests)
+//! accelerated projected gradient finishes the job (FISTA, Beck & Teboulle 2009, with
+//! O'Donoghue & Candès 2015 gradient restart; step 1/L with L the largest eigenvalue of C from
+//! its FFT symbol; also selectable as the reference, [`TangentialMethod::Fista`]). Both stop
+//! on the same KKT residual relative to µN ([`TangentialOptions`]). Slip-velocity dependent
+//! friction: an outer fixed point on µ_i. Measured (tests/contact_solver.rs, 32×32 rolling
+//! steps): 47 FFT products per step against FISTA's 269 for longitudinal creepage, 70
+//! against 260 with spin, forces within 1e-6 µN of FISTA at tolerance 1e-9.
+//! (A plain active set with the Jacobi rotation `p_i = Π(−(∇f_i − c_ii p_i)/c_ii)` of slip
+//! elements oscillated: the off-diagonal sum of the 1/ρ kernel exceeds its diagonal.)
 
 use super::grid::Grid;
 use super::influence::TangentialInfluence;
@@ -29,10 +36,28 @@ use super::{
     ContactError, CreepForces, Creepage, Friction, Material, SPEED_RANGE_M_S, check_range,
 };
 
-/// Solver controls. `tolerance` bounds the largest traction change of one inner iteration,
-/// relative to the largest traction; default 1e-5: on the tractcurv case at ξ = 1.2e-3
-/// (32×32) it changes Fx by < 0.01 % against 1e-7 with ~120 instead of ~260 iterations per
-/// transient step. Caps: 20 000 inner iterations, 50 outer (friction) iterations.
+/// Inner solver of the step problem (both solve the same convex programme; see module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TangentialMethod {
+    /// Active-set Newton–CG on the face of the friction discs (default); falls back to FISTA
+    /// when the sets cycle.
+    #[default]
+    ActiveSetCg,
+    /// Accelerated projected gradient with restart only (the reference, provably convergent).
+    Fista,
+}
+
+/// Solver controls.
+///
+/// `tolerance` bounds the KKT residual of the step problem relative to µN:
+/// `Σ_i |p_i − Π_i(p_i − ∇f_i / c_ii)| ΔA / Σ_i g_i ΔA`, where `Π_i` projects onto the friction
+/// disc `|p| ≤ g_i = µ_i p_n,i`, `∇f = C p + b` is the slip times Δq and `c_ii` the
+/// self-influence: the force, as a fraction of the traction bound µN, by which the elements
+/// are away from their own optimum. Default 1e-5: on 32×32 rolling sequences (tractcurv at
+/// ξ ≈ 1.2e-3, and the fastsim spin + lateral case) the forces then agree with FISTA at 1e-9
+/// within 1e-6 µN at every step (tests/contact_solver.rs), far inside what the Kalker linear
+/// limit (Fx ≈ 0.7 % of µN, tested to 1 %) needs. Caps: 20 000 inner iterations (FFT
+/// products), 50 outer (friction) iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentialOptions {
     pub tolerance: f64,
@@ -40,6 +65,8 @@ pub struct TangentialOptions {
     pub max_friction_iterations: usize,
     /// Minimum passes of the material through the grid for [`TangentialSolver::steady`].
     pub steady_passes: usize,
+    /// Inner solver.
+    pub method: TangentialMethod,
 }
 
 impl Default for TangentialOptions {
@@ -49,6 +76,7 @@ impl Default for TangentialOptions {
             max_iterations: 20_000,
             max_friction_iterations: 50,
             steady_passes: 3,
+            method: TangentialMethod::ActiveSetCg,
         }
     }
 }
@@ -101,10 +129,12 @@ pub struct TangentialSolution {
     pub slip_fraction: f64,
     /// Frictional power Σ |p·ṡ| ΔA [W].
     pub frictional_power_w: f64,
-    /// Total inner iterations.
+    /// Total inner iterations: FFT products `C·p` (the unit of work of both inner solvers).
     pub iterations: usize,
-    /// Final inner residual (traction change over the largest bound).
+    /// Final inner residual: the KKT measure of [`TangentialOptions`] (relative to µN).
     pub residual: f64,
+    /// Inner solves in which the active-set method cycled and FISTA finished the job.
+    pub fallbacks: usize,
 }
 
 /// Planned tangential solver: influence spectra and FFT built once per grid and material.
@@ -121,6 +151,12 @@ pub struct TangentialSolver {
     p_old: Vec<[f64; 2]>,
     grad: Vec<[f64; 2]>,
     guess: Vec<[f64; 2]>,
+    cg_dir: Vec<[f64; 2]>,
+    cg_res: Vec<[f64; 2]>,
+    /// Per element: 0 exterior, 1 stick, 2 slip (active-set solver).
+    kind: Vec<u8>,
+    /// Disc curvature term λ/g of slip elements [m/Pa].
+    curv: Vec<f64>,
 }
 
 impl TangentialSolver {
@@ -141,6 +177,10 @@ impl TangentialSolver {
             p_old: vec![[0.0; 2]; n],
             grad: vec![[0.0; 2]; n],
             guess: vec![[0.0; 2]; n],
+            cg_dir: vec![[0.0; 2]; n],
+            cg_res: vec![[0.0; 2]; n],
+            kind: vec![0; n],
+            curv: vec![0.0; n],
         })
     }
 
@@ -427,14 +467,16 @@ impl TangentialSolver {
             out.mu[k] = mu_static;
         }
         let mut iterations = 0;
+        let mut fallbacks = 0;
         let mut residual;
         let mut outer = 0;
         loop {
             for k in 0..n {
                 self.bound[k] = out.mu[k] * pressure_pa[k];
             }
-            let (it, res) = self.fista(&mut out.traction_pa)?;
+            let (it, res, fb) = self.inner(&mut out.traction_pa)?;
             iterations += it;
+            fallbacks += fb;
             residual = res;
             // Slip from the converged traction: s·Δq = C p + b.
             self.influence.apply(&out.traction_pa, &mut self.work_u);
@@ -521,16 +563,212 @@ impl TangentialSolver {
         out.frictional_power_w = power;
         out.iterations = iterations;
         out.residual = residual;
+        out.fallbacks = fallbacks;
         Ok(())
     }
 
+    /// The inner solve of `min ½pᵀCp + pᵀb, |p_i| ≤ bound_i` from the warm start `p`:
+    /// active-set CG, with FISTA from its end point when the active set cycles.
+    /// Returns (FFT products, KKT residual relative to µN).
+    fn inner(&mut self, p: &mut [[f64; 2]]) -> Result<(usize, f64, usize), ContactError> {
+        match self.options.method {
+            TangentialMethod::Fista => {
+                let (it, res) = self.fista(p)?;
+                Ok((it, res, 0))
+            }
+            TangentialMethod::ActiveSetCg => {
+                let (applies, residual, converged) = self.active_set_cg(p);
+                if converged {
+                    Ok((applies, residual, 0))
+                } else {
+                    let (more, residual) = self.fista(p)?;
+                    Ok((applies + more, residual, 1))
+                }
+            }
+        }
+    }
+
+    /// Active-set Newton–CG on the face of the friction discs (after Kalker 1990 §5.4's split
+    /// into an adhesion area, where the slip vanishes, and a slip area, where the traction
+    /// lies on the bound opposite the slip; the linear solves by CG as Polonsky & Keer 1999
+    /// for the normal problem). Each round:
+    /// 1. with `∇f = C p + b` (slip × Δq): an element on its bound with `λ = −∇f·p̂ > 0`
+    ///    slips, every other loaded element sticks; the KKT residual (see
+    ///    [`TangentialOptions`]) is checked;
+    /// 2. CG on the quadratic model of the face: stick elements move freely, slip elements
+    ///    along their tangent `t = p̂⊥` with the curvature term `λ/g` of the disc (the Hessian
+    ///    of the Lagrangian), i.e. `(P C P + diag(λ/g)) Δ = −P ∇f`, solved inexactly (to 0.3 of
+    ///    the current residual, at least 0.3·tolerance);
+    /// 3. slip elements are put back on their circle (retraction), stick elements outside
+    ///    their disc onto it, and `u = C p` is recomputed exactly.
+    ///
+    /// The rotation of the slip tractions is thus a Newton step, not the Jacobi update
+    /// `p_i = Π(−(∇f_i − c_ii p_i)/c_ii)`, which oscillates with the 1/ρ kernel (its
+    /// off-diagonal sum exceeds the diagonal). Returns (FFT products, residual, converged);
+    /// not converged (60 rounds, or the iteration cap) leaves the point in `p` for FISTA.
+    fn active_set_cg(&mut self, p: &mut [[f64; 2]]) -> (usize, f64, bool) {
+        const MAX_ROUNDS: usize = 60;
+        const FORCING: f64 = 0.3;
+        const EXTERIOR: u8 = 0;
+        const STICK: u8 = 1;
+        const SLIP: u8 = 2;
+        let n = self.grid.len();
+        let area = self.grid.element_area_m2();
+        let d = 0.5 * (self.influence.diagonal_m_per_pa[0] + self.influence.diagonal_m_per_pa[1]);
+        let gsum: f64 = self.bound.iter().sum::<f64>() * area;
+        if gsum <= 0.0 {
+            p.iter_mut().for_each(|v| *v = [0.0; 2]);
+            return (0, 0.0, true);
+        }
+        let tol = self.options.tolerance;
+        // Residual scale: Σ|Δp| ΔA / Σ g ΔA.
+        let scale = area / gsum;
+        for k in 0..n {
+            p[k] = project(p[k], self.bound[k]);
+        }
+        // u = C p in work_u; CG products in grad; tangents in y.
+        self.influence.apply(p, &mut self.work_u);
+        let mut applies = 1usize;
+        let mut residual = f64::INFINITY;
+        for _round in 0..MAX_ROUNDS {
+            // 1. Sets, tangents, curvature and the KKT residual.
+            let mut res = 0.0;
+            for k in 0..n {
+                let g = self.bound[k];
+                if g <= 0.0 {
+                    self.kind[k] = EXTERIOR;
+                    continue;
+                }
+                let gr = [
+                    self.work_u[k][0] + self.rhs[k][0],
+                    self.work_u[k][1] + self.rhs[k][1],
+                ];
+                let pk = p[k];
+                let q = project([pk[0] - gr[0] / d, pk[1] - gr[1] / d], g);
+                res += (q[0] - pk[0]).hypot(q[1] - pk[1]);
+                let a = pk[0].hypot(pk[1]);
+                let lambda = if a > 0.0 {
+                    -(gr[0] * pk[0] + gr[1] * pk[1]) / a
+                } else {
+                    0.0
+                };
+                if a >= g * (1.0 - 1e-9) && lambda > 0.0 {
+                    self.kind[k] = SLIP;
+                    self.y[k] = [-pk[1] / a, pk[0] / a];
+                    self.curv[k] = lambda / g;
+                } else {
+                    self.kind[k] = STICK;
+                }
+            }
+            residual = res * scale;
+            if residual < tol {
+                return (applies, residual, true);
+            }
+            if applies >= self.options.max_iterations {
+                return (applies, residual, false);
+            }
+            // 2. CG on the face: r = −P ∇f.
+            let mut rr = 0.0;
+            for k in 0..n {
+                let gr = [
+                    self.work_u[k][0] + self.rhs[k][0],
+                    self.work_u[k][1] + self.rhs[k][1],
+                ];
+                let r = match self.kind[k] {
+                    STICK => [-gr[0], -gr[1]],
+                    SLIP => {
+                        let t = self.y[k];
+                        let c = -(gr[0] * t[0] + gr[1] * t[1]);
+                        [c * t[0], c * t[1]]
+                    }
+                    _ => [0.0; 2],
+                };
+                self.cg_res[k] = r;
+                self.cg_dir[k] = r;
+                rr += r[0] * r[0] + r[1] * r[1];
+            }
+            if rr > 0.0 {
+                let target = (0.3 * tol).max(FORCING * residual);
+                loop {
+                    self.influence.apply(&self.cg_dir, &mut self.grad);
+                    applies += 1;
+                    // A·dir = P(C dir) + (λ/g) dir on the slip elements.
+                    let mut dw = 0.0;
+                    for k in 0..n {
+                        match self.kind[k] {
+                            STICK => {}
+                            SLIP => {
+                                let t = self.y[k];
+                                let w = self.grad[k];
+                                let c = w[0] * t[0] + w[1] * t[1];
+                                let cd = self.curv[k];
+                                let dk = self.cg_dir[k];
+                                self.grad[k] = [c * t[0] + cd * dk[0], c * t[1] + cd * dk[1]];
+                            }
+                            _ => self.grad[k] = [0.0; 2],
+                        }
+                        dw += self.cg_dir[k][0] * self.grad[k][0]
+                            + self.cg_dir[k][1] * self.grad[k][1];
+                    }
+                    if dw <= 0.0 {
+                        break;
+                    }
+                    let alpha = rr / dw;
+                    let (mut rr_new, mut rabs) = (0.0, 0.0);
+                    for k in 0..n {
+                        if self.kind[k] == EXTERIOR {
+                            continue;
+                        }
+                        p[k][0] += alpha * self.cg_dir[k][0];
+                        p[k][1] += alpha * self.cg_dir[k][1];
+                        let r = &mut self.cg_res[k];
+                        r[0] -= alpha * self.grad[k][0];
+                        r[1] -= alpha * self.grad[k][1];
+                        rr_new += r[0] * r[0] + r[1] * r[1];
+                        rabs += r[0].hypot(r[1]);
+                    }
+                    let beta = rr_new / rr;
+                    rr = rr_new;
+                    for k in 0..n {
+                        self.cg_dir[k][0] = self.cg_res[k][0] + beta * self.cg_dir[k][0];
+                        self.cg_dir[k][1] = self.cg_res[k][1] + beta * self.cg_dir[k][1];
+                    }
+                    // The residual in the KKT measure (traction-equivalent r/c_ii).
+                    if rabs / d * scale < target || applies >= self.options.max_iterations {
+                        break;
+                    }
+                }
+            }
+            // 3. Retraction onto the circles, projection onto the discs, exact u.
+            for k in 0..n {
+                match self.kind[k] {
+                    SLIP => {
+                        let a = p[k][0].hypot(p[k][1]);
+                        if a > 0.0 {
+                            let g = self.bound[k];
+                            p[k] = [p[k][0] * g / a, p[k][1] * g / a];
+                        }
+                    }
+                    STICK => p[k] = project(p[k], self.bound[k]),
+                    _ => {}
+                }
+            }
+            self.influence.apply(p, &mut self.work_u);
+            applies += 1;
+        }
+        (applies, residual, false)
+    }
+
     /// FISTA with gradient restart on `min ½pᵀCp + pᵀb, |p_i| ≤ bound_i`; `p` is the warm
-    /// start and the result.
+    /// start and the result. Stops on the KKT measure of [`TangentialOptions`] evaluated at
+    /// the extrapolated point with step 1/L (rescaled by L/c_ii to the local step).
     fn fista(&mut self, p: &mut [[f64; 2]]) -> Result<(usize, f64), ContactError> {
         let n = self.grid.len();
         let step = 1.0 / self.influence.lipschitz_m_per_pa;
-        let gmax = self.bound.iter().cloned().fold(0.0, f64::max);
-        if gmax <= 0.0 {
+        let gsum: f64 = self.bound.iter().sum::<f64>() * self.grid.element_area_m2();
+        let d = 0.5 * (self.influence.diagonal_m_per_pa[0] + self.influence.diagonal_m_per_pa[1]);
+        let scale = self.grid.element_area_m2() / gsum * self.influence.lipschitz_m_per_pa / d;
+        if gsum <= 0.0 {
             p.iter_mut().for_each(|v| *v = [0.0; 2]);
             return Ok((0, 0.0));
         }
@@ -552,17 +790,12 @@ impl TangentialSolver {
                     yk[1] - step * (self.grad[k][1] + self.rhs[k][1]),
                 ];
                 let pk = project(trial, self.bound[k]);
-                change = change.max((pk[0] - yk[0]).hypot(pk[1] - yk[1]));
+                change += (pk[0] - yk[0]).hypot(pk[1] - yk[1]);
                 restart_dot += (yk[0] - pk[0]) * (pk[0] - self.p_old[k][0])
                     + (yk[1] - pk[1]) * (pk[1] - self.p_old[k][1]);
                 p[k] = pk;
             }
-            // Relative to the traction scale (not the bound: at small creepage |p| ≪ µp).
-            let mut pmax: f64 = 0.0;
-            for pk in p.iter() {
-                pmax = pmax.max(pk[0].hypot(pk[1]));
-            }
-            residual = change / pmax.max(1e-9 * gmax);
+            residual = change * scale;
             if residual < self.options.tolerance {
                 return Ok((iter, residual));
             }
