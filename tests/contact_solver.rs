@@ -67,6 +67,7 @@ fn compare(cs: &Case, mu: f64, steps: usize, c: impl Fn(usize) -> Creepage) -> (
             .max((of.forces.fy_n - os.forces.fy_n).abs());
         worst = worst.max(d / (mu * cs.mu_n));
         applies += of.iterations;
+        fista_applies += os.iterations;
         fallbacks += of.fallbacks;
     }
     assert_eq!(
