@@ -47,7 +47,11 @@ fn solver(grid: &Grid, method: TangentialMethod, tol: f64) -> TangentialSolver {
 /// force difference over µN and the mean FFT products per step of the fast solver.
 fn compare(cs: &Case, mu: f64, steps: usize, c: impl Fn(usize) -> Creepage) -> (f64, f64, f64) {
     let fr = Friction::Constant(mu);
-    let mut fast = solver(&cs.grid, TangentialMethod::ActiveSetCg, 1e-5);
+    let mut fast = solver(
+        &cs.grid,
+        TangentialMethod::ActiveSetCg,
+        TangentialOptions::default().tolerance,
+    );
     let mut slow = solver(&cs.grid, TangentialMethod::Fista, 1e-9);
     let (mut sf, mut ss) = (
         RollingState::at_rest(&cs.grid),

@@ -470,20 +470,20 @@ pub fn bench() -> anyhow::Result<ExitCode> {
             Ok(())
         }),
     )?;
-    for n in [32usize, 64] {
-        let grid = Grid::centred(n, n, 1.1 * h.a_m, 1.1 * h.b_m)?;
+    for (n, ny) in [(24usize, 16usize), (32, 32), (64, 64)] {
+        let grid = Grid::centred(n, ny, 1.1 * h.a_m, 1.1 * h.b_m)?;
         let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);
         let t0 = Instant::now();
         let mut normal = NormalSolver::plan(&grid, &m)?;
         let mut tang = TangentialSolver::plan(&grid, &m)?;
         println!(
             "{:<48} {:>10.3} ms (once per grid)",
-            format!("plan normal + tangential {n}x{n}"),
+            format!("plan normal + tangential {n}x{ny}"),
             t0.elapsed().as_secs_f64() * 1e3
         );
         let mut p = vec![0.0; grid.len()];
         time(
-            &format!("non-Hertzian normal {n}x{n} (cold start)"),
+            &format!("non-Hertzian normal {n}x{ny} (cold start)"),
             if n <= 32 { 200 } else { 40 },
             Box::new(|| {
                 normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, false)?;
@@ -491,15 +491,37 @@ pub fn bench() -> anyhow::Result<ExitCode> {
             }),
         )?;
         time(
-            &format!("non-Hertzian normal {n}x{n} (warm start)"),
+            &format!("non-Hertzian normal {n}x{ny} (warm, same gap)"),
             if n <= 32 { 200 } else { 40 },
             Box::new(|| {
                 normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, true)?;
                 Ok(())
             }),
         )?;
+        // Slowly changing gap: a 5 µm, 40 mm roughness passing under the contact at 0.1 mm
+        // per solve (the time-domain passage), each solve warm-started from the last.
+        let mut k_r = 0usize;
+        let mut rough = gap.clone();
         time(
-            &format!("exact steady tangential {n}x{n}"),
+            &format!("non-Hertzian normal {n}x{ny} (warm, rolling 0.1 mm)"),
+            if n <= 32 { 200 } else { 40 },
+            Box::new(|| {
+                k_r += 1;
+                let s = k_r as f64 * 1e-4;
+                for j in 0..grid.ny {
+                    for i in 0..grid.nx {
+                        let x = grid.x(i) + s;
+                        rough[j * grid.nx + i] = gap[j * grid.nx + i]
+                            + 5e-6 * (2.0 * std::f64::consts::PI * x / 0.04).sin();
+                    }
+                }
+                normal.solve_into(&rough, Load::Force(h.normal_force_n), &mut p, true)?;
+                Ok(())
+            }),
+        )?;
+        normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, true)?;
+        time(
+            &format!("exact steady tangential {n}x{ny}"),
             2,
             Box::new(|| {
                 tang.steady(&p, &c, &mu, 10.0)?;
@@ -515,7 +537,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         let steps = if n <= 32 { 1000 } else { 200 };
         let mut k = 0usize;
         let per = time(
-            &format!("transient step {n}x{n} (sinusoidal creepage)"),
+            &format!("transient step {n}x{ny} (sinusoidal creepage)"),
             steps,
             Box::new(|| {
                 k += 1;
@@ -530,7 +552,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         )?;
         println!(
             "{:<48} {:>10.1} s for 30 000 steps (3 m at 0.1 mm), last step {} iterations",
-            format!("  => transient {n}x{n}"),
+            format!("  => transient {n}x{ny}"),
             per * 30_000.0,
             sol.iterations
         );

@@ -25,8 +25,10 @@
 //! its FFT symbol; also selectable as the reference, [`TangentialMethod::Fista`]). Both stop
 //! on the same KKT residual relative to µN ([`TangentialOptions`]). Slip-velocity dependent
 //! friction: an outer fixed point on µ_i. Measured (tests/contact_solver.rs, 32×32 rolling
-//! steps): 47 FFT products per step against FISTA's 269 for longitudinal creepage, 70
-//! against 260 with spin, forces within 1e-6 µN of FISTA at tolerance 1e-9.
+//! steps, default tolerance 1e-4): 36 FFT products per step against FISTA's 269 for
+//! longitudinal creepage, 55 against 260 with spin, forces within 1.3e-5 µN of FISTA at
+//! tolerance 1e-9. Release, one core (`corrugation bench contact`): 24×16 step 0.50 ms,
+//! 32×32 1.5 ms, 64×64 7.9 ms (FISTA at 1e-5 before: 32×32 5.1 ms, 64×64 30 ms).
 //! (A plain active set with the Jacobi rotation `p_i = Π(−(∇f_i − c_ii p_i)/c_ii)` of slip
 //! elements oscillated: the off-diagonal sum of the 1/ρ kernel exceeds its diagonal.)
 
@@ -53,10 +55,11 @@ pub enum TangentialMethod {
 /// `Σ_i |p_i − Π_i(p_i − ∇f_i / c_ii)| ΔA / Σ_i g_i ΔA`, where `Π_i` projects onto the friction
 /// disc `|p| ≤ g_i = µ_i p_n,i`, `∇f = C p + b` is the slip times Δq and `c_ii` the
 /// self-influence: the force, as a fraction of the traction bound µN, by which the elements
-/// are away from their own optimum. Default 1e-5: on 32×32 rolling sequences (tractcurv at
+/// are away from their own optimum. Default 1e-4: on 32×32 rolling sequences (tractcurv at
 /// ξ ≈ 1.2e-3, and the fastsim spin + lateral case) the forces then agree with FISTA at 1e-9
-/// within 1e-6 µN at every step (tests/contact_solver.rs), far inside what the Kalker linear
-/// limit (Fx ≈ 0.7 % of µN, tested to 1 %) needs. Caps: 20 000 inner iterations (FFT
+/// within 1.3e-5 µN at every step (tests/contact_solver.rs asserts 1e-4), far inside what the
+/// Kalker linear limit (Fx ≈ 0.7 % of µN, tested to 1 %) needs; 1e-5 costs ~30 % more FFT
+/// products for ~10× smaller force errors. Caps: 20 000 inner iterations (FFT
 /// products), 50 outer (friction) iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentialOptions {
@@ -72,7 +75,7 @@ pub struct TangentialOptions {
 impl Default for TangentialOptions {
     fn default() -> Self {
         TangentialOptions {
-            tolerance: 1e-5,
+            tolerance: 1e-4,
             max_iterations: 20_000,
             max_friction_iterations: 50,
             steady_passes: 3,
@@ -645,8 +648,8 @@ impl TangentialSolver {
                 ];
                 let pk = p[k];
                 let q = project([pk[0] - gr[0] / d, pk[1] - gr[1] / d], g);
-                res += (q[0] - pk[0]).hypot(q[1] - pk[1]);
-                let a = pk[0].hypot(pk[1]);
+                res += norm2(q[0] - pk[0], q[1] - pk[1]);
+                let a = norm2(pk[0], pk[1]);
                 let lambda = if a > 0.0 {
                     -(gr[0] * pk[0] + gr[1] * pk[1]) / a
                 } else {
@@ -725,7 +728,7 @@ impl TangentialSolver {
                         r[0] -= alpha * self.grad[k][0];
                         r[1] -= alpha * self.grad[k][1];
                         rr_new += r[0] * r[0] + r[1] * r[1];
-                        rabs += r[0].hypot(r[1]);
+                        rabs += norm2(r[0], r[1]);
                     }
                     let beta = rr_new / rr;
                     rr = rr_new;
@@ -743,7 +746,7 @@ impl TangentialSolver {
             for k in 0..n {
                 match self.kind[k] {
                     SLIP => {
-                        let a = p[k][0].hypot(p[k][1]);
+                        let a = norm2(p[k][0], p[k][1]);
                         if a > 0.0 {
                             let g = self.bound[k];
                             p[k] = [p[k][0] * g / a, p[k][1] * g / a];
@@ -790,7 +793,7 @@ impl TangentialSolver {
                     yk[1] - step * (self.grad[k][1] + self.rhs[k][1]),
                 ];
                 let pk = project(trial, self.bound[k]);
-                change += (pk[0] - yk[0]).hypot(pk[1] - yk[1]);
+                change += norm2(pk[0] - yk[0], pk[1] - yk[1]);
                 restart_dot += (yk[0] - pk[0]) * (pk[0] - self.p_old[k][0])
                     + (yk[1] - pk[1]) * (pk[1] - self.p_old[k][1]);
                 p[k] = pk;
@@ -829,9 +832,16 @@ enum Rigid {
     Shift([f64; 2]),
 }
 
+/// `sqrt(x² + y²)` without `hypot`'s overflow guard, which costs as much as an FFT product
+/// per sweep here; tractions (≤ 1e10 Pa) and displacements (≤ 1 m) square far inside f64.
+#[inline]
+fn norm2(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 /// Projection onto the disc |p| ≤ g.
 fn project(p: [f64; 2], g: f64) -> [f64; 2] {
-    let a = p[0].hypot(p[1]);
+    let a = norm2(p[0], p[1]);
     if a <= g {
         p
     } else if a > 0.0 {
