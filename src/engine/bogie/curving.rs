@@ -644,23 +644,184 @@ fn finish(
     })
 }
 
-/// Pseudo-transient continuation (Kelley & Keyes 1998, "Convergence analysis of
-/// pseudo-transient continuation", SIAM J. Numer. Anal. 35) on `model` from `q0`: steps solve
-/// (J + D/Δt) Δq = −F with D = |diag J|, and Δt grows by switched evolution relaxation
-/// (Δt ← Δt·‖F_old‖/‖F_new‖), so the iteration behaves like a damped relaxation far from the
-/// solution (saturated creep forces, contact switching) and like Newton near it.
-/// Ok(solution, iterations) or Err(iterations, largest residual, its equation index).
+/// Indices of the unknowns solved by the outer iteration: per wheelset lateral shift and yaw,
+/// and the frame's lateral shift and yaw. The other six (per wheelset height, roll and spin)
+/// are the inner unknowns, eliminated by [`solve_inner`] at every outer trial point.
+const OUTER: [usize; 6] = [0, 1, 5, 6, 10, 11];
+/// Forward-difference steps of the Jacobian per wheelset unknown (y m, ψ rad, z m, φ rad, ε)
+/// and for the frame (y m, ψ rad): ~1e-4 of each unknown's working range, well above the
+/// round-off of the residual (≈ 1e-9 relative) and below its curvature scale.
+const FD_STEPS: [f64; 5] = [1e-7, 1e-7, 1e-9, 1e-8, 1e-8];
+const FD_STEP_FRAME: f64 = 1e-7;
+/// Inner equations converge to this (N or N·m), a tenth of [`RESIDUAL_TOL`], so that their
+/// leftovers never decide the outer convergence test.
+const INNER_TOL: f64 = 0.5;
+/// Iteration cap of one inner solve (it starts from a predicted state and normally needs 2–4).
+const INNER_ITERATIONS: usize = 40;
+/// Inner step limits (z m, φ rad, ε): a step larger than this is scaled down so that the
+/// Hertz overlap changes by at most 20 µm per step (overlaps are ~0.1 mm).
+const INNER_LIMITS: [f64; 3] = [2e-5, 5e-4, 2e-3];
+/// Outer step limits (wheelset y m, ψ rad; frame y m, ψ rad): keep a step inside the region
+/// where the set of loaded contacts changes little.
+const OUTER_LIMITS: [f64; 4] = [1e-3, 2e-3, 1e-3, 2e-3];
+
+/// Residual weights of the scaled merit function: forces / N0 and moments / (N0 b0) with N0
+/// the static wheel load and b0 half the rolling-circle spacing, so that a lateral force and
+/// a yaw moment of the same physical importance weigh the same.
+struct Scales {
+    force: f64,
+    moment: f64,
+    axle: f64,
+}
+
+impl Scales {
+    fn of(model: &Model<'_>) -> Self {
+        let n0 = 0.5 * model.bogie.axle_load_kg * G_M_S2;
+        let b0 = 0.5 * model.case.rolling_circle_spacing_m;
+        let r0 = model.geometry.wheel.nominal_radius_m;
+        Self {
+            force: 1.0 / n0,
+            moment: 1.0 / (n0 * b0),
+            axle: 1.0 / (n0 * r0),
+        }
+    }
+
+    /// Weight of equation `k` (order of [`EQUATIONS`]).
+    fn weight(&self, k: usize) -> f64 {
+        if k >= 10 {
+            return [self.force, self.moment][k - 10];
+        }
+        [self.force, self.moment, self.force, self.moment, self.axle][k % 5]
+    }
+}
+
+/// Equilibrium of one wheelset's vertical force, roll moment and axle moment (unknowns z, φ,
+/// ε) at fixed lateral shift and yaw of both wheelsets and the frame: damped Newton with a
+/// forward-difference 3×3 Jacobian and backtracking on the scaled residual. These equations
+/// are stiff (Hertz contact, ~1e9 N/m) but well posed for a fixed pose — eliminating them
+/// is what lets the outer iteration work on the soft lateral/yaw equations alone.
+/// Updates `q` and `parts[i]`; Err(largest inner residual) if it does not converge.
+fn solve_inner(
+    model: &Model<'_>,
+    sc: &Scales,
+    i: usize,
+    q: &mut [f64; 12],
+    parts: &mut [Part; 2],
+) -> Result<(), f64> {
+    let idx = [5 * i + 2, 5 * i + 3, 5 * i + 4];
+    let w = [sc.force, sc.moment, sc.axle];
+    let res = |f: &[f64; 12]| [f[idx[0]], f[idx[1]], f[idx[2]]];
+    let merit = |r: &[f64; 3]| (0..3).map(|k| (w[k] * r[k]).powi(2)).sum::<f64>();
+    let mut r = res(&model.assemble(q, parts));
+    for _ in 0..INNER_ITERATIONS {
+        let worst = r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        if worst < INNER_TOL {
+            return Ok(());
+        }
+        let mut jac = nalgebra::Matrix3::<f64>::zeros();
+        for k in 0..3 {
+            let h = FD_STEPS[2 + k];
+            let mut qk = *q;
+            qk[idx[k]] += h;
+            let mut pk = *parts;
+            pk[i] = model.part(i, &qk, None).map_err(|_| worst)?;
+            let rk = res(&model.assemble(&qk, &pk));
+            for row in 0..3 {
+                jac[(row, k)] = (rk[row] - r[row]) / h;
+            }
+        }
+        let rhs = nalgebra::Vector3::new(-r[0], -r[1], -r[2]);
+        let Some(mut dq) = jac.lu().solve(&rhs) else {
+            return Err(worst);
+        };
+        let mut scale: f64 = 1.0;
+        for k in 0..3 {
+            if dq[k].abs() > INNER_LIMITS[k] {
+                scale = scale.min(INNER_LIMITS[k] / dq[k].abs());
+            }
+        }
+        dq *= scale;
+        let m0 = merit(&r);
+        let mut accepted = false;
+        let mut alpha = 1.0;
+        for _ in 0..12 {
+            let mut qt = *q;
+            for k in 0..3 {
+                qt[idx[k]] += alpha * dq[k];
+            }
+            if let Ok(p) = model.part(i, &qt, None) {
+                let mut pt = *parts;
+                pt[i] = p;
+                let rt = res(&model.assemble(&qt, &pt));
+                if merit(&rt) < (1.0 - 1e-4 * alpha) * m0 {
+                    *q = qt;
+                    *parts = pt;
+                    r = rt;
+                    accepted = true;
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            return Err(worst);
+        }
+    }
+    let worst = r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if worst < INNER_TOL {
+        Ok(())
+    } else {
+        Err(worst)
+    }
+}
+
+/// Newton's method on the 12 equilibrium equations by nonlinear elimination: the six stiff
+/// inner equations (per wheelset vertical force, roll and axle moment) are solved exactly at
+/// every trial point by [`solve_inner`], and the outer six (lateral forces and yaw moments of
+/// wheelsets and frame) by Levenberg–Marquardt (Moré 1978, "The Levenberg–Marquardt
+/// algorithm: implementation and theory", LNM 630) on the reduced Jacobian — the Schur
+/// complement J_oo − J_oi J_ii⁻¹ J_io of the forward-difference 12×12 Jacobian, which is
+/// the exact derivative of the outer residuals along the inner solution manifold — with the
+/// residual scaled by [`Scales`] and the unknowns by 1 mm / 1 mrad. λ = 0 is Newton's step;
+/// λ grows (shorter steps, turning toward steepest descent) while a trial does not decrease
+/// the scaled residual norm, and shrinks after a success. Each Jacobian counts as one
+/// iteration. Ok(solution, iterations) or Err(iterations, largest residual, its equation).
 fn newton(
     model: &Model<'_>,
     q0: [f64; 12],
     budget: usize,
 ) -> Result<([f64; 12], usize), (usize, f64, usize)> {
-    let steps = [1e-7, 1e-7, 1e-9, 1e-8, 1e-8];
+    let sc = Scales::of(model);
     let mut q = q0;
-    let Ok(mut f) = model.residual(&q, None) else {
+    let fail_at = |q: &[f64; 12], it: usize| match model.residual(q, None) {
+        Ok(f) => {
+            let (worst, idx) = max_abs(&f);
+            (it, worst, idx)
+        }
+        Err(_) => (it, f64::INFINITY, 0),
+    };
+    let Ok(p0) = model.part(0, &q, None) else {
         return Err((0, f64::INFINITY, 0));
     };
-    let mut dt: f64 = 1.0;
+    let Ok(p1) = model.part(1, &q, None) else {
+        return Err((0, f64::INFINITY, 0));
+    };
+    let mut parts = [p0, p1];
+    for i in 0..2 {
+        if solve_inner(model, &sc, i, &mut q, &mut parts).is_err() {
+            return Err(fail_at(&q, 0));
+        }
+    }
+    let mut f = model.assemble(&q, &parts);
+    let merit = |f: &[f64; 12]| {
+        OUTER
+            .iter()
+            .map(|&k| (sc.weight(k) * f[k]).powi(2))
+            .sum::<f64>()
+    };
+    // Unknown scales of the outer variables: 1 mm and 1 mrad.
+    let xs = 1e-3;
+    let mut lambda: f64 = 0.0;
     let mut iterations = 0;
     loop {
         let (worst, idx) = max_abs(&f);
@@ -674,13 +835,13 @@ fn newton(
         // Forward-difference Jacobian; a wheelset's unknowns change only its own contact
         // part and the frame's only the suspension terms, so each column recomputes at most
         // one wheelset's contacts.
-        let (Ok(p0), Ok(p1)) = (model.part(0, &q, None), model.part(1, &q, None)) else {
-            return Err((iterations, worst, idx));
-        };
-        let parts = [p0, p1];
         let mut jac = DMatrix::<f64>::zeros(12, 12);
         for k in 0..12 {
-            let h = if k < 10 { steps[k % 5] } else { 1e-7 };
+            let h = if k < 10 {
+                FD_STEPS[k % 5]
+            } else {
+                FD_STEP_FRAME
+            };
             let mut qk = q;
             qk[k] += h;
             let mut pk = parts;
@@ -695,42 +856,89 @@ fn newton(
                 jac[(r, k)] = (fk[r] - f[r]) / h;
             }
         }
-        for k in 0..12 {
-            let d = jac[(k, k)].abs().max(1.0);
-            jac[(k, k)] += jac[(k, k)].signum() * d / dt;
-        }
-        let rhs = DVector::from_iterator(12, f.iter().map(|v| -v));
-        let Some(mut dq) = jac.lu().solve(&rhs) else {
+        // Schur complement onto the outer unknowns, in scaled units.
+        let inner: Vec<usize> = (0..12).filter(|k| !OUTER.contains(k)).collect();
+        let j_ii = jac.select_rows(&inner).select_columns(&inner);
+        let j_io = jac.select_rows(&inner).select_columns(&OUTER);
+        let j_oi = jac.select_rows(&OUTER).select_columns(&inner);
+        let j_oo = jac.select_rows(&OUTER).select_columns(&OUTER);
+        let Some(tangent) = j_ii.clone().lu().solve(&j_io) else {
             return Err((iterations, worst, idx));
         };
-        // Step limits (m, rad, m, rad, −) keep each step inside the region where the contact
-        // set does not change abruptly.
-        let limits = [1e-3, 2e-3, 2e-5, 5e-4, 2e-3];
-        let mut scale: f64 = 1.0;
-        for k in 0..12 {
-            let lim = if k < 10 {
-                limits[k % 5]
+        let mut j_red = j_oo - &j_oi * &tangent;
+        for (r, &k) in OUTER.iter().enumerate() {
+            let w = sc.weight(k);
+            for c in 0..6 {
+                j_red[(r, c)] *= w * xs;
+            }
+        }
+        let f_red = DVector::from_iterator(6, OUTER.iter().map(|&k| sc.weight(k) * f[k]));
+        let jtj = j_red.transpose() * &j_red;
+        let jtf = j_red.transpose() * &f_red;
+        let m0 = merit(&f);
+        let mut accepted = false;
+        for _ in 0..10 {
+            let mut a = jtj.clone();
+            for c in 0..6 {
+                a[(c, c)] += lambda * jtj[(c, c)].max(1e-12);
+            }
+            let Some(step) = (if lambda == 0.0 {
+                j_red.clone().lu().solve(&(-&f_red))
             } else {
-                [1e-3, 2e-3][k - 10]
+                a.cholesky().map(|ch| ch.solve(&(-&jtf)))
+            }) else {
+                lambda = lambda.max(1e-3) * 10.0;
+                continue;
             };
-            if dq[k].abs() > lim {
-                scale = scale.min(lim / dq[k].abs());
+            let mut dx: Vec<f64> = step.iter().map(|v| v * xs).collect();
+            let mut scale: f64 = 1.0;
+            for (c, &k) in OUTER.iter().enumerate() {
+                let lim = if k < 10 {
+                    OUTER_LIMITS[k % 5]
+                } else {
+                    OUTER_LIMITS[k - 8]
+                };
+                if dx[c].abs() > lim {
+                    scale = scale.min(lim / dx[c].abs());
+                }
             }
-        }
-        dq *= scale;
-        let mut qt = q;
-        for k in 0..12 {
-            qt[k] += dq[k];
-        }
-        let old = norm2(&f).sqrt();
-        match model.residual(&qt, None) {
-            Ok(ft) if norm2(&ft).is_finite() && norm2(&ft).sqrt() < 10.0 * old => {
-                let new = norm2(&ft).sqrt();
-                dt = (dt * (old / new.max(1e-300)).clamp(0.2, 10.0)).clamp(1e-6, 1e12);
-                q = qt;
-                f = ft;
+            for v in &mut dx {
+                *v *= scale;
             }
-            _ => dt = (dt * 0.25).max(1e-6),
+            // Predict the inner unknowns along the tangent, then solve them.
+            let mut qt = q;
+            for (c, &k) in OUTER.iter().enumerate() {
+                qt[k] += dx[c];
+            }
+            for (r, &k) in inner.iter().enumerate() {
+                qt[k] -= (0..6).map(|c| tangent[(r, c)] * dx[c]).sum::<f64>();
+            }
+            let trial = (|| {
+                let mut pt = [
+                    model.part(0, &qt, None).ok()?,
+                    model.part(1, &qt, None).ok()?,
+                ];
+                for i in 0..2 {
+                    solve_inner(model, &sc, i, &mut qt, &mut pt).ok()?;
+                }
+                Some(pt)
+            })();
+            if let Some(pt) = trial {
+                let ft = model.assemble(&qt, &pt);
+                let mt = merit(&ft);
+                if mt.is_finite() && mt < (1.0 - 1e-4) * m0 {
+                    q = qt;
+                    parts = pt;
+                    f = ft;
+                    lambda = if lambda < 1e-6 { 0.0 } else { lambda / 4.0 };
+                    accepted = true;
+                    break;
+                }
+            }
+            lambda = if lambda == 0.0 { 1e-3 } else { lambda * 8.0 };
+        }
+        if !accepted {
+            return Err((iterations, worst, idx));
         }
     }
 }
@@ -1229,10 +1437,6 @@ fn max_abs(f: &[f64; 12]) -> (f64, usize) {
         }
     }
     best
-}
-
-fn norm2(f: &[f64; 12]) -> f64 {
-    f.iter().map(|v| v * v).sum()
 }
 
 fn check(
