@@ -1280,8 +1280,7 @@ impl<'a> Model<'a> {
         let centre = [0.0, pose.lateral_m, pose.vertical_m];
         let mut axle_moment = 0.0;
         for side in [Side::Left, Side::Right] {
-            for cpnt in self.geometry.contacts(pose, side)? {
-                let delta = -cpnt.normal_gap_m;
+            for (cpnt, delta) in self.geometry.contacts_with_approach(pose, side)? {
                 if !(delta > 0.0) {
                     continue;
                 }

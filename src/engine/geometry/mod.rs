@@ -405,6 +405,113 @@ impl ContactGeometry {
         pose: &WheelsetPose,
         side: Side,
     ) -> Result<Vec<ContactPoint>, GeometryError> {
+        let (minima, _) = self.locus_minima(pose, side)?;
+        let mut out: Vec<ContactPoint> = minima.into_iter().map(|m| m.1).collect();
+        out.sort_by(|a, b| a.gap_m.total_cmp(&b.gap_m));
+        Ok(out)
+    }
+
+    /// Contact candidates of one wheel in locus order, each with its **effective elastic
+    /// approach** (m, along the contact normal; ≤ 0 when the candidate does not overlap).
+    ///
+    /// An isolated overlap keeps δ = −`normal_gap_m`. When neighbouring minima lie in one
+    /// overlap region (the separation stays negative over the local maximum h < 0 between
+    /// them, e.g. tread and flange root in two-point contact), treating each as a full Hertz
+    /// contact counts the shared overlap twice, and a minimum that merges with the barrier
+    /// (or drops out of the 0.5 mm search grid) would switch off with a finite force. Here
+    /// the overlap above the barrier is each member's own (prominence p_k = h − g_k ≥ 0) and
+    /// the common part −h is split in proportion to p_k:
+    /// δ_k = (p_k − h · p_k / Σp) · cos(rail slope). This is continuous in the pose: a
+    /// merging member's p_k → 0 takes its force to 0 while the survivor's δ → −g, and at
+    /// h → 0⁻ every δ_k → −g_k (the separate-contact value). A regularisation in the spirit of
+    /// multi-Hertzian contact with a shared interpenetration region (Pascal & Sauvage 1993,
+    /// Piotrowski & Kik 2008, VSD 46); it changes nothing when contacts are separate.
+    pub fn contacts_with_approach(
+        &self,
+        pose: &WheelsetPose,
+        side: Side,
+    ) -> Result<Vec<(ContactPoint, f64)>, GeometryError> {
+        let (minima, samples) = self.locus_minima(pose, side)?;
+        let n_min = minima.len();
+        // Barrier (vertical gap at the highest locus point) between consecutive minima;
+        // +∞ when the locus leaves the rail between them.
+        let mut barrier = vec![f64::INFINITY; n_min.saturating_sub(1)];
+        for k in 0..n_min.saturating_sub(1) {
+            let (ia, ib) = (minima[k].0, minima[k + 1].0);
+            let mut best: Option<(usize, f64)> = None;
+            let mut open = false;
+            for (j, sample) in samples.iter().enumerate().take(ib).skip(ia + 1) {
+                match sample.1 {
+                    Some(g) => {
+                        if best.is_none_or(|b| g > b.1) {
+                            best = Some((j, g));
+                        }
+                    }
+                    None => open = true,
+                }
+            }
+            if open {
+                continue;
+            }
+            let Some((j, g_best)) = best else {
+                continue;
+            };
+            let lo = samples[j.saturating_sub(1).max(ia)].0;
+            let hi = samples[(j + 1).min(ib)].0;
+            let f = |s: f64| {
+                self.locus_gap(pose, side, s)
+                    .map_or(f64::INFINITY, |g| -g.0)
+            };
+            let s_max = golden_min(f, lo, hi, REFINE_TOL_M);
+            let h = self
+                .locus_gap(pose, side, s_max)
+                .map_or(g_best, |g| g.0.max(g_best));
+            barrier[k] = h;
+        }
+        let mut approach: Vec<f64> = minima.iter().map(|m| -m.1.gap_m).collect();
+        let mut k = 0;
+        while k < n_min {
+            // Lobe: minima k..=e joined by negative barriers.
+            let mut e = k;
+            while e + 1 < n_min && barrier[e] < 0.0 {
+                e += 1;
+            }
+            if e > k {
+                let h = barrier[k..e]
+                    .iter()
+                    .cloned()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let p: Vec<f64> = (k..=e).map(|m| (h - minima[m].1.gap_m).max(0.0)).collect();
+                let sum: f64 = p.iter().sum();
+                for (m, pm) in (k..=e).zip(&p) {
+                    let share = if sum > 0.0 {
+                        pm / sum
+                    } else {
+                        1.0 / p.len() as f64
+                    };
+                    approach[m] = pm - h * share;
+                }
+            }
+            k = e + 1;
+        }
+        Ok(minima
+            .into_iter()
+            .zip(approach)
+            .map(|((_, c), d)| {
+                let slope = self.rail.eval(c.rail_t_m).slope;
+                (c, d / (1.0 + slope * slope).sqrt())
+            })
+            .collect())
+    }
+
+    /// Local minima of the separation along the locus in order of s, with their sample index,
+    /// and the samples (s, vertical gap) of the 0.5 mm search grid.
+    #[allow(clippy::type_complexity)]
+    fn locus_minima(
+        &self,
+        pose: &WheelsetPose,
+        side: Side,
+    ) -> Result<(Vec<(usize, ContactPoint)>, Vec<(f64, Option<f64>)>), GeometryError> {
         let (s0, s1) = self.wheel.domain_m;
         let n = ((s1 - s0) / SEARCH_STEP_M).ceil() as usize;
         let samples: Vec<(f64, Option<f64>)> = (0..=n)
@@ -422,20 +529,20 @@ impl ContactGeometry {
             if g0 <= gm && g0 < gp {
                 let f = |s: f64| self.locus_gap(pose, side, s).map_or(f64::INFINITY, |g| g.0);
                 let s = golden_min(f, samples[i - 1].0, samples[i + 1].0, REFINE_TOL_M);
-                out.push(self.contact_at(pose, side, s));
+                out.push((i, self.contact_at(pose, side, s)));
             }
         }
         if out.is_empty() {
             // Minimum at an end of the overlapping range (edge contact).
             let best = samples
                 .iter()
-                .filter_map(|(s, g)| g.map(|g| (*s, g)))
-                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .enumerate()
+                .filter_map(|(i, (s, g))| g.map(|g| (i, *s, g)))
+                .min_by(|a, b| a.2.total_cmp(&b.2))
                 .ok_or(GeometryError::NoContact { side })?;
-            out.push(self.contact_at(pose, side, best.0));
+            out.push((best.0, self.contact_at(pose, side, best.1)));
         }
-        out.sort_by(|a, b| a.gap_m.total_cmp(&b.gap_m));
-        Ok(out)
+        Ok((out, samples))
     }
 
     /// Full contact description at wheel coordinate `s` on the locus.
