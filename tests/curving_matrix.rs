@@ -1,8 +1,9 @@
 //! Issue 3 follow-up: convergence matrix of the steady curving solve — the 9 default sweep
 //! radii (100…300 m at 30…50 km/h) × µ {0.6, 0.3} × primary kx scale {1, 0.01}, plus the
-//! 10.5 kN·m traction case (thesis-facts.md, "Curving of the C20 bogie"). Long (≈ 40 solves
-//! with FASTSIM in the dev profile): run with `cargo test --test curving_matrix -- --ignored
-//! --nocapture`. Criterion: every case converges with residual < 5 N (the solver tolerance).
+//! 10.5 kN·m traction case (thesis-facts.md, "Curving of the C20 bogie"); 37 FASTSIM solves,
+//! ≈ 10 s in the dev profile. Criteria: every case converges with residual < 5 N (the solver
+//! tolerance), and within 150 iterations (work counter: the cases need 13–105 today; the
+//! earlier pseudo-transient solver needed up to 581 and failed 16 of them).
 
 use corrugation::engine::bogie::curving::{
     Bogie, CurvingCase, FrictionZones, solve_with_fallback, sweep,
@@ -10,7 +11,6 @@ use corrugation::engine::bogie::curving::{
 use corrugation::engine::geometry::ContactGeometry;
 
 #[test]
-#[ignore = "long: ~40 FASTSIM solves; run explicitly"]
 fn every_default_case_converges() {
     let g = ContactGeometry::s1002_bv50().expect("geometry");
     let reference = Bogie::c20_like();
@@ -30,6 +30,13 @@ fn every_default_case_converges() {
                 .collect();
             for (c, r) in cases.iter().zip(sweep(&b, &g, &cases, &reference)) {
                 match r {
+                    Ok(s) if s.iterations > 150 => {
+                        println!(
+                            "kx×{scale} µ {mu} R {:.0}: {} iterations (> 150)",
+                            c.radius_m, s.iterations
+                        );
+                        failed.push((scale, mu, c.radius_m));
+                    }
                     Ok(s) => println!(
                         "kx×{scale} µ {mu} R {:.0}: ok, {} iterations, residual {:.2e}, AoA {:.2}/{:.2} mrad",
                         c.radius_m,

@@ -26,22 +26,23 @@
 //!   semi-spacing b_p; the yaw stiffness between wheelset and frame is 2 kx b_p². Relative
 //!   yaw is ψ_i − x_i/R − ψ_f (the local tangent at x_i is turned by −x_i/R), relative lateral
 //!   shift y_i − (y_f + x_i ψ_f + x_i²/(2R)).
-//! - Solver: pseudo-transient continuation (Newton with a shrinking pseudo-time damping,
-//!   forward-difference Jacobian, step limits) inside a continuation in curvature, cant and
-//!   traction from straight track; [`solve_with_fallback`] continues from a reference problem
-//!   (the unmodified bogie, no traction, default friction) and [`sweep`] from the nearest
-//!   converged neighbour when a case fails. Iterations are capped at
-//!   [`MAX_NEWTON_ITERATIONS`]; failure is [`CurvingError::NotConverged`] with the residual and
-//!   the equation it is in — never a silent answer.
-//! - Known limits (measured by `tests/curving_matrix.rs`, 9 default radii 100…300 m at
-//!   30…50 km/h × µ {0.6, 0.3} × kx scale {1, 0.01}, via [`sweep`]): 16/18 nominal cases
-//!   converge (R = 300 m fails at both µ: 4.9 kN leading lateral force / 1.4 kN·m trailing roll
-//!   moment), the soft bogie only at R ≥ 225 m with µ 0.6 (4/18; residuals in the trailing
-//!   roll moment / vertical force); the 10.5 kN·m traction case converges. Plain damped Newton
-//!   stalls in the saturated-creep / contact-switching region, which is why the solver is
-//!   built this way. The friction between crown and gauge face is blended over ±0.15 rad of
-//!   contact angle, since a jump there made the equilibrium discontinuous.
-//!
+//! - Solver: nonlinear elimination with Levenberg–Marquardt (see `newton`): the stiff
+//!   per-wheelset equations (vertical force, roll and axle moment) are solved exactly at every
+//!   trial point, the six lateral/yaw equations by LM on the Schur-complement Jacobian with
+//!   residuals scaled by the wheel load; inside a continuation in curvature, cant and traction
+//!   from straight track. [`solve_with_fallback`] continues from a reference problem (the
+//!   unmodified bogie, no traction, default friction) and [`sweep`] from the nearest converged
+//!   neighbour when a case fails. Iterations are capped at [`MAX_NEWTON_ITERATIONS`]; failure
+//!   is [`CurvingError::NotConverged`] with the residual and the equation it is in — never a
+//!   silent answer.
+//! - Contact switching is continuous: minima of the separation that share one overlap region
+//!   split it ([`ContactGeometry::contacts_with_approach`]), and the friction between crown
+//!   and gauge face is blended over ±0.15 rad of contact angle. Both were discontinuities in
+//!   the residual at which Newton-type iterations stalled tens of newtons from equilibrium.
+//! - Measured (`tests/curving_matrix.rs`: 9 default radii 100…300 m at 30…50 km/h × µ {0.6,
+//!   0.3} × kx scale {1, 0.01}, plus the 10.5 kN·m traction case): all 37 converge directly
+//!   in 13–105 iterations, ≈ 10 s together in the dev profile.
+
 //! Sign of the angle of attack: positive when the wheelset's forward direction points toward
 //! the high rail (a leading wheelset pressing its flange against the high rail has a positive
 //! angle of attack).
