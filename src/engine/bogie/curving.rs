@@ -42,7 +42,7 @@
 //! - Measured (`tests/curving_matrix.rs`: 9 default radii 100…300 m at 30…50 km/h × µ {0.6,
 //!   0.3} × kx scale {1, 0.01}, plus the 10.5 kN·m traction case): all 37 converge directly
 //!   in 13–105 iterations, ≈ 10 s together in the dev profile.
-
+//!
 //! Sign of the angle of attack: positive when the wheelset's forward direction points toward
 //! the high rail (a leading wheelset pressing its flange against the high rail has a positive
 //! angle of attack).
