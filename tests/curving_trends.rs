@@ -123,8 +123,10 @@ fn r125_leading_attacks_trailing_radial_with_longitudinal_forces() {
 
 /// thesis-facts.md: full sliding at the leading wheelset's low-rail contact below about
 /// R = 150 m and not above. Sweep pairs (R, V) = (125, 32.5) … (250, 45). The model slides
-/// at the low rail up to 175 m and not from 225 m: the trend (sliding in tight curves only)
-/// is reproduced, the limit is 25–75 m higher than the thesis's. Asserted: sliding at 125 m,
+/// at the low rail up to 175 m and not from 200 m: the trend (sliding in tight curves only)
+/// is reproduced, the limit is 25–50 m higher than the thesis's. The limit is where the
+/// leading AoA reaches ≈ 11 mrad; with a 1.8 m wheelbase instead of the preset's assumed
+/// 2.2 m it falls to 150–175 m (`tests/curving_sensitivity.rs`). Asserted: sliding at 125 m,
 /// none at 225 and 250 m.
 #[test]
 fn leading_low_rail_full_sliding_only_in_tight_curves() {
@@ -158,8 +160,10 @@ fn leading_low_rail_full_sliding_only_in_tight_curves() {
 }
 
 /// thesis-facts.md: µ = 0.3 gives full sliding in all contacts (and a larger leading angle of
-/// attack). Asserted: every loaded contact slides. The AoA is printed: the model gives a
-/// slightly smaller leading AoA at µ = 0.3 (not reproduced).
+/// attack). Asserted: every loaded contact slides. The AoA is printed: with the preset the
+/// model gives a slightly smaller leading AoA at µ = 0.3 (not reproduced) because its bogie
+/// is nearly rigid in yaw and the AoA is set by the flangeway clearance; with kx ≤ 3.6 MN/m
+/// (preset × 0.3) µ = 0.3 gives the larger AoA (`tests/curving_sensitivity.rs`).
 #[test]
 fn friction_modifier_slides_every_contact() {
     let dry = run(125.0, 32.5, |_, _| {});
