@@ -428,18 +428,28 @@ pub fn bench() -> anyhow::Result<ExitCode> {
             ),
         }
     }
-    let cases = (0..=8)
-        .map(|k| case(&args, 100.0 + 25.0 * k as f64, 30.0 + 2.5 * k as f64))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    let t0 = Instant::now();
-    let ok = sweep(&bogie, &geometry, &cases, &bogie)
-        .iter()
-        .filter(|r| r.is_ok())
-        .count();
-    println!(
-        "default sweep (9 cases, fastsim, with neighbour continuation): {:.1} ms total, {ok}/9 converged",
-        t0.elapsed().as_secs_f64() * 1e3
-    );
+    for (scale, mu) in [(1.0, 0.6), (1.0, 0.3), (0.01, 0.6), (0.01, 0.3)] {
+        let a = CurvingArgs {
+            friction: mu,
+            primary_long_scale: scale,
+            ..args_clone(&args)
+        };
+        let (b, _) = build(&a)?;
+        let cases = (0..=8)
+            .map(|k| case(&a, 100.0 + 25.0 * k as f64, 30.0 + 2.5 * k as f64))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let t0 = Instant::now();
+        let out = sweep(&b, &geometry, &cases, &bogie);
+        let dt = t0.elapsed().as_secs_f64();
+        let ok: Vec<&CurvingSolution> = out.iter().filter_map(|r| r.as_ref().ok()).collect();
+        let its: usize = ok.iter().map(|s| s.iterations).sum();
+        println!(
+            "default sweep (9 cases, fastsim, kx x {scale}, mu {mu}): {:.1} ms total ({:.1} ms per case), {}/9 converged, {its} iterations",
+            dt * 1e3,
+            dt * 1e3 / 9.0,
+            ok.len()
+        );
+    }
     Ok(ExitCode::SUCCESS)
 }
 
