@@ -5,7 +5,7 @@
 use corrugation::calibration::{
     CalibrationOptions, Campaign, EffectId, MeasuredSeriesSet, Verdict, calibrate,
     data_only::{DataOnlyOptions, SeriesData, analyse},
-    generate::{GenerateSpec, HiddenEffect, generate},
+    generate::{GenerateSpec, HiddenEffect, MDE_FACTOR, Strength, generate},
     selftest::{Scenario, run_scenario, run_trial},
     surrogate::{BaseParams, Extras},
 };
@@ -451,6 +451,43 @@ fn campaign_without_scenario_names_no_effect() {
     assert!(rep.data_only.is_some(), "data-only analysis must run");
 }
 
+#[test]
+fn medium_strength_means_the_signal_the_data_carry() {
+    // Diagnosis of the T1 misses (issue 7): "3 × linear MDE" (CALIBRATION.md §5.6 item 4, a
+    // tangent at the null) is not 3 MDE of recoverable signal for saturating effects.
+    // Reference: GeneratedTruth::truth_signal_norm = sqrt(χ²) of the base-only refit of the
+    // noise-free truth, in units of z_0.99 + z_0.8.
+    // (1) Linear limit: for the near-linear discrete_support the refit-signal strength hits its
+    //     target (3.00 ± 0.05 MDE) and the linear strength is within ±20 % of it.
+    // (2) The saturating contact filter at 3 × linear MDE carries < 2 MDE in each of 3 seeds
+    //     (measured median 1.1 over 20 seeds). 1.1 MDE is a noncentrality of 3.5: a single
+    //     one-sided α = 0.01 test has power Φ(3.5 − 2.33) ≈ 0.88 at best, and with the
+    //     family of 10 effects (critical z ≈ 3.1) Φ(0.4) ≈ 0.66 — so ≥ 90 % top-1 is out of
+    //     reach for any method at this strength; the T1 rate must be read with the signal.
+    let signal = |e: EffectId, strength: Strength, seed: u64| {
+        let mut spec = GenerateSpec::new("signal", 1000 + seed);
+        spec.hidden = vec![hidden(e, 3.0)];
+        spec.strength = strength;
+        let (_, truth) = generate(&spec).expect("generate");
+        truth.truth_signal_norm.expect("signal norm") / MDE_FACTOR
+    };
+    for seed in 0..2 {
+        let r = signal(EffectId::DiscreteSupport, Strength::RefitSignal, seed);
+        let l = signal(EffectId::DiscreteSupport, Strength::LinearMde, seed);
+        assert!(
+            (r - 3.0).abs() < 0.05 && (l / r - 1.0).abs() < 0.2,
+            "seed {seed}: discrete_support refit-strength signal {r:.3} MDE (want 3 ± 0.05), linear {l:.3} (±20 %)"
+        );
+    }
+    for seed in 0..3 {
+        let l = signal(EffectId::ContactFilter, Strength::LinearMde, seed);
+        assert!(
+            l < 2.0,
+            "seed {seed}: contact_filter at 3 × linear MDE carries {l:.2} MDE (diagnosis: < 2)"
+        );
+    }
+}
+
 // ---- full-seed statistics (long; run with --ignored) -------------------------------------
 
 #[test]
@@ -465,11 +502,13 @@ fn full_seed_statistics_detection_and_false_positive_rates() {
         let st = run_scenario(&Scenario::single(e, 3.0), 0..20, &o).expect("runs");
         let rate = st.correct as f64 / st.runs as f64;
         eprintln!(
-            "T1 {}: top-1 {:.2}, wrong {}, gap ratio {:?}, {:?}",
+            "T1 {}: top-1 {:.2}, wrong {}, gap ratio {:?}, truth signal {:?} MDE (min {:?}), {:?}",
             e.name(),
             rate,
             st.wrong,
             st.median_gap_ratio,
+            st.median_truth_signal_mde,
+            st.min_truth_signal_mde,
             st.verdicts
         );
         if rate < 0.9 {

@@ -39,6 +39,14 @@ const BAND_MATCH_REL: f64 = 0.06;
 /// 50 000-passage step cap needs ≈ 60 steps; 500 is the scenario maximum.
 const MAX_ENGINE_STEPS: u32 = 500;
 
+/// Change bound of the one retry of a run that stopped short of the campaign: 4× coarser,
+/// at most 0.5 (a wear step may change the profile by half its RMS and still be stable), and
+/// never finer than the scenario's own bound — `max(f, min(4f, 0.5))`. The earlier
+/// `min(4f, 0.2)` made the "coarser" retry finer than a scenario already above 0.2.
+pub fn coarsened_change_fraction(f: f64) -> f64 {
+    f.max((4.0 * f).min(0.5))
+}
+
 fn eng_err(field: &str, message: String) -> CalibrationError {
     CalibrationError::Scenario {
         field: field.into(),
@@ -155,7 +163,7 @@ impl EngineSimulator {
             let f = self.max_change_fraction(&req)?;
             merge_patch(
                 &mut req,
-                &json!({ "overrides": { "iterations": { "max_change_fraction": (4.0 * f).min(0.2) } } }),
+                &json!({ "overrides": { "iterations": { "max_change_fraction": coarsened_change_fraction(f) } } }),
             );
         }
         let request: ScenarioRequest = serde_json::from_value(req)
@@ -189,8 +197,8 @@ impl EngineSimulator {
             }
             None => {
                 // The step bound did not reach the last campaign day within the step cap:
-                // retry once with a 4× coarser change bound (≤ 0.2; the `-year` preset uses
-                // 0.1), counted in `coarsened_runs` so the report can say so.
+                // retry once with a 4× coarser change bound ([`coarsened_change_fraction`]:
+                // max(f, min(4f, 0.5))), counted in `coarsened_runs` so the report can say so.
                 self.coarsened_runs += 1;
                 match self.run_once(fx, true)? {
                     Some(out) => {
@@ -523,4 +531,31 @@ pub fn engine_screen(
     }
     out.sort_by(|a, b| a.chi2_red_after.total_cmp(&b.chi2_red_after));
     Ok((out, skipped))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn retry_change_bound_is_max_of_own_and_capped_4x() {
+        // Formula max(f, min(4f, 0.5)) (issue 7 retry-cap fix), exact in floating point here.
+        for (f, want) in [
+            (0.02, 0.08),
+            (0.05, 0.2),
+            (0.1, 0.4),
+            (0.2, 0.5),
+            (0.6, 0.6),
+        ] {
+            let got = coarsened_change_fraction(f);
+            assert!(
+                (got - want).abs() < 1e-15,
+                "f = {f}: retry bound {got}, expected max(f, min(4f, 0.5)) = {want}"
+            );
+            assert!(
+                got >= f,
+                "the retry must never be finer than the run it repeats"
+            );
+        }
+    }
 }

@@ -117,6 +117,13 @@ pub enum Strength {
     LinearMde,
     /// The value whose nonlinear orthogonal signal norm equals k × the MDE norm.
     OrthogonalSignal,
+    /// The value whose noise-free truth (alternative implementation, truth numerics), after
+    /// the full nonlinear base recalibration, still misses by k × (z_{0.99} + z_{0.8}) in the
+    /// whitened norm — the effect size the data actually carry ([`truth_signal_norm`]).
+    /// This is the nonlinear reading of "k × MDE": for a linear effect it equals
+    /// [`Strength::LinearMde`]; for saturating effects (contact filter, falling friction,
+    /// plastic flow) "3 × linear MDE" carries only ~1–2 MDE of recoverable signal.
+    RefitSignal,
 }
 
 fn default_days() -> Vec<f64> {
@@ -163,6 +170,11 @@ pub struct GeneratedTruth {
     pub implementation: Implementation,
     /// Noise-free truth levels `[day][band]` [dB].
     pub noise_free_levels_db: Vec<Vec<f64>>,
+    /// [`truth_signal_norm`] of the noise-free truth: the whitened misfit left after the
+    /// base recalibration, i.e. the recoverable signal of the hidden effects (divide by
+    /// z_{0.99} + z_{0.8} = 3.17 for "MDE units").
+    #[serde(default)]
+    pub truth_signal_norm: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -237,7 +249,49 @@ pub fn orthogonal_signal_norm(
 }
 
 /// z_{0.99} + z_{0.8} (CALIBRATION.md §5.6 item 4).
-const MDE_FACTOR: f64 = 2.326_347_874 + 0.841_621_234;
+pub const MDE_FACTOR: f64 = 2.326_347_874 + 0.841_621_234;
+
+/// Recoverable signal of a noise-free truth: fit the base model (θ and initial levels, no
+/// effect; the fitting surrogate `fit_sur`) to the noise-free levels `clean` by the same
+/// Levenberg–Marquardt fit the pipeline uses, starting at `start`, and return
+/// `sqrt(χ²)` (whitened with σ_tot = sqrt(σ² + 0.3²), band correlation ρ, prior rows
+/// included). With noise added, the baseline χ² is this norm² plus noise, so the norm is the
+/// noncentrality of any test of the hidden effect: the best α = 0.01 test has power ≈
+/// Φ(norm − 2.33) at most (one column, no multiplicity), which bounds the top-1 rate.
+pub fn truth_signal_norm(
+    fit_sur: &Surrogate,
+    start: &ModelParams,
+    clean: &[Vec<f64>],
+    days: &[f64],
+    sigma_db: f64,
+    rho: f64,
+) -> f64 {
+    let nb = fit_sur.band_centres_m.len();
+    let cells: Vec<(usize, usize)> = (0..days.len())
+        .flat_map(|k| (0..nb).map(move |b| (k, b)))
+        .collect();
+    let y: Vec<f64> = cells.iter().map(|&(k, b)| clean[k][b]).collect();
+    let n = cells.len();
+    let design = Design::new(
+        days.to_vec(),
+        nb,
+        cells,
+        y,
+        vec![(sigma_db * sigma_db + 0.09).sqrt(); n],
+        rho,
+    );
+    let spec = ModelSpec {
+        active: vec![],
+        fixed: null_effects(),
+    };
+    let pr = Problem {
+        surrogate: fit_sur,
+        design: &design,
+        spec: spec.clone(),
+    };
+    let f = pr.fit(&super::fit::pack(&spec, start), 60);
+    f.chi2.max(0.0).sqrt()
+}
 
 /// Linear MDE (§5.6 item 4) of `effect`: `(z_{1−α} + z_{1−β}) / ‖B̃‖` with the secant signature.
 pub fn minimal_detectable_effect(
@@ -309,6 +363,63 @@ fn value_at_strength(
     best.1
 }
 
+/// The smallest value of `effect` (added to the effects already in `p`) at which the truth's
+/// recoverable signal ([`truth_signal_norm`]) reaches `strength` × (z_{0.99} + z_{0.8}).
+/// Scans [null, null + 0.8·(hi − null)] on 24 points, then bisects (20 steps); if the target
+/// is never reached inside the range, the value with the largest signal (the effect cannot be
+/// made that strong within its plausible range; the truth's `truth_signal_norm` says how
+/// strong it is).
+#[allow(clippy::too_many_arguments)]
+fn value_at_refit_signal(
+    fit_sur: &Surrogate,
+    truth_sur: &Surrogate,
+    p: &ModelParams,
+    days: &[f64],
+    sigma_db: f64,
+    rho: f64,
+    effect: EffectId,
+    onset: Option<f64>,
+    strength: f64,
+) -> f64 {
+    let ps = &effect.spec().param;
+    let target = strength * MDE_FACTOR;
+    let top = ps.null + 0.8 * (ps.hi - ps.null);
+    let mut start = p.clone();
+    start.effects = null_effects();
+    let norm_at = |v: f64| {
+        let mut q = p.clone();
+        q.effects[effect.slot()] = v;
+        if let Some(d) = onset {
+            q.effects[REGIME_ONSET_SLOT] = d;
+        }
+        let clean = truth_sur.levels(&q, days);
+        truth_signal_norm(fit_sur, &start, &clean, days, sigma_db, rho)
+    };
+    let mut prev = ps.null;
+    let mut best = (0.0, top);
+    for i in 1..=24 {
+        let v = ps.null + (top - ps.null) * (i as f64 / 24.0).powi(2);
+        let nv = norm_at(v);
+        if nv > best.0 {
+            best = (nv, v);
+        }
+        if nv >= target {
+            let (mut lo, mut hi) = (prev, v);
+            for _ in 0..20 {
+                let mid = 0.5 * (lo + hi);
+                if norm_at(mid) < target {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            return 0.5 * (lo + hi);
+        }
+        prev = v;
+    }
+    best.1
+}
+
 /// Generate a synthetic campaign and its truth.
 pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), CalibrationError> {
     if !(spec.noise.sigma_db.is_finite() && (0.01..=10.0).contains(&spec.noise.sigma_db)) {
@@ -355,6 +466,15 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
         base,
         effects: null_effects(),
     };
+    let mut truth_cfg = fit_cfg.clone();
+    truth_cfg.implementation = Implementation::Alternative;
+    truth_cfg.numerics = Numerics {
+        max_block_fraction: 0.002,
+        speed_nodes: 9,
+        band_points: 12,
+    };
+    let mut truth_sur = Surrogate::new(truth_cfg, spec.band_centres_m.clone());
+    truth_sur.extras = spec.extras;
     let mut effects = null_effects();
     let mut hidden = Vec::new();
     for h in &spec.hidden {
@@ -387,6 +507,21 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
                 onset,
                 strength,
             ),
+            (None, Strength::RefitSignal) => {
+                let mut p = null_p.clone();
+                p.effects = effects;
+                value_at_refit_signal(
+                    &fit_sur,
+                    &truth_sur,
+                    &p,
+                    &spec.days,
+                    spec.noise.sigma_db,
+                    spec.noise.band_correlation,
+                    h.effect,
+                    onset,
+                    strength,
+                )
+            }
         };
         let value = value.clamp(ps.lo, ps.null + 0.8 * (ps.hi - ps.null));
         effects[h.effect.slot()] = value;
@@ -400,21 +535,20 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
             onset_day: onset,
         });
     }
-    let mut truth_cfg = fit_cfg;
-    truth_cfg.implementation = Implementation::Alternative;
-    truth_cfg.numerics = Numerics {
-        max_block_fraction: 0.002,
-        speed_nodes: 9,
-        band_points: 12,
-    };
-    let mut truth_sur = Surrogate::new(truth_cfg, spec.band_centres_m.clone());
-    truth_sur.extras = spec.extras;
     let truth_p = ModelParams {
         l0_db: l0,
         base,
         effects,
     };
     let clean = truth_sur.levels(&truth_p, &spec.days);
+    let signal = truth_signal_norm(
+        &fit_sur,
+        &null_p,
+        &clean,
+        &spec.days,
+        spec.noise.sigma_db,
+        spec.noise.band_correlation,
+    );
     let rho = spec.noise.band_correlation;
     let mut levels = Vec::new();
     let mut unc = Vec::new();
@@ -455,6 +589,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
         seed: spec.seed,
         implementation: Implementation::Alternative,
         noise_free_levels_db: clean,
+        truth_signal_norm: Some(signal),
     };
     let campaign = Campaign {
         name: spec.name.clone(),

@@ -353,6 +353,8 @@ impl Ctx<'_> {
 #[derive(Clone)]
 struct Column {
     effect: EffectId,
+    /// Secant step Δφ of this signature (a rung of the amplitude ladder).
+    step: f64,
     b_norm: f64,
     bt: Vec<f64>,
     bt_norm: f64,
@@ -363,6 +365,40 @@ struct Column {
 
 fn regime_grid(days: &[f64]) -> Vec<f64> {
     days.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+}
+
+/// Rungs of the amplitude ladder: secant steps Δφ = probe × {1, 4, 16} (and, for two-sided
+/// effects, −4 and −16 probes), each kept inside 0.8 of the range on its side of the null.
+///
+/// Why a ladder: the score test of CALIBRATION.md §5.6 item 2 uses the tangent signature at
+/// the null, which is only the effect's signature while the effect is linear. Saturating
+/// effects are not: the logistic cap (plastic_flow) starts as a pure rate reduction (absorbed
+/// by the wear coefficient, absorption ratio < 0.2 at the probe) and only at larger φ bends
+/// the growth curves; the contact filter wipes out the short bands within one probe and
+/// then tilts the peak bands; falling friction sharpens peaks faster than linearly. With the
+/// tangent alone these effects were missed (NO_DISCREPANCY) or never short-listed although
+/// the data carried their nonlinear signature. Each rung is one more column of the same
+/// effect (like the regime's onset grid): the best rung names the effect's score, and the
+/// max-T bootstrap runs over every rung, so the extra columns are paid for in the
+/// family-wise p-value (the null control checks that).
+fn ladder_steps(e: EffectId) -> Vec<f64> {
+    let ps = &e.spec().param;
+    let up = 0.8 * (ps.hi - ps.null);
+    let down = 0.8 * (ps.null - ps.lo);
+    let mut v = Vec::with_capacity(5);
+    for k in [1.0, 4.0, 16.0] {
+        let s = (k * ps.probe).min(up);
+        if s > 0.0 && !v.iter().any(|&o: &f64| (o - s).abs() < 1e-12) {
+            v.push(s);
+        }
+        if !e.spec().one_sided && k > 1.0 {
+            let s = -(k * ps.probe).min(down);
+            if s < 0.0 && !v.iter().any(|&o: &f64| (o - s).abs() < 1e-12) {
+                v.push(s);
+            }
+        }
+    }
+    v
 }
 
 fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
@@ -382,9 +418,13 @@ fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
         } else {
             vec![None]
         };
-        for onset in onsets {
+        let steps = ladder_steps(e);
+        for (onset, step) in onsets
+            .iter()
+            .flat_map(|o| steps.iter().map(move |s| (*o, *s)))
+        {
             let mut p = base.clone();
-            p.effects[e.slot()] = spec.param.null + spec.param.probe;
+            p.effects[e.slot()] = spec.param.null + step;
             if let Some(d) = onset {
                 p.effects[REGIME_ONSET_SLOT] = d;
             }
@@ -395,7 +435,7 @@ fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
                 .cells
                 .iter()
                 .zip(&m.pred)
-                .map(|(&(k, b), f0)| (l[k][b] - f0) / spec.param.probe)
+                .map(|(&(k, b), f0)| (l[k][b] - f0) / step)
                 .collect();
             let mut b = ctx.design.whiten(&diff);
             b.extend([0.0; 3]);
@@ -419,6 +459,7 @@ fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
             };
             out.push(Column {
                 effect: e,
+                step,
                 b_norm: norm(&b),
                 bt,
                 bt_norm,
@@ -430,13 +471,28 @@ fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
     out
 }
 
-/// Best column per effect (the regime's best onset).
+/// Whether a column is identifiable from the base parameters (§5.6 item 1, ratio ≥ 0.2).
+fn identifiable(c: &Column) -> bool {
+    c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2
+}
+
+/// Best column per effect (the regime's best onset, the best rung of the amplitude ladder):
+/// the highest score among the identifiable columns; an effect with none keeps its
+/// highest-scoring column (reported as not identifiable).
 fn best_per_effect(cols: &[Column]) -> Vec<Column> {
     let mut out: Vec<Column> = Vec::new();
     for c in cols {
         match out.iter_mut().find(|o| o.effect == c.effect) {
-            Some(o) if c.score > o.score => *o = c.clone(),
-            Some(_) => {}
+            Some(o) => {
+                let better = match (identifiable(c), identifiable(o)) {
+                    (true, false) => true,
+                    (false, true) => false,
+                    _ => c.score > o.score,
+                };
+                if better {
+                    *o = c.clone();
+                }
+            }
             None => out.push(c.clone()),
         }
     }
@@ -839,7 +895,7 @@ fn refit_candidate(ctx: &mut Ctx, m: &Fitted, col: &Column) -> (Fitted, Option<f
     let start = if ps.lo < 0.0 || col.implied > 0.0 {
         col.implied
     } else {
-        ps.probe
+        col.step
     };
     let start = start.clamp(ps.lo + 0.01 * range, ps.hi - 0.01 * range);
     let onsets: Vec<Option<f64>> = if e == EffectId::WearRegime {

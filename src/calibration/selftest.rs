@@ -7,7 +7,7 @@
 
 use serde::Serialize;
 
-use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, Strength, generate};
+use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, MDE_FACTOR, Strength, generate};
 use super::pipeline::{CalibrationError, CalibrationOptions, calibrate};
 use super::report::CalibrationReport;
 use super::surrogate::{BaseParams, EffectId, Extras};
@@ -20,6 +20,9 @@ pub struct Trial {
     /// RMS of (held-out prediction − noise-free truth) at the last day [dB], baseline and final.
     pub holdout_gap_baseline_db: Option<f64>,
     pub holdout_gap_final_db: Option<f64>,
+    /// Recoverable signal of the noise-free truth in MDE units (`truth_signal_norm` / 3.17):
+    /// ≈ 3 means a medium-strength effect as the data carry it.
+    pub truth_signal_mde: Option<f64>,
 }
 
 fn rms_vs(pred: &Option<Vec<f64>>, truth: &[f64]) -> Option<f64> {
@@ -51,6 +54,7 @@ pub fn run_trial(
         named: report.verdict.named_effects(),
         holdout_gap_baseline_db: fig.and_then(|f| rms_vs(&f.holdout_baseline_db, &last)),
         holdout_gap_final_db: fig.and_then(|f| rms_vs(&f.holdout_final_db, &last)),
+        truth_signal_mde: truth.truth_signal_norm.map(|v| v / MDE_FACTOR),
     };
     Ok((trial, report, truth))
 }
@@ -114,6 +118,9 @@ pub struct ScenarioStats {
     pub wrong: usize,
     pub verdicts: Vec<(String, usize)>,
     pub median_gap_ratio: Option<f64>,
+    /// Median and minimum of the trials' [`Trial::truth_signal_mde`].
+    pub median_truth_signal_mde: Option<f64>,
+    pub min_truth_signal_mde: Option<f64>,
 }
 
 /// Run a scenario over `seeds`.
@@ -129,8 +136,11 @@ pub fn run_scenario(
         wrong: 0,
         verdicts: vec![],
         median_gap_ratio: None,
+        median_truth_signal_mde: None,
+        min_truth_signal_mde: None,
     };
     let mut ratios = Vec::new();
+    let mut signals = Vec::new();
     for seed in seeds {
         let mut spec = GenerateSpec::new(&format!("{} seed {seed}", sc.id), 1000 + seed);
         spec.hidden = sc.hidden.clone();
@@ -143,6 +153,9 @@ pub fn run_scenario(
         o.seed = opts.seed.wrapping_add(seed);
         let (t, _, _) = run_trial(&spec, &o)?;
         st.runs += 1;
+        if let Some(v) = t.truth_signal_mde {
+            signals.push(v);
+        }
         let named: Vec<EffectId> = t
             .named
             .iter()
@@ -167,6 +180,11 @@ pub fn run_scenario(
         {
             ratios.push(f / b);
         }
+    }
+    signals.sort_by(f64::total_cmp);
+    if !signals.is_empty() {
+        st.median_truth_signal_mde = Some(signals[signals.len() / 2]);
+        st.min_truth_signal_mde = Some(signals[0]);
     }
     ratios.sort_by(f64::total_cmp);
     if !ratios.is_empty() {

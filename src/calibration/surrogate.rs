@@ -138,7 +138,7 @@ pub const WANDER_REF_MM2: f64 = 25.0;
 pub static CATALOGUE: [EffectSpec; 10] = [
     EffectSpec {
         name: "contact_filter",
-        description: "finite contact patch averages the irregularity: short-wavelength growth attenuated as exp(-φ x²/4), x = 2π a0/λ",
+        description: "finite contact patch averages the irregularity: short-wavelength growth attenuated as exp(-y²/4 - y⁴/192), y² = φ x², x = 2π a0/λ (4th-order fit of the patch average (2J1(y)/y)²)",
         param: ParamSpec {
             name: "patch_scale_sq",
             unit: "(a/a0)^2",
@@ -652,7 +652,16 @@ impl Surrogate {
                     let lambda = lc * (u * third).exp();
                     let x = 2.0 * std::f64::consts::PI * CONTACT_SEMI_AXIS_M / lambda;
                     let filt_cf = match c.implementation {
-                        Implementation::Library => (-cf * x * x / 4.0).exp(),
+                        // exp(−y²/4 − y⁴/192), y² = φx²: the series of ln (2J1(y)/y)² (the
+                        // circular patch average) to 4th order, so the library filter follows
+                        // the patch average through its main lobe, where the plain Gaussian
+                        // exp(−y²/4) falls too slowly (at y = 3.4 it passes 3× the patch value and
+                        // a strong filter was fitted at the range bound); beyond the lobe the two
+                        // still differ (truth = Bessel form, inverse crime avoided).
+                        Implementation::Library => {
+                            let y2 = cf * x * x;
+                            (-y2 / 4.0 - y2 * y2 / 192.0).exp()
+                        }
                         Implementation::Alternative => {
                             let y = x * cf.max(0.0).sqrt();
                             if y < 1e-9 {

@@ -66,9 +66,13 @@ pub struct CalibrateArgs {
     /// Real-engine refits after the verdict: `shortlist:EVALS` or `library:EVALS`.
     #[arg(long)]
     pub engine: Option<String>,
-    /// For --selftest: strengths as `linear` MDE multiples (default) or `orthogonal` signal.
+    /// For --selftest: strengths as `linear` MDE multiples (default), `orthogonal` signal, or
+    /// `refit` signal (the noise-free truth's misfit after base recalibration).
     #[arg(long, default_value = "linear")]
     pub strength: String,
+    /// For --selftest: run only the scenarios whose id contains one of these substrings.
+    #[arg(long = "only")]
+    pub only: Vec<String>,
 }
 
 fn write_report(
@@ -297,17 +301,21 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         scenarios.push(s);
     }
     println!(
-        "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio |\n|---|---|---|---|---|---|"
+        "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio | truth signal [MDE] median (min) | wall |\n|---|---|---|---|---|---|---|---|"
     );
     let strength = match args.strength.as_str() {
         "linear" => Strength::LinearMde,
         "orthogonal" => Strength::OrthogonalSignal,
-        other => anyhow::bail!("--strength {other}: expected linear or orthogonal"),
+        "refit" => Strength::RefitSignal,
+        other => anyhow::bail!("--strength {other}: expected linear, orthogonal or refit"),
     };
     for sc in scenarios.iter_mut() {
         sc.strength = strength;
     }
     for sc in &scenarios {
+        if !args.only.is_empty() && !args.only.iter().any(|o| sc.id.contains(o.as_str())) {
+            continue;
+        }
         let t0 = Instant::now();
         let seeds = if sc.id == "T2 null" {
             0..args.null_seeds
@@ -316,7 +324,7 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         };
         let st = run_scenario(sc, seeds, &opts)?;
         println!(
-            "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {:.1} s",
+            "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {} | {:.1} s |",
             st.id,
             st.runs,
             st.correct,
@@ -331,6 +339,10 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             st.median_gap_ratio
                 .map(|v| format!("{v:.2}"))
                 .unwrap_or_else(|| "-".into()),
+            match (st.median_truth_signal_mde, st.min_truth_signal_mde) {
+                (Some(m), Some(lo)) => format!("{m:.2} ({lo:.2})"),
+                _ => "-".into(),
+            },
             t0.elapsed().as_secs_f64()
         );
     }
