@@ -618,6 +618,19 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
     ] {
         let k = f / v;
         let h = low.transfer(k).norm();
+        // The chain at this frequency: phase of the dynamic normal force against the
+        // irregularity, of the lateral creepage against the force, and of H.
+        if let Some(t) = low.transfer_terms(k).first() {
+            let _ = write!(
+                participation,
+                "{f:.0} Hz chain: arg(P/r) {:+.2}, arg(G/P) {:+.2}, arg H {:+.2} rad, \
+                 |wear creepage / wear normal+traction| {:.1}; ",
+                t.normal_force.arg(),
+                (t.lateral_creepage / t.normal_force).arg(),
+                low.transfer(k).arg(),
+                t.wear_creepage.norm() / (t.wear_normal + t.wear_traction).norm()
+            );
+        }
         let fe = low.fe_modes_near(f, 0.15);
         if s.spec().vehicle.wheelset_model == "fe_c20" {
             let _ = write!(
@@ -751,11 +764,18 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
     };
     let early = rate_of(&ry[half.min(ry.len() - 1) / 2]);
     let late = rate_of(last);
-    let _ = sy;
     findings.push(Finding {
         finding: "one year: peak-to-peak 0.1-0.2 mm".into(),
         published: "max peak-to-peak ≈ 0.15 mm".into(),
-        ours: format!("{:.3} mm after {:.0} d", p2p * 1e3, last.days),
+        ours: format!(
+            "{:.3} mm after {:.0} d (amplitude bounded by the plastic_flow shakedown amplitude \
+             {:.3} mm, set from the field maximum: a calibration, not a prediction)",
+            p2p * 1e3,
+            last.days,
+            sy.effect("plastic_flow")
+                .map(|e| e.get("saturation_amplitude_m") * 1e3)
+                .unwrap_or(f64::NAN)
+        ),
         pass: (0.1e-3..=0.2e-3).contains(&p2p),
     });
     findings.push(Finding {
@@ -839,14 +859,14 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
         overrides: Some(json!({ "numerics": { "steady_state": "curving_solver" } })),
         outputs: None,
     })?;
-    let kin = crate::engine::passage::kinematic_steady_contacts(&s, Rail::Low);
+    let kin = crate::engine::passage::steady_contacts(&s, Rail::Low);
     let cur = crate::engine::passage::curving_steady_contacts(&curving, Rail::Low);
     let describe = |r: &Result<Vec<_>, crate::engine::passage::PassageError>| match r {
         Ok(v) => v
             .iter()
             .map(|(_, c): &(_, crate::engine::passage::SteadyContact)| {
                 format!(
-                    "AoA {:.1} mrad, xi {:.2e}, eta {:.2e}, N {:.1} kN, {}",
+                    "AoA {:.1} mrad, xi {:.2e}, eta {:.2e}, N {:.1} kN, {} [{}]",
                     c.angle_of_attack_rad * 1e3,
                     c.creepage_longitudinal,
                     c.creepage_lateral,
@@ -855,7 +875,8 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
                         "sliding"
                     } else {
                         "adhesion+slip"
-                    }
+                    },
+                    c.source
                 )
             })
             .collect::<Vec<_>>()
@@ -866,7 +887,7 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
         finding: "leading low-rail contact from the curving solver (R120)".into(),
         published: "full sliding at the low rail for R < 150 m".into(),
         ours: format!(
-            "curving solver: {}; kinematic estimate used: {}",
+            "curving solver: {}; preset operating point: {}",
             describe(&cur),
             describe(&kin)
         ),
@@ -897,7 +918,9 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let failed = findings.iter().filter(|f| !f.pass).count();
     println!(
         "\n{} of {} findings reproduced ({:.1} s). Passage model: linear frequency-domain \
-         about a kinematic steady-curving estimate; see the growth report for why a finding fails.",
+         about the curving equilibrium (kinematic estimate where it does not converge), both \
+         wheels of the wheelset coupled to their rails; see the growth report for why a finding \
+         fails.",
         findings.len() - failed,
         findings.len(),
         t0.elapsed().as_secs_f64()

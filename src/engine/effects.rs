@@ -121,16 +121,18 @@ pub fn registry() -> Vec<EffectInfo> {
         },
         EffectInfo {
             name: "plastic_flow",
-            description: "Plastic flow flattens crests once the corrugation is deep, which \
-                          limits the amplitude (thesis: plastic flow towards the field side).",
+            description: "Plastic flow limits the amplitude once the corrugation is deep: \
+                          material beyond a shakedown amplitude flows away, on peaks and troughs \
+                          alike (field: plastic flow of similar depth on both).",
             enabled_by_default: false,
             params: vec![p(
                 "saturation_amplitude_m",
                 7.5e-5,
                 5e-6,
                 5e-4,
-                "crest height at which flattening balances growth; default is half the field \
-                 maximum peak-to-peak 0.15 mm (thesis-facts.md, measured)",
+                "shakedown amplitude |z| beyond which the surface flows; default is half the \
+                 field maximum peak-to-peak 0.15 mm (thesis-facts.md, measured): a calibration \
+                 to the field plateau, not a prediction",
             )],
         },
         EffectInfo {

@@ -40,6 +40,10 @@ const FLANGE_STIFFNESS_N_M: f64 = 1.0e9;
 /// Height of the car body's centre of mass above the rail [m] for the quasi-static load
 /// transfer on the curve [U: typical metro car].
 const CG_HEIGHT_M: f64 = 1.5;
+/// Lateral ballast stiffness [N/m] and damping [N·s/m] per rail seat: the track pillar's
+/// estimates for the BV50 ballasted metro track (`track::TrackParams::preset`, [U]).
+const BALLAST_LATERAL_N_M: f64 = 35.0e6;
+const BALLAST_LATERAL_NS_M: f64 = 40.0e3;
 const GRAVITY_M_S2: f64 = 9.81;
 
 /// Which wheelset of the bogie.
@@ -89,6 +93,10 @@ pub struct SteadyContact {
     pub flange_contact: bool,
     /// Wear depth of one passage of this wheel [m] (uniform part).
     pub wear_depth_per_passage_m: f64,
+    /// Where the operating point came from: `curving_solver`, `kinematic_estimate`, or
+    /// `kinematic_estimate (curving solver: <error with residual>)` when
+    /// `numerics.steady_state = "curving_solver_or_estimate"` fell back (reported, not silent).
+    pub source: String,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -220,18 +228,20 @@ impl Laws {
     }
 }
 
-/// Linearisation of the laws (central differences, relative step 1e-6).
-#[derive(Debug, Clone)]
-struct Linearised {
-    t0: f64,
-    cy0: f64,
-    t_n: f64,
-    t_eta: f64,
-    cy_eta: f64,
-    w0: f64,
-    w_t: f64,
-    w_n: f64,
-    w_eta: f64,
+/// Linearisation of the creep-force and wear laws at the operating point (central
+/// differences, relative step 1e-6): creep force magnitude T and its lateral direction
+/// cosine c_y, wear depth w(T, N, η), and their partial derivatives.
+#[derive(Debug, Clone, Serialize)]
+pub struct Linearised {
+    pub t0: f64,
+    pub cy0: f64,
+    pub t_n: f64,
+    pub t_eta: f64,
+    pub cy_eta: f64,
+    pub w0: f64,
+    pub w_t: f64,
+    pub w_n: f64,
+    pub w_eta: f64,
 }
 
 fn linearise(l: &Laws) -> Result<Linearised, PassageError> {
@@ -336,6 +346,7 @@ pub fn kinematic_steady_contacts(
             full_sliding: false,
             flange_contact: ws == Wheelset::Leading && rail == Rail::High,
             wear_depth_per_passage_m: 0.0,
+            source: "kinematic_estimate".into(),
         };
         let laws = laws_for(scenario, &st, v);
         let (t, _) = laws.force(laws.n0, laws.eta0)?;
@@ -356,8 +367,26 @@ pub fn steady_contacts(
 ) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
     match scenario.spec().numerics.steady_state.as_str() {
         "kinematic_estimate" => kinematic_steady_contacts(scenario, rail),
+        "curving_solver_or_estimate" => match curving_steady_contacts(scenario, rail) {
+            Ok(v) => Ok(v),
+            Err(e) => fallback(scenario, rail, &e),
+        },
         _ => curving_steady_contacts(scenario, rail),
     }
+}
+
+/// The kinematic estimate in place of a curving equilibrium that did not converge, with the
+/// solver's error (and residual) recorded in every contact's `source`.
+fn fallback(
+    scenario: &Scenario,
+    rail: Rail,
+    err: &PassageError,
+) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
+    let mut v = kinematic_steady_contacts(scenario, rail)?;
+    for (_, c) in v.iter_mut() {
+        c.source = format!("kinematic_estimate (curving solver: {err})");
+    }
+    Ok(v)
 }
 
 /// Steady contacts from the curving equilibrium (`bogie::curving::solve`, issue 3): the
@@ -384,15 +413,20 @@ pub fn steady_contacts_for(
             .iter()
             .map(|&r| kinematic_steady_contacts(scenario, r))
             .collect(),
-        _ => {
+        mode => {
             let Some(&first) = rails.first() else {
                 return Ok(Vec::new());
             };
-            let sol = solve_curving(scenario, first)?;
-            rails
-                .iter()
-                .map(|&r| contacts_from_curving(scenario, &sol, r))
-                .collect()
+            match solve_curving(scenario, first) {
+                Ok(sol) => rails
+                    .iter()
+                    .map(|&r| contacts_from_curving(scenario, &sol, r))
+                    .collect(),
+                Err(e) if mode == "curving_solver_or_estimate" => {
+                    rails.iter().map(|&r| fallback(scenario, r, &e)).collect()
+                }
+                Err(e) => Err(e),
+            }
         }
     }
 }
@@ -493,8 +527,10 @@ fn contacts_from_curving(
                 what: "no loaded contact on this rail in the curving solution".into(),
             });
         };
-        // A second (gauge-face) contact ties the wheel laterally to the rail.
-        let flange = crown.is_some() && on_rail.iter().any(|c| c.zone == Zone::GaugeFace);
+        // A gauge-face contact ties the wheel laterally to the rail: beside a tread contact
+        // (two-point contact) or alone (one-point flange contact, the operating point is then
+        // the flange contact itself and its lateral tie is the strongest).
+        let flange = on_rail.iter().any(|c| c.zone == Zone::GaugeFace);
         let mut st = SteadyContact {
             wheelset: ws,
             rail,
@@ -510,6 +546,7 @@ fn contacts_from_curving(
             full_sliding: c.sliding,
             flange_contact: flange,
             wear_depth_per_passage_m: 0.0,
+            source: "curving_solver".into(),
         };
         let laws = laws_for(scenario, &st, v);
         let (t, _) = laws.force(laws.n0, laws.eta0)?;
@@ -557,6 +594,21 @@ pub struct ContactMode {
     /// Lateral and vertical modal displacement at this contact.
     pub phi_y: f64,
     pub phi_z: f64,
+    /// The same at the other wheel's contact. Mirror symmetry of the wheelset: a mode with
+    /// lateral ratio ρ (other/this) has vertical ratio -ρ (symmetric modes, ρ = -1, move both
+    /// contacts vertically alike; antisymmetric ones, ρ = +1, in opposition).
+    pub phi_y_other: f64,
+    pub phi_z_other: f64,
+}
+
+/// The other wheel of the wheelset at its own rail, linearised: it ties the wheelset's
+/// modes to the other rail (Hertz spring to a damped track, creep force, flange).
+#[derive(Debug, Clone)]
+struct OtherContact {
+    kh: f64,
+    a_m: f64,
+    lin: Linearised,
+    flange_contact: bool,
 }
 
 /// Receptance of an infinite Euler-Bernoulli beam on a continuous two-layer support (pad,
@@ -595,6 +647,7 @@ struct Case {
     speed_m_s: f64,
     steady: SteadyContact,
     lin: Linearised,
+    other: OtherContact,
     modes: Vec<ContactMode>,
     unsprung_mass_kg: f64,
     roll_inertia: f64,
@@ -626,6 +679,9 @@ struct FeWheel {
     model: Arc<WheelsetModel>,
     vertical: PointMap,
     lateral: PointMap,
+    /// The other wheel's contact points (vertical, lateral).
+    other_vertical: PointMap,
+    other_lateral: PointMap,
 }
 
 impl std::fmt::Debug for FeWheel {
@@ -635,19 +691,32 @@ impl std::fmt::Debug for FeWheel {
 }
 
 impl FeWheel {
-    /// (A_zz, A_yy, A_zy) at `freq_hz` in the passage's frame (z up, force on the wheel
-    /// positive up/along +y): the FE model's z is down, so A_zz = R_zz, A_yy = R_yy,
-    /// A_zy = -R_zy (wheelset/mod.rs axes). The point maps were checked when built, so the
-    /// modal receptance cannot fail here; a failure would read as zero and is excluded by
-    /// the check in [`LinearPassage::new`].
-    fn receptances(&self, freq_hz: f64) -> (Complex64, Complex64, Complex64) {
+    /// The 4×4 receptance matrix between [z_e, y_e, z_o, y_o] (evaluated wheel e, other
+    /// wheel o) in the passage frame (z up, force on the wheel positive up / along +y):
+    /// A_ij = s_i s_j R_ij with s = -1 for vertical (the FE model's z is down, wheelset/mod.rs
+    /// axes), +1 for lateral. The point maps were checked when built, so the modal receptance
+    /// cannot fail here; a failure would read as zero and is excluded by the check in
+    /// [`LinearPassage::with_steady`].
+    fn matrix(&self, freq_hz: f64) -> [[Complex64; 4]; 4] {
         let m = self.model.modal();
-        let r = |a: &PointMap, b: &PointMap| m.receptance(a, b, freq_hz).unwrap_or_default();
-        (
-            r(&self.vertical, &self.vertical),
-            r(&self.lateral, &self.lateral),
-            -r(&self.vertical, &self.lateral),
-        )
+        let pts = [
+            (&self.vertical, -1.0),
+            (&self.lateral, 1.0),
+            (&self.other_vertical, -1.0),
+            (&self.other_lateral, 1.0),
+        ];
+        let mut a = [[Complex64::new(0.0, 0.0); 4]; 4];
+        for i in 0..4 {
+            for j in i..4 {
+                let rij = m
+                    .receptance(pts[i].0, pts[j].0, freq_hz)
+                    .unwrap_or_default()
+                    * (pts[i].1 * pts[j].1);
+                a[i][j] = rij;
+                a[j][i] = rij;
+            }
+        }
+        a
     }
 }
 
@@ -714,18 +783,47 @@ impl LinearPassage {
                         .contact_point(wheel, d)
                         .map_err(|e| PassageError::Contact(e.to_string()))
                 };
+                let map_other = |d| {
+                    model
+                        .contact_point(1 - wheel, d)
+                        .map_err(|e| PassageError::Contact(e.to_string()))
+                };
                 let fw = FeWheel {
                     vertical: map(WheelDirection::Vertical)?,
                     lateral: map(WheelDirection::Lateral)?,
+                    other_vertical: map_other(WheelDirection::Vertical)?,
+                    other_lateral: map_other(WheelDirection::Lateral)?,
                     model: model.clone(),
                 };
-                model
-                    .modal()
-                    .receptance(&fw.vertical, &fw.lateral, 100.0)
-                    .map_err(|e| PassageError::Contact(e.to_string()))?;
+                for (pa, pb) in [
+                    (&fw.vertical, &fw.lateral),
+                    (&fw.other_vertical, &fw.other_lateral),
+                ] {
+                    model
+                        .modal()
+                        .receptance(pa, pb, 100.0)
+                        .map_err(|e| PassageError::Contact(e.to_string()))?;
+                }
                 Some(fw)
             }
             _ => None,
+        };
+        // The other wheel of each wheelset, at the other rail (same operating point source).
+        let other_rail = match rail {
+            Rail::Low => Rail::High,
+            Rail::High => Rail::Low,
+        };
+        // A fallback already recorded for this rail means the curving solver failed for this
+        // scenario: take the other rail from the same estimate instead of failing again.
+        let other_steady = match steady.first() {
+            Some((_, c)) if c.source.starts_with("kinematic_estimate (") => {
+                let mut v = kinematic_steady_contacts(scenario, other_rail)?;
+                for (_, o) in v.iter_mut() {
+                    o.source = c.source.clone();
+                }
+                v
+            }
+            _ => steady_contacts(scenario, other_rail)?,
         };
         let mut cases = Vec::new();
         for (ws, st) in steady {
@@ -736,23 +834,48 @@ impl LinearPassage {
                     what: format!("normal force {} N", st.normal_force_n),
                 });
             }
+            let Some((_, ost)) = other_steady.iter().find(|(w, _)| *w == ws) else {
+                return Err(PassageError::Steady {
+                    wheelset: ws,
+                    rail: other_rail,
+                    what: "no steady contact of the other wheel".into(),
+                });
+            };
+            if !(ost.normal_force_n > 0.0 && ost.approach_m > 0.0 && ost.a_m > 0.0) {
+                return Err(PassageError::Steady {
+                    wheelset: ws,
+                    rail: other_rail,
+                    what: format!("normal force {} N", ost.normal_force_n),
+                });
+            }
             for &(v, w) in &speeds {
                 let laws = laws_for(scenario, &st, v);
                 let lin = linearise(&laws)?;
+                let other = OtherContact {
+                    kh: 1.5 * ost.normal_force_n / ost.approach_m,
+                    a_m: ost.a_m,
+                    lin: linearise(&laws_for(scenario, ost, v))?,
+                    flange_contact: ost.flange_contact,
+                };
                 let mut modes = Vec::new();
                 for m in &s.vehicle.wheelset_modes {
-                    let phi_y = match rail {
-                        Rail::Low => 1.0,
-                        Rail::High => m.high_rail_lateral_ratio,
+                    // Low-rail wheel: (y, z) = (1, p); high-rail wheel: (ρ, -ρ p).
+                    let rho = m.high_rail_lateral_ratio;
+                    let p = m.vertical_participation;
+                    let (low, high) = ((1.0, p), (rho, -rho * p));
+                    let (this, that) = match rail {
+                        Rail::Low => (low, high),
+                        Rail::High => (high, low),
                     };
-                    let phi_z = m.vertical_participation * phi_y;
                     let base = ContactMode {
                         name: m.name.clone(),
                         frequency_hz: m.frequency_hz,
                         modal_mass_kg: m.modal_mass_kg,
                         damping_ratio: m.damping_ratio,
-                        phi_y,
-                        phi_z,
+                        phi_y: this.0,
+                        phi_z: this.1,
+                        phi_y_other: that.0,
+                        phi_z_other: that.1,
                     };
                     match gyro {
                         // Forward and backward whirl at f ± g·Ω/2π, each with half the
@@ -779,6 +902,7 @@ impl LinearPassage {
                     speed_m_s: v,
                     steady: st.clone(),
                     lin,
+                    other,
                     modes,
                     unsprung_mass_kg: s.vehicle.unsprung_mass_kg,
                     roll_inertia: s.vehicle.wheelset_roll_inertia_kg_m2,
@@ -837,6 +961,16 @@ impl LinearPassage {
             .sum()
     }
 
+    /// The linearised laws of each evaluated case.
+    pub fn linearisations(&self) -> Vec<Linearised> {
+        self.cases.iter().map(|c| c.lin.clone()).collect()
+    }
+
+    /// The links of H (forces, slip, wear terms) per evaluated case at 1/λ = `k_per_m`.
+    pub fn transfer_terms(&self, k_per_m: f64) -> Vec<TransferTerms> {
+        self.cases.iter().map(|c| c.terms(k_per_m, None)).collect()
+    }
+
     /// H with one wheelset mode left out (modal participation: the change of H shows how
     /// much of the response that mode carries).
     pub fn transfer_without_mode(&self, k_per_m: f64, mode: &str) -> Complex64 {
@@ -877,19 +1011,23 @@ impl LinearPassage {
 
 impl Case {
     /// Rigid body (bounce and roll on the primary suspension, lateral mass) plus the listed
-    /// modes, optionally without one: (A_zz, A_yy, A_zy).
-    fn modal_receptances(
-        &self,
-        w: f64,
-        without: Option<&str>,
-    ) -> (Complex64, Complex64, Complex64) {
+    /// modes, optionally without one: the 4×4 receptance between [z_e, y_e, z_o, y_o].
+    fn modal_matrix(&self, w: f64, without: Option<&str>) -> [[Complex64; 4]; 4] {
         let mu_ = self.unsprung_mass_kg;
         let kb = 2.0 * Complex64::new(self.kz, w * self.cz) - mu_ * w * w;
         let kr = 2.0 * Complex64::new(self.kz, w * self.cz) * self.l0 * self.l0
             - self.roll_inertia * w * w;
-        let mut a_zz = 1.0 / kb + self.l0 * self.l0 / kr;
-        let mut a_yy = 1.0 / Complex64::new(2.0 * self.ky - mu_ * w * w, 0.0);
-        let mut a_zy = Complex64::new(0.0, 0.0);
+        let mut a = [[Complex64::new(0.0, 0.0); 4]; 4];
+        // Bounce (both wheels alike) and roll (wheels in opposition, ±l0).
+        a[0][0] = 1.0 / kb + self.l0 * self.l0 / kr;
+        a[2][2] = a[0][0];
+        a[0][2] = 1.0 / kb - self.l0 * self.l0 / kr;
+        a[2][0] = a[0][2];
+        // Lateral rigid body on the primary: both contacts move alike.
+        let ay = 1.0 / Complex64::new(2.0 * self.ky - mu_ * w * w, 0.0);
+        for (i, j) in [(1, 1), (1, 3), (3, 1), (3, 3)] {
+            a[i][j] = ay;
+        }
         for m in &self.modes {
             if without == Some(m.name.as_str()) {
                 continue;
@@ -897,16 +1035,25 @@ impl Case {
             let wn = std::f64::consts::TAU * m.frequency_hz;
             let d =
                 m.modal_mass_kg * Complex64::new(wn * wn - w * w, 2.0 * m.damping_ratio * wn * w);
-            a_zz += m.phi_z * m.phi_z / d;
-            a_yy += m.phi_y * m.phi_y / d;
-            a_zy += m.phi_z * m.phi_y / d;
+            let phi = [m.phi_z, m.phi_y, m.phi_z_other, m.phi_y_other];
+            for i in 0..4 {
+                for j in 0..4 {
+                    a[i][j] += phi[i] * phi[j] / d;
+                }
+            }
         }
-        (a_zz, a_yy, a_zy)
+        a
     }
 
     /// Transfer function of this wheel at wavenumber 1/λ = `k_per_m`, optionally without one
     /// named mode. See the module doc for the equations.
     fn at(&self, k_per_m: f64, without: Option<&str>) -> Complex64 {
+        self.terms(k_per_m, without).total
+    }
+
+    /// The links of the chain irregularity -> forces -> slip -> wear at one wavenumber.
+    fn terms(&self, k_per_m: f64, without: Option<&str>) -> TransferTerms {
+        let zero = Complex64::new(0.0, 0.0);
         let i = Complex64::new(0.0, 1.0);
         let k = std::f64::consts::TAU * k_per_m; // rad/m
         let v = self.speed_m_s;
@@ -914,9 +1061,22 @@ impl Case {
         let st = &self.steady;
         let lin = &self.lin;
         if k_per_m == 0.0 {
-            return Complex64::new(0.0, 0.0);
+            return TransferTerms {
+                wheelset: st.wheelset,
+                weight: self.weight,
+                normal_force: zero,
+                lateral_creepage: zero,
+                wear_traction: zero,
+                wear_normal: zero,
+                wear_creepage: zero,
+                wear_contact_point_shift: zero,
+                total: zero,
+            };
         }
-        // Rail receptances (vertical; lateral with the sleeper held laterally by ballast).
+        // Rail receptances: vertical, and lateral with the sleeper on the lateral ballast
+        // stiffness of the track pillar (`track::TrackParams` bv50 preset, 35 MN/m and
+        // 40 kN·s/m per rail seat [U]) instead of a rigidly held sleeper: a rigid sleeper puts
+        // a lightly damped rail-on-pad resonance (≈ 216 Hz) into the corrugation band.
         let pad = Complex64::new(self.pad_k, w * self.pad_c);
         let ballast = Complex64::new(self.ballast_k, w * self.ballast_c);
         let a_rz = beam_receptance(
@@ -935,53 +1095,144 @@ impl Case {
             self.rail_mass,
             pad_lat,
             self.sleeper_mass,
-            Complex64::new(1e12, 0.0),
+            Complex64::new(BALLAST_LATERAL_N_M, w * BALLAST_LATERAL_NS_M),
             self.spacing,
         );
-        let (mut a_zz, a_yy, mut a_zy) = match &self.fe {
-            Some(fe) => fe.receptances(w / std::f64::consts::TAU),
-            None => self.modal_receptances(w, without),
+        // The wheelset between its two contacts [z_e, y_e, z_o, y_o] (e: this wheel, o: the
+        // other), plus each rail's receptance under its own contact: relative displacement
+        // wheel - rail = (A_w + A_r) f for the forces f on the wheels (the rail carries -f).
+        let mut m = match &self.fe {
+            Some(fe) => fe.matrix(w / std::f64::consts::TAU),
+            None => self.modal_matrix(w, without),
         };
-        let kh = 1.5 * st.normal_force_n / st.approach_m;
-        // Relative lateral receptance at the tread contact. A flange contact ties wheel and
-        // rail laterally by a spring k_f between them (taken at the tread point). Condensing
-        // the spring out of  y_rel = a_rel0 (Q + F_f) + a_zy P,  z_w = a_zz P + a_zy (Q + F_f),
-        // F_f = -k_f y_rel  gives, with s = 1/(1 + k_f a_rel0):  a_rel = s a_rel0,
-        // a_zy -> s a_zy  and  a_zz -> a_zz - k_f s a_zy²  — the flange restrains the lateral
-        // motion that the vertical force drives through the cross receptance too, not only
-        // the motion driven by the creep force.
-        let mut a_rel = a_yy + a_ry;
-        if st.flange_contact {
-            let s = 1.0 / (1.0 + FLANGE_STIFFNESS_N_M * a_rel);
-            a_zz -= FLANGE_STIFFNESS_N_M * s * a_zy * a_zy;
-            a_zy *= s;
-            a_rel *= s;
+        for (j, a) in [(0, a_rz), (1, a_ry), (2, a_rz), (3, a_ry)] {
+            m[j][j] += a;
         }
-        let lag = match self.lag_factor {
-            Some(f) => 1.0 / (1.0 + i * k * f * st.a_m),
+        let kh = 1.5 * st.normal_force_n / st.approach_m;
+        let lag_of = |a_m: f64| match self.lag_factor {
+            Some(f) => 1.0 / (1.0 + i * k * f * a_m),
             None => Complex64::new(1.0, 0.0),
         };
+        let lag = lag_of(st.a_m);
         let filt = if self.filter {
             contact_filter(k * st.a_m)
         } else {
             1.0
         };
-        // q_P, q_G: lateral force on the wheel Q = -(q_P P + q_G G).
+        // Lateral force on a wheel from its creep force: Q = -(q_P P + q_G G), G = i k y_rel
+        // the lateral creepage fluctuation (η = lateral slip velocity / v). A flange contact
+        // adds the spring -k_f y_rel (two-point contact, the gauge face holds the wheel).
+        let o = &self.other;
         let q_p = lin.cy0 * lin.t_n;
         let q_g = lin.cy0 * lag * lin.t_eta + lin.t0 * lin.cy_eta;
+        let q_p_o = o.lin.cy0 * o.lin.t_n;
+        let q_g_o = o.lin.cy0 * lag_of(o.a_m) * o.lin.t_eta + o.lin.t0 * o.lin.cy_eta;
+        let kf = |flange: bool| if flange { FLANGE_STIFFNESS_N_M } else { 0.0 };
         let iwv = i * w / v;
-        let g_of_p = iwv * (a_zy - a_rel * q_p) / (1.0 + iwv * a_rel * q_g);
-        let d = 1.0 / kh + a_rz + a_zz - a_zy * q_p;
-        let p = filt / (d - a_zy * q_g * g_of_p);
-        let g = g_of_p * p;
-        let dt = lin.t_n * p + lag * lin.t_eta * g;
-        let mut dw = lin.w_t * dt + lin.w_n * p + lin.w_eta * g;
-        if self.contact_point_shift {
-            // Contact point dwells on crests: dz = -w0 R r'' -> +w0 R k² r.
-            dw += lin.w0 * self.wheel_radius_m * k * k;
+        // Rows: (1) z_rel,e + P_e/k_H = filtered irregularity (compression = r - z_rel);
+        // (2) Q_e + q_P P_e + (i k q_G + k_f) y_rel,e = 0; (3), (4) the same at the other
+        // wheel without irregularity (its rail's roughness is uncorrelated with this one).
+        let lat_e = iwv * q_g + kf(st.flange_contact);
+        let lat_o = iwv * q_g_o + kf(o.flange_contact);
+        let one = Complex64::new(1.0, 0.0);
+        let mut a = [[zero; 4]; 4];
+        for j in 0..4 {
+            a[0][j] = m[0][j];
+            a[1][j] = lat_e * m[1][j];
+            a[2][j] = m[2][j];
+            a[3][j] = lat_o * m[3][j];
         }
-        dw * filt
+        a[0][0] += one / kh;
+        a[1][0] += q_p;
+        a[1][1] += one;
+        a[2][2] += one / o.kh;
+        a[3][2] += q_p_o;
+        a[3][3] += one;
+        let f = solve4(a, [Complex64::new(filt, 0.0), zero, zero, zero]);
+        let p = f[0];
+        let y_rel: Complex64 = (0..4).map(|j| m[1][j] * f[j]).sum();
+        let g = iwv * y_rel;
+        let dt = lin.t_n * p + lag * lin.t_eta * g;
+        let wear_traction = lin.w_t * dt * filt;
+        let wear_normal = lin.w_n * p * filt;
+        let wear_creepage = lin.w_eta * g * filt;
+        // Contact point dwells on crests: dz = -w0 R r'' -> +w0 R k² r.
+        let wear_contact_point_shift = if self.contact_point_shift {
+            Complex64::new(lin.w0 * self.wheel_radius_m * k * k * filt, 0.0)
+        } else {
+            zero
+        };
+        TransferTerms {
+            wheelset: st.wheelset,
+            weight: self.weight,
+            normal_force: p,
+            lateral_creepage: g,
+            wear_traction,
+            wear_normal,
+            wear_creepage,
+            wear_contact_point_shift,
+            total: wear_traction + wear_normal + wear_creepage + wear_contact_point_shift,
+        }
     }
+}
+
+/// Solve the 4×4 complex system a x = b by Gaussian elimination with partial pivoting. A
+/// singular matrix (zero pivot) gives non-finite entries, which the growth plan rejects.
+#[allow(clippy::needless_range_loop)] // row operations read clearer with indices
+fn solve4(mut a: [[Complex64; 4]; 4], mut b: [Complex64; 4]) -> [Complex64; 4] {
+    for c in 0..4 {
+        let piv = (c..4)
+            .max_by(|&x, &y| a[x][c].norm().total_cmp(&a[y][c].norm()))
+            .unwrap_or(c);
+        a.swap(c, piv);
+        b.swap(c, piv);
+        for r in c + 1..4 {
+            let f = a[r][c] / a[c][c];
+            for j in c..4 {
+                let t = a[c][j];
+                a[r][j] -= f * t;
+            }
+            let t = b[c];
+            b[r] -= f * t;
+        }
+    }
+    let mut x = [Complex64::new(0.0, 0.0); 4];
+    for r in (0..4).rev() {
+        let mut acc = b[r];
+        for j in r + 1..4 {
+            acc -= a[r][j] * x[j];
+        }
+        x[r] = acc / a[r][r];
+    }
+    x
+}
+
+/// The links of H at one wavenumber for one wheel (per unit irregularity, z up = crest):
+/// the dynamic normal force and lateral creepage it causes, and the wear terms they give.
+/// Growth needs Re(total) < 0 (wear in the troughs), see [`LinearPassage::transfer`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TransferTerms {
+    pub wheelset: Wheelset,
+    /// Weight of this case in H (speed quadrature, trailing weight).
+    pub weight: f64,
+    /// Dynamic normal force / irregularity [N/m] (compression positive).
+    #[serde(skip)]
+    pub normal_force: Complex64,
+    /// Lateral creepage fluctuation / irregularity [1/m].
+    #[serde(skip)]
+    pub lateral_creepage: Complex64,
+    /// Wear through the creep-force magnitude, the normal force (contact size at fixed
+    /// traction), the creepage (slip velocity) and the contact-point dwell [-].
+    #[serde(skip)]
+    pub wear_traction: Complex64,
+    #[serde(skip)]
+    pub wear_normal: Complex64,
+    #[serde(skip)]
+    pub wear_creepage: Complex64,
+    #[serde(skip)]
+    pub wear_contact_point_shift: Complex64,
+    #[serde(skip)]
+    pub total: Complex64,
 }
 
 #[cfg(test)]

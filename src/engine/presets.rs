@@ -45,9 +45,12 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
             "stockholm-r120 over a one-year grinding interval",
             "thesis-facts.md: grinding interval one year",
             // A coarser step bound (10 %) so a year fits in the step budget; halving it is
-            // checked by `validate`.
+            // checked by `validate`. Plastic flow on: the linear passage keeps H fixed, so
+            // without an amplitude law the growing bands grow exponentially all year; the
+            // field plateau after ≈ 300 days (thesis-facts.md) is what the law represents.
             json!({ "iterations": { "days": 365.0, "max_change_fraction": 0.1 },
-                    "max_wear_steps": 400 }),
+                    "max_wear_steps": 400,
+                    "effects": { "plastic_flow": { "enabled": true } } }),
         ),
         (
             "stockholm-r100",
@@ -88,7 +91,8 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
             json!({
                 "max_wear_steps": 4,
                 "vehicle": { "wheelset_model": "modal_list" },
-                "numerics": { "segment_length_m": 1.024, "dx_m": 1.0e-3,
+                "numerics": { "steady_state": "kinematic_estimate",
+                              "segment_length_m": 1.024, "dx_m": 1.0e-3,
                               "contact_grid_nx": 8, "contact_grid_ny": 8 },
                 "evaluate": { "rails": ["low"] },
                 "outputs": { "profiles_every": 2, "profile_dx_m": 8.0e-3 }
@@ -202,11 +206,13 @@ fn stockholm_r120() -> Value {
             "max_wear_step_passages": 50000.0
         },
         "numerics": {
-            // The kinematic angle-of-attack estimate (passage::kinematic_steady_contacts).
-            // `curving_solver` (bogie::curving::solve, issue 3) is selectable; at the time of
-            // writing it converges for R = 120 m / 60 mm cant but not for R 100/150 m or
-            // mu 0.3 (residual reported as an error), so it is not the preset default.
-            "steady_state": "kinematic_estimate",
+            // The curving equilibrium (bogie::curving::solve_with_fallback, issue 3): at
+            // R 100-150 m and mu 0.3 it gives the full sliding of the leading wheelset's
+            // low-rail contact that the thesis mechanism needs (thesis-facts.md, curving),
+            // which the kinematic estimate misses (adhesion + slip at R 120 m). Where it does
+            // not converge (R 300 m, the soft bogie at the time of writing) the kinematic
+            // estimate is used and the solver's error is recorded in `SteadyContact::source`.
+            "steady_state": "curving_solver_or_estimate",
             "passage_model": "linear_frequency",
             // 10 m of rail (about 15 bays): 40 wavelengths of the longest band.
             "segment_length_m": 10.0,
