@@ -149,18 +149,17 @@ fn transfer_peaks_are_carried_by_the_bending_modes() {
     // The 110 Hz peak is not reproduced with the other wheel coupled (it moves to ≈ 130 Hz,
     // the symmetric mode stiffened by the other wheel's contact with the track); `validate`
     // reports it.
-    for (f, mode) in [(180.0, "first_antisymmetric_bending")] {
-        let peak = (1..mag.len() - 1)
-            .filter(|&i| mag[i] > mag[i - 1] && mag[i] >= mag[i + 1])
-            .find(|&i| ((v / lam[i]) / f - 1.0).abs() < 0.15);
-        let i = peak.unwrap_or_else(|| panic!("no |H| peak within 15 % of {f} Hz"));
-        let k = 1.0 / lam[i];
-        let drop = 20.0 * (m.transfer_without_mode(k, mode).norm() / m.transfer(k).norm()).log10();
-        assert!(
-            drop < -1.5,
-            "{mode} carries the {f} Hz peak: {drop:.1} dB (bound -1.5 dB)"
-        );
-    }
+    let (f, mode) = (180.0, "first_antisymmetric_bending");
+    let peak = (1..mag.len() - 1)
+        .filter(|&i| mag[i] > mag[i - 1] && mag[i] >= mag[i + 1])
+        .find(|&i| ((v / lam[i]) / f - 1.0).abs() < 0.15);
+    let i = peak.unwrap_or_else(|| panic!("no |H| peak within 15 % of {f} Hz"));
+    let k = 1.0 / lam[i];
+    let drop = 20.0 * (m.transfer_without_mode(k, mode).norm() / m.transfer(k).norm()).log10();
+    assert!(
+        drop < -1.5,
+        "{mode} carries the {f} Hz peak: {drop:.1} dB (bound -1.5 dB)"
+    );
 }
 
 /// Issue 5 numerics: halving the wear step changes the corrugation-band levels < 1 dB.
