@@ -71,7 +71,7 @@ fn every_effect_is_wired() {
 
 /// Plastic flow bounds crests and troughs alike by the saturation amplitude (field: plastic
 /// flow of similar depth on peaks and troughs, thesis-facts.md). Tolerance: the mean removed
-/// after the clip shifts the profile by less than the saturation amplitude, so |z| < 2 z_s.
+/// after the flattening shifts the profile by less than the saturation amplitude, so |z| < 2 z_s.
 #[test]
 fn plastic_flow_limits_the_crests() {
     let sat = 5.0e-6;
@@ -94,10 +94,10 @@ fn plastic_flow_limits_the_crests() {
         free > 2.0 * sat,
         "without plastic flow the amplitude grows: {free} m"
     );
-    // The clip keeps |z| <= sat before the mean is removed; the mean shift is below sat.
+    // tanh keeps |z| < sat before the mean is removed; the mean shift is below sat.
     assert!(
         flattened < 2.0 * sat,
-        "largest |z| {flattened} m vs saturation {sat} m (symmetric clip)"
+        "largest |z| {flattened} m vs saturation {sat} m (symmetric tanh)"
     );
 }
 

@@ -302,17 +302,17 @@ fn check_resume(scenario: &Scenario, s: &GrowthState) -> Result<(), EngineError>
     Ok(())
 }
 
-/// Amplitude limitation by plastic flow, symmetric in crests and troughs: material beyond
-/// the shakedown amplitude ±z_s flows away (towards the field side), so the irregularity is
-/// clipped to [-z_s, z_s]; below it the surface has shaken down and nothing flows. Physical
-/// basis: the field shows a plastically deformed surface layer of similar depth on peaks and
-/// troughs (thesis-facts.md, measured), so the law must not single out crests — the former
-/// crest-only tanh pulled the mean down and, applied after every step, flattened crests by
-/// an amount that depended on the number of wear steps. The clip is idempotent, so the
-/// result does not depend on how a run is split into steps. The mean is removed after.
+/// Amplitude limitation by plastic flow, symmetric in crests and troughs: the irregularity is
+/// pulled smoothly towards the shakedown amplitude z_s, z -> z_s·tanh(z/z_s), on peaks and
+/// troughs alike. Physical basis: the field shows a plastically deformed surface layer of
+/// similar depth on peaks and troughs (thesis-facts.md, measured), so the law must not single
+/// out crests; the former crest-only law rectified the profile (pulled its mean down and fed
+/// even harmonics). Smooth, so calibration can refit z_s (a hard clip has no effect below z_s
+/// and no gradient). Caveat: it acts once per wear step, so its strength depends on the step
+/// count (the loop passes no step size to it). The mean is removed after.
 fn plastic_flow(z: &mut [f64], saturation_m: f64) {
     for x in z.iter_mut() {
-        *x = x.clamp(-saturation_m, saturation_m);
+        *x = saturation_m * (*x / saturation_m).tanh();
     }
     let mean = z.iter().sum::<f64>() / z.len().max(1) as f64;
     z.iter_mut().for_each(|x| *x -= mean);

@@ -4,18 +4,28 @@
 //! - [`LinearPassage`] (`numerics.passage_model = "linear_frequency"`): the passage linearised
 //!   about the steady curving state and solved per wavenumber, in the tradition of the
 //!   frequency-domain corrugation models (Hempelmann & Knothe 1996, Wear 191; Grassie 2009).
-//!   Vertical wheel-rail dynamics (wheelset rigid body + flexible modes, rail on a two-layer
-//!   support, linearised Hertz spring), lateral slip dynamics driven by the saturated creep
-//!   force (wheelset modes + lateral rail receptance), a non-steady creep lag, the contact filter
-//!   and the geometric contact-point shift; wear from Archard's law written as frictional work.
-//!   The result is a transfer function H(k) = wear(k)/irregularity(k) per passage, built once
-//!   per run (plan once, solve many).
+//!   Both wheels of a wheelset are coupled to their rails (4×4 system in the vertical and
+//!   lateral forces at the two contacts): wheelset receptance matrix (FE model or modal list),
+//!   each rail on a two-layer support (vertical; lateral with the sleeper on the lateral
+//!   ballast), linearised Hertz springs, the saturated creep force at each contact (its
+//!   modulation by the normal force excites the wheelset; the lateral contact velocity
+//!   modulates the slip), a flange spring where the wheel runs on its gauge face, a non-steady
+//!   creep lag, the contact filter and the geometric contact-point shift; wear from Archard's
+//!   law written as frictional work. The irregularity acts at the evaluated rail only (the
+//!   other rail's roughness is uncorrelated with it). The result is a transfer function
+//!   H(k) = wear(k)/irregularity(k) per passage, built once per run (plan once, solve many).
 //! - The time-domain passage (structures' stepper + contact pillars) is not in this build; the
 //!   scenario rejects it with a typed error naming `numerics.passage_model`.
 //!
-//! The steady state ([`SteadyContact`]) comes from [`steady_contacts`], a kinematic estimate of
-//! the leading wheelset's angle of attack and creepages (documented there) used until
-//! `bogie::curving::solve` is available. Must not do IO; pure functions of the scenario.
+//! Conventions (written once): z up, an irregularity crest is r > 0; the contact compression is
+//! r - (z_wheel - z_rail); fields vary as e^{ikx} along the rail (e^{iωt}, ω = kv, at the
+//! contact); wear removes material, so z <- z·exp(-n H) after n passages and a band grows iff
+//! Re H < 0 (arg H between π/2 and 3π/2; near π the wear sits in the troughs).
+//!
+//! The steady state ([`SteadyContact`]) comes from [`steady_contacts`]: the curving equilibrium
+//! (`bogie::curving`), the kinematic estimate ([`kinematic_steady_contacts`]), or the curving
+//! equilibrium with the estimate where it does not converge (recorded in `source`). Must not
+//! do IO; pure functions of the scenario.
 
 use rustfft::num_complex::Complex64;
 use serde::Serialize;
