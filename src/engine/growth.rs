@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use super::observer::{Control, Observer, Progress};
 use super::passage::LinearPassage;
+use super::passage_td::TimeDomainPassage;
 use super::roughness;
 use super::scenario::Scenario;
 use super::spectrum::{self, SpectrumPlan};
@@ -347,6 +348,9 @@ pub fn run(
     if observer.on_progress(&progress(state.iteration + 1, 0.0, "plan")) == Control::Stop {
         return cancelled(&state);
     }
+    if spec.numerics.passage_model != "linear_frequency" {
+        return run_time_domain(scenario, state, observer);
+    }
     let plan = plan(scenario)?;
     let fft = &plan.fft;
     let saturation = scenario
@@ -490,4 +494,178 @@ pub fn run(
 /// steady state, H(1/λ) and modal participation.
 pub fn passage_models(scenario: &Scenario) -> Result<Vec<LinearPassage>, EngineError> {
     Ok(plan(scenario)?.rails.into_iter().map(|r| r.model).collect())
+}
+
+fn mean(z: &[f64]) -> f64 {
+    z.iter().sum::<f64>() / z.len().max(1) as f64
+}
+
+/// The growth loop with the time-domain passage (`numerics.passage_model = "time_domain"`):
+/// per iteration one simulated passage over the current irregularities gives the wear w(x)
+/// of each evaluated rail; its mean is the uniform wear, w_irr = w − mean changes the
+/// roughness explicitly, r ← r − N·w_irr. The wear step N is the proposal bounded so that
+/// the RMS of N·w_irr stays below `max_change_fraction` of the RMS of r and no 1/3-octave
+/// band holding irregularity (within 60 dB of the strongest band) changes by more than that
+/// fraction (the explicit update's counterpart of the linear path's per-wavenumber bound).
+/// H(1/λ) = DFT(w_irr)/DFT(r) is reported as the H1 estimate over each 1/24-octave band
+/// (`SpectrumPlan::transfer`). The passage is planned once; its result is a function of r
+/// only, so a resumed run is bit-identical.
+fn run_time_domain(
+    scenario: &Scenario,
+    mut state: GrowthState,
+    observer: &mut dyn Observer,
+) -> Result<RunOutcome, EngineError> {
+    let axes = output_axes(scenario);
+    let planned = scenario.planned_iterations();
+    let spec = scenario.spec();
+    let it = &spec.iterations;
+    let target_passages = it.days.map(|d| d * spec.passages_per_day);
+    let cancelled = |state: &GrowthState| {
+        Ok(RunOutcome {
+            termination: TerminationReason::Cancelled,
+            iterations: state.iteration,
+        })
+    };
+    let progress = |k: u32, fraction: f64, stage: &'static str| Progress {
+        iteration: k,
+        planned_iterations: planned,
+        fraction_of_iteration: fraction,
+        stage,
+    };
+    let numerical = |iteration: u32| {
+        move |e: super::passage_td::TimeDomainError| EngineError::Numerical {
+            iteration,
+            what: e.to_string(),
+        }
+    };
+    let mut passage = TimeDomainPassage::new(scenario).map_err(numerical(0))?;
+    let (n, dx) = segment_samples(scenario);
+    let fft = SpectrumPlan::new(n, dx);
+    let saturation = scenario
+        .effect("plastic_flow")
+        .map(|e| e.get("saturation_amplitude_m"));
+    while state.iteration < planned {
+        if let Some(t) = target_passages
+            && state.passages >= t
+        {
+            return Ok(RunOutcome {
+                termination: TerminationReason::Completed,
+                iterations: state.iteration,
+            });
+        }
+        let k = state.iteration + 1;
+        if observer.on_progress(&progress(k, 0.0, "passage")) == Control::Stop {
+            return cancelled(&state);
+        }
+        let zs: Vec<(Rail, &[f64])> = state.rails.iter().map(|(r, z)| (*r, &z[..])).collect();
+        let wear = passage.run(&zs).map_err(numerical(k))?;
+        if observer.on_progress(&progress(k, 0.8, "wear")) == Control::Stop {
+            return cancelled(&state);
+        }
+        let mut bound = it.max_wear_step_passages.min(state.next_wear_step_passages);
+        let mut per_rail = Vec::with_capacity(wear.rails.len());
+        for ((_, z), (_, w)) in state.rails.iter().zip(&wear.rails) {
+            let m = mean(w);
+            let w_irr: Vec<f64> = w.iter().map(|x| x - m).collect();
+            let (rms_w, rms_r) = (rms(&w_irr), rms(z));
+            if rms_w > 0.0 && rms_r > 0.0 {
+                bound = bound.min(it.max_change_fraction * rms_r / rms_w);
+            }
+            let lr = fft.band_levels_db(z);
+            let lw = fft.band_levels_db(&w_irr);
+            let top = lr.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            for (a, b) in lr.iter().zip(&lw) {
+                if *a > top - 60.0 && *b > spectrum::FLOOR_DB {
+                    bound = bound.min(it.max_change_fraction * 10f64.powf((a - b) / 20.0));
+                }
+            }
+            per_rail.push((m, w_irr, rms_w));
+        }
+        let mut step = bound.max(1.0);
+        let mut last = k == planned;
+        if let Some(t) = target_passages
+            && state.passages + step >= t
+        {
+            step = (t - state.passages).max(0.0);
+            last = true;
+        }
+        if !step.is_finite() {
+            return Err(EngineError::Numerical {
+                iteration: k,
+                what: format!("wear step {step} is not finite"),
+            });
+        }
+        let mut rails_out = Vec::with_capacity(per_rail.len());
+        let mut new_rails = Vec::with_capacity(per_rail.len());
+        for ((rail, z), (m, w_irr, rms_w)) in state.rails.iter().zip(per_rail) {
+            let before = fft.band_levels_db(z);
+            let mut z_new: Vec<f64> = z.iter().zip(&w_irr).map(|(r, w)| r - step * w).collect();
+            let zm = mean(&z_new);
+            z_new.iter_mut().for_each(|x| *x -= zm);
+            if let Some(sat) = saturation {
+                plastic_flow(&mut z_new, sat);
+            }
+            if z_new.iter().any(|x| !x.is_finite()) {
+                return Err(EngineError::Numerical {
+                    iteration: k,
+                    what: format!("{rail:?} rail irregularity is not finite after the update"),
+                });
+            }
+            let after = fft.band_levels_db(&z_new);
+            let rate = spectrum::growth_rate_db_per_1e5(&before, &after, step);
+            let (mag, phase) = fft.transfer(&w_irr, z, &axes.transfer_wavelengths_m);
+            let profile = if k.is_multiple_of(spec.outputs.profiles_every) || last {
+                Some(decimate(&z_new, fft.dx_m(), spec.outputs.profile_dx_m))
+            } else {
+                None
+            };
+            rails_out.push(RailIteration {
+                rail: *rail,
+                roughness_level_db: after,
+                transfer_magnitude: mag,
+                transfer_phase_rad: phase,
+                dominant_wavelengths_m: spectrum::dominant_wavelengths(
+                    &axes.band_centres_m,
+                    &rate,
+                    3,
+                ),
+                growth_rate_db_per_1e5_passages: rate,
+                wear: WearStats {
+                    mean_depth_per_passage_m: m,
+                    rms_irregular_per_passage_m: rms_w,
+                    irregularity_peak_to_peak_m: peak_to_peak(&z_new),
+                },
+                profile,
+            });
+            new_rails.push((*rail, z_new));
+        }
+        state = GrowthState {
+            iteration: k,
+            passages: state.passages + step,
+            dx_m: fft.dx_m(),
+            rails: new_rails,
+            next_wear_step_passages: (2.0 * step.max(1.0)).min(it.max_wear_step_passages),
+        };
+        let rec = IterationRecord {
+            index: k,
+            passages: state.passages,
+            days: state.passages / spec.passages_per_day,
+            wear_step_passages: step,
+            rails: rails_out,
+            state: state.clone(),
+        };
+        if observer.on_iteration(&rec) == Control::Stop {
+            return cancelled(&state);
+        }
+        if last && target_passages.is_some() && k < planned {
+            return Ok(RunOutcome {
+                termination: TerminationReason::Completed,
+                iterations: state.iteration,
+            });
+        }
+    }
+    Ok(RunOutcome {
+        termination: TerminationReason::Completed,
+        iterations: state.iteration,
+    })
 }

@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod growth;
 pub mod observer;
 pub mod passage;
+pub mod passage_td;
 pub mod presets;
 pub mod profile;
 pub mod roughness;

@@ -539,8 +539,9 @@ fn subset(errors: &mut Vec<FieldError>, field: &str, v: &[String], allowed: &[&s
     }
 }
 
-/// Passage models this build can run (the time-domain models need the pillars).
-pub const PASSAGE_MODELS: &[&str] = &["linear_frequency"];
+/// Passage models this build can run: the linear frequency-domain passage
+/// (`passage::LinearPassage`) and the time-domain passage (`passage_td`).
+pub const PASSAGE_MODELS: &[&str] = &["linear_frequency", "time_domain"];
 
 fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
     let mut e = Vec::new();
@@ -920,6 +921,9 @@ fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
         4.0,
         200.0,
     );
+    if n.passage_model.starts_with("time_domain") {
+        validate_time_domain(&mut e, s);
+    }
     if n.dx_m > 0.0 && n.segment_length_m / n.dx_m > 2e6 {
         push(
             &mut e,
@@ -952,6 +956,48 @@ fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
         Ok(Scenario { spec, effects })
     } else {
         Err(ScenarioError::Invalid(e))
+    }
+}
+
+/// Checks of the time-domain passage (`passage_td`): the FE wheelset it steps, a track long
+/// enough for run-in, segment, wheelbase and margins, and at least one time step per sample
+/// (the passage shortens the step to an integer number per sample, never lengthens it).
+fn validate_time_domain(e: &mut Vec<FieldError>, s: &ScenarioSpec) {
+    let n = &s.numerics;
+    if s.vehicle.wheelset_model != "fe_c20" {
+        push(
+            e,
+            "numerics.passage_model",
+            format!(
+                "`{}` steps the finite-element wheelset; vehicle.wheelset_model is `{}`",
+                n.passage_model, s.vehicle.wheelset_model
+            ),
+            "linear_frequency with modal_list, or vehicle.wheelset_model = fe_c20",
+        );
+    }
+    let v = s.speed_km_h / 3.6;
+    let t = &s.track;
+    let need = super::passage_td::required_track_length_m(
+        v,
+        n.segment_length_m,
+        s.vehicle.wheelbase_m,
+        t.sleeper_spacing_m,
+    );
+    let have = t.bays as f64 * t.sleeper_spacing_m;
+    if need.is_finite() && have.is_finite() && need > have {
+        push(
+            e,
+            "numerics.segment_length_m",
+            format!(
+                "{} m needs {need:.2} m of track for the time-domain passage (run-in, \
+                 wheelbase, margins); track.bays x track.sleeper_spacing_m = {have:.2} m",
+                n.segment_length_m
+            ),
+            &format!(
+                "<= {:.2} m with this track, or more track.bays",
+                n.segment_length_m - (need - have)
+            ),
+        );
     }
 }
 

@@ -1,0 +1,1151 @@
+//! The time-domain passage (DESIGN.md §3.6; `numerics.passage_model = "time_domain"`): the
+//! bogie's evaluated wheelset(s) roll at constant speed V over the rail segment with the
+//! current irregularity r(x), the high-frequency dynamics linearised about the steady curving
+//! state, Hertz contact and a saturating creep law online, and the wear of that one passage
+//! per rail element.
+//!
+//! Owns: the time loop, the implicit contact update, the per-element wear of one passage.
+//! Must not: do IO, read clocks, print, allocate inside the step loop beyond the first step,
+//! or iterate without a cap. The structure (track + FE wheelsets, exact modal stepping) is
+//! `fem::system::StructureSystem`; the steady operating point is
+//! `passage::steady_contacts_for`; the creep law is `contact::polach` (or FASTSIM).
+//!
+//! # Model, per contact (wheel i on rail i; structure axes: x forward, y to the high rail,
+//! z DOWN)
+//! - Relative displacement wheel − rail at the contact, d = (u_wx, u_wy − u_ry, u_wz − u_rz)
+//!   (the rail has no longitudinal DOF). Approach δ = δ0 + d_z + r̃(x_c), with r̃ the
+//!   irregularity (positive up) seen by the contact; Hertz N = C_H δ^1.5 with
+//!   C_H = N0/δ0^1.5 from the steady contact (Johnson 1985 eq. 4.23), N = 0 for δ ≤ 0 (loss
+//!   of contact).
+//! - Creepages ξ = ξ0 + Δd_x/(V Δt), η = η0 + Δd_y/(V Δt): the steady creepages plus the
+//!   mean relative velocity over the step divided by V (the rail's own bending slope, of order
+//!   V/c of the velocity term, is neglected as in the moving-irregularity models).
+//! - Non-steady contact (effect `non_steady_contact`): the creepages acting on the creep law
+//!   relax over the length f·a0 (first-order lag, Shen–Hedrick–Elkins relaxation; the linear
+//!   model's 1/(1 + i k f a)).
+//! - Creep law: Polach 1999 (theoretical form, kA = kS = 1; `contact::polach`) on the Hertz
+//!   ellipse at load N, a, b ∝ N^(1/3), spin neglected (as in the linear model), friction µ0
+//!   or the slip-velocity law of the effect `slip_velocity_friction`. FASTSIM on the
+//!   `numerics.contact_grid_nx × ny` grid is selectable ([`CreepLaw::Fastsim`]).
+//! - Flange contact (leading wheelset on the high rail in the steady state): a lateral spring
+//!   1e9 N/m between wheel and rail, as in the linear model.
+//! - The structure receives only the dynamic part of the forces (total minus steady), on the
+//!   wheel and, opposite, on the rail (system.rs: the primary preload is not modelled; the
+//!   static deflection of the rail under the moving load is therefore left out too, which is
+//!   what the linear model assumes).
+//! - Contact filter (effect `contact_filter`): the irregularity seen by the contact and the
+//!   wear it leaves are averaged over the patch with the Gaussian of the linear model's filter
+//!   (σ = a0/2: same second moment as the elliptic weight √(1−u²)), applied once per passage
+//!   in the wavenumber domain. Geometric contact-point shift (effect
+//!   `geometric_contact_point_shift`): the contact sits at x_c = X + R r̃'(X) ahead of the
+//!   wheel centre X (the wheel circle touches the rail where their slopes agree), and the
+//!   wear of each step is deposited there, so it dwells on crests.
+//! - Wear: Archard as frictional work, the same law and coefficients as the linear model:
+//!   depth per passage = k·T·γ/(µ H 2b) (k raised by the effect `wear_regimes`), deposited
+//!   at the contact position along the rail.
+//!
+//! # Implicit contact update (stable for the stiff Hertz spring at Δt ≈ 1e-5..1e-4 s)
+//! The stepper holds loads constant over a step (zero-order hold, exact modal propagation).
+//! With f the dynamic contact forces on the wheels over step n and f_p those of step n−1, the
+//! end-of-step relative displacements are d(f) = P + S (f − f_p), where S is the step
+//! flexibility (wheel + rail, `*_step_flexibility`) and P the motion continued with f_p held,
+//! predicted as u_n + v_n Δt + ½ a_n Δt² (a from the last two velocities; the stiff and the
+//! instantaneous, residual, parts are all in S). f = Law(d(f)) is solved by Newton's method
+//! with a finite-difference Jacobian of the law (3×3 per contact), I − J S, at most
+//! [`MAX_NEWTON`] iterations; the largest residual is returned ([`PassageStats`]).
+//!
+//! # Run
+//! The irregularity is a periodic segment of length L = n·dx. Each wheelset rolls a run-in
+//! ([`run_in_m`], the irregularity faded in over its first half) and then exactly one
+//! measured length L; only the measured pass deposits wear. The time step is the largest
+//! Δt ≤ `numerics.time_step_s` with an integer number m of steps per sample (V Δt = dx/m):
+//! every sample then receives wear from the same pattern of step positions (the hat weights
+//! of linear deposition sum to m for any offset), so a smooth rail gets uniform wear to
+//! round-off. The run is placed in the middle of the finite track ([`track_margin_m`] from
+//! each clamped end).
+
+// The Newton update walks the 3×3 blocks of the contact Jacobian by index; iterator zips
+// would hide which force component belongs to which displacement.
+#![allow(clippy::needless_range_loop)]
+
+use std::sync::Arc;
+
+use rustfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
+
+use super::contact::fastsim::{self, FastsimOptions, TractionBound};
+use super::contact::hertz::HertzContact;
+use super::contact::polach;
+use super::contact::{Creepage, Friction, Material};
+use super::fem::system::{RailLoad, StructureSystem, WheelLoad};
+use super::growth::Rail;
+use super::passage::{SteadyContact, Wheelset};
+use super::scenario::Scenario;
+use super::spectrum::SpectrumPlan;
+use super::track::{RailPoint, RailSection, TrackDirection, TrackModel, TrackParams};
+use super::wheelset::{WheelDirection, WheelsetModel, WheelsetParams};
+
+/// Lateral stiffness of a flange contact [N/m]: the linear model's value (passage.rs), the
+/// order of a Hertz contact stiffness at the gauge corner.
+const FLANGE_STIFFNESS_N_M: f64 = 1.0e9;
+/// Newton iteration cap per time step; 2–4 iterations are typical (tested).
+pub const MAX_NEWTON: usize = 30;
+/// Newton tolerance on the force residual, relative to the steady wheel load.
+const NEWTON_TOL: f64 = 1e-9;
+/// Margin between the run and each clamped end of the finite track: 5 sleeper bays at least
+/// (the clamped ends reflect bending waves; 5 bays of 0.65 m give > 20 dB of decay at the
+/// track decay rates of published-tables.md §2.7 above 100 Hz [U]).
+pub fn track_margin_m(sleeper_spacing_m: f64) -> f64 {
+    5.0 * sleeper_spacing_m
+}
+
+/// Run-in length [m] before the measured pass: 0.1 s of travel (ten periods of the 100 Hz
+/// wheelset modes, whose decay through the creep damping is faster than that), at least
+/// 0.3 m.
+pub fn run_in_m(speed_m_s: f64) -> f64 {
+    (0.1 * speed_m_s).max(0.3)
+}
+
+/// The track length a time-domain passage needs for `segment_m` [m]: run-in, the segment,
+/// twice the wheelbase (the trailing wheelset's run-in and its measured pass) and the margins.
+pub fn required_track_length_m(
+    speed_m_s: f64,
+    segment_m: f64,
+    wheelbase_m: f64,
+    sleeper_spacing_m: f64,
+) -> f64 {
+    run_in_m(speed_m_s) + segment_m + 2.0 * wheelbase_m + 2.0 * track_margin_m(sleeper_spacing_m)
+}
+
+/// The creep law used online (fixed per run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CreepLaw {
+    /// Polach 1999, theoretical form (the default: closed form, ~1 µs per call).
+    Polach,
+    /// FASTSIM (Kalker 1982) on the numerics grid, elliptic bound: the law the steady state
+    /// and the linear model use; slower.
+    Fastsim,
+}
+
+/// Why a time-domain passage failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TimeDomainError {
+    #[error("steady state: {0}")]
+    Steady(String),
+    #[error("structure: {0}")]
+    Structure(String),
+    #[error("contact law at step {step}: {what}")]
+    Contact { step: usize, what: String },
+    #[error("{field}: {what} (allowed: {allowed})")]
+    Numerics {
+        field: &'static str,
+        what: String,
+        allowed: String,
+    },
+    #[error("irregularity of the {rail:?} rail has {got} samples, the passage expects {want}")]
+    Length { rail: Rail, got: usize, want: usize },
+    #[error(
+        "Newton update of the contact forces did not converge at step {step}: residual {residual_n:e} N after {iterations} iterations"
+    )]
+    NotConverged {
+        step: usize,
+        residual_n: f64,
+        iterations: usize,
+    },
+}
+
+/// Work counters and diagnostics of one passage (returned data, not errors).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct PassageStats {
+    /// Time steps taken (run-in included).
+    pub steps: usize,
+    /// The time step used [s] (≤ `numerics.time_step_s`, integer steps per sample).
+    pub dt_s: f64,
+    /// Newton iterations in total and the most in one step.
+    pub newton_iterations: usize,
+    pub max_newton_iterations: usize,
+    /// Largest final Newton residual [N].
+    pub max_residual_n: f64,
+    /// Steps in which some contact was lost (N = 0).
+    pub contact_loss_steps: usize,
+    /// Smallest and largest normal force over the measured pass [N].
+    pub min_normal_force_n: f64,
+    pub max_normal_force_n: f64,
+}
+
+/// Wear of one passage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassageWear {
+    /// Wear depth of one passage per rail sample [m] (positive = material removed), for every
+    /// rail asked for, in the order of [`TimeDomainPassage::rails`].
+    pub rails: Vec<(Rail, Vec<f64>)>,
+    pub stats: PassageStats,
+}
+
+/// One wheel–rail contact of the simulation.
+#[derive(Debug, Clone)]
+struct Site {
+    /// Index of the wheelset in the structure; its wheel = rail index (0 low, 1 high).
+    ws: usize,
+    rail_index: usize,
+    rail: Rail,
+    /// Track position behind the leading wheelset, in steps (0 or the wheelbase).
+    offset_steps: usize,
+    steady: SteadyContact,
+    c_h: f64,
+    /// Steady creep forces of the online law on the wheel (fx, fy) [N].
+    f0: [f64; 2],
+    flange: bool,
+    /// Weight of this wheel's wear (trailing wheelset: effect `trailing_wheelset`).
+    weight: f64,
+}
+
+/// Per-run constants of the contact laws.
+#[derive(Debug, Clone)]
+struct LawConst {
+    speed_m_s: f64,
+    dt_s: f64,
+    creep: CreepLaw,
+    grid: (usize, usize),
+    /// Relaxation factor per step for the lagged creepages (None = no lag), per site.
+    slip_friction: Option<(f64, f64)>,
+    archard_k: f64,
+    hardness_pa: f64,
+    regimes: Option<(f64, f64)>,
+}
+
+/// What the law gives for one contact at one relative displacement.
+#[derive(Debug, Clone, Copy, Default)]
+struct LawOut {
+    /// Dynamic forces on the wheel (x, y, z-down) [N].
+    f: [f64; 3],
+    n: f64,
+    /// Creep force magnitude [N].
+    t: f64,
+    /// Actual creepage magnitude (for the frictional work).
+    gamma: f64,
+    mu: f64,
+    b: f64,
+    /// Lagged creepages after this step.
+    lagged: [f64; 2],
+}
+
+/// The time-domain passage, planned once per run: steady contacts, the track and wheelset
+/// models, the structure, the step flexibilities of the wheels.
+pub struct TimeDomainPassage {
+    sites: Vec<Site>,
+    law: LawConst,
+    /// Per site: creepage relaxation factor e^{−VΔt/(f a0)} (1 would be no update; None = off).
+    lag_alpha: Vec<Option<f64>>,
+    filter: bool,
+    point_shift: bool,
+    wheel_radius_m: f64,
+    system: StructureSystem,
+    /// Wheel step flexibility [site][dir][site][dir] for sites on the same wheelset.
+    s_wheel: Vec<f64>,
+    rails: Vec<Rail>,
+    n_samples: usize,
+    dx_m: f64,
+    steps_per_sample: usize,
+    run_in_steps: usize,
+    x_ref_m: f64,
+    plan: SpectrumPlan,
+}
+
+impl std::fmt::Debug for TimeDomainPassage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TimeDomainPassage")
+            .field("sites", &self.sites.len())
+            .field("dt_s", &self.law.dt_s)
+            .field("n_samples", &self.n_samples)
+            .finish()
+    }
+}
+
+/// The time step actually used: the largest Δt ≤ `dt_max_s` with an integer number of steps
+/// per sample, V Δt = dx/m. Returns (Δt, m).
+pub fn effective_time_step(speed_m_s: f64, dx_m: f64, dt_max_s: f64) -> (f64, usize) {
+    let m = (dx_m / (speed_m_s * dt_max_s) - 1e-9).ceil().max(1.0) as usize;
+    (dx_m / (speed_m_s * m as f64), m)
+}
+
+/// The track of the scenario as a finite-element model: the preset of the scenario's rail
+/// (`bv50-ballasted-metro` or `60e1-ballasted`, track/mod.rs) with the scenario's rail,
+/// pad, sleeper and ballast values (pad stiffnesses scaled by the effect `rail_pad_stiffness`;
+/// the scenario's single pad damping applies vertically and laterally, as in the linear
+/// model). Lateral ballast values stay those of the preset (the scenario has none).
+pub fn track_params(scenario: &Scenario) -> Result<TrackParams, TimeDomainError> {
+    let s = scenario.spec();
+    let t = &s.track;
+    let preset = match t.rail.as_str() {
+        "60e1" => "60e1-ballasted",
+        _ => "bv50-ballasted-metro",
+    };
+    let mut p =
+        TrackParams::preset(preset).map_err(|e| TimeDomainError::Structure(e.to_string()))?;
+    let pad_scale = scenario
+        .effect("rail_pad_stiffness")
+        .map(|e| e.get("scale"))
+        .unwrap_or(1.0);
+    let base: RailSection = p.rail;
+    p.rail = RailSection {
+        mass_kg_m: t.rail_mass_kg_m,
+        i_vertical_m4: t.rail_iy_m4,
+        i_lateral_m4: t.rail_iz_m4,
+        youngs_pa: t.rail_youngs_modulus_pa,
+        ..base
+    };
+    p.sleeper_spacing_m = t.sleeper_spacing_m;
+    p.n_bays = t.bays as usize;
+    p.sleeper_mass_kg = 2.0 * t.half_sleeper_mass_kg;
+    p.sleeper_roll_inertia_kg_m2 = p.sleeper_mass_kg * 2.5 * 2.5 / 12.0;
+    p.pad_vertical_n_m = pad_scale * t.pad_stiffness_n_m;
+    p.pad_lateral_n_m = pad_scale * t.pad_lateral_stiffness_n_m;
+    p.pad_vertical_ns_m = t.pad_damping_n_s_m;
+    p.pad_lateral_ns_m = t.pad_damping_n_s_m;
+    p.ballast_vertical_n_m = t.ballast_stiffness_n_m;
+    p.ballast_vertical_ns_m = t.ballast_damping_n_s_m;
+    Ok(p)
+}
+
+fn err_s(e: impl std::fmt::Display) -> TimeDomainError {
+    TimeDomainError::Structure(e.to_string())
+}
+
+const WDIRS: [WheelDirection; 3] = [
+    WheelDirection::Longitudinal,
+    WheelDirection::Lateral,
+    WheelDirection::Vertical,
+];
+
+impl TimeDomainPassage {
+    /// Plans the passage of a scenario with the Polach creep law.
+    pub fn new(scenario: &Scenario) -> Result<Self, TimeDomainError> {
+        Self::with_creep_law(scenario, CreepLaw::Polach)
+    }
+
+    /// Plans the passage with a chosen online creep law.
+    pub fn with_creep_law(scenario: &Scenario, creep: CreepLaw) -> Result<Self, TimeDomainError> {
+        let s = scenario.spec();
+        let num = &s.numerics;
+        let v = scenario.speed_m_s();
+        let n_samples = (num.segment_length_m / num.dx_m).round().max(16.0) as usize;
+        let dx = num.dx_m;
+        let (dt, m) = effective_time_step(v, dx, num.time_step_s);
+        if s.vehicle.wheelset_model != "fe_c20" {
+            return Err(TimeDomainError::Numerics {
+                field: "vehicle.wheelset_model",
+                what: format!(
+                    "`{}`: the time-domain passage steps the finite-element wheelset",
+                    s.vehicle.wheelset_model
+                ),
+                allowed: "fe_c20".into(),
+            });
+        }
+        // Steady contacts on both rails (both wheels are in contact whichever rails are
+        // evaluated).
+        let steady = super::passage::steady_contacts_for(scenario, &[Rail::Low, Rail::High])
+            .map_err(|e| TimeDomainError::Steady(e.to_string()))?;
+        let trailing_weight = scenario
+            .effect("trailing_wheelset")
+            .map(|e| e.get("weight"))
+            .unwrap_or(1.0);
+        let mut wheelsets: Vec<Wheelset> = Vec::new();
+        for (ws, _) in &steady[0] {
+            if steady[1].iter().any(|(w, _)| w == ws) && !wheelsets.contains(ws) {
+                wheelsets.push(*ws);
+            }
+        }
+        if wheelsets.is_empty() {
+            return Err(TimeDomainError::Steady(
+                "no wheelset has a steady contact on both rails".into(),
+            ));
+        }
+        let h_step = v * dt;
+        let wb_steps = (s.vehicle.wheelbase_m / h_step).round() as usize;
+        let mut sites = Vec::new();
+        for (wi, ws) in wheelsets.iter().enumerate() {
+            for (ri, rail) in [Rail::Low, Rail::High].into_iter().enumerate() {
+                let st = steady[ri]
+                    .iter()
+                    .find(|(w, _)| w == ws)
+                    .map(|(_, c)| c.clone())
+                    .ok_or_else(|| TimeDomainError::Steady(format!("{ws:?} on {rail:?}")))?;
+                if !(st.normal_force_n > 0.0 && st.approach_m > 0.0 && st.a_m > 0.0) {
+                    return Err(TimeDomainError::Steady(format!(
+                        "{ws:?} wheelset on the {rail:?} rail: N {} N, approach {} m",
+                        st.normal_force_n, st.approach_m
+                    )));
+                }
+                sites.push(Site {
+                    ws: wi,
+                    rail_index: ri,
+                    rail,
+                    offset_steps: if *ws == Wheelset::Trailing {
+                        wb_steps
+                    } else {
+                        0
+                    },
+                    c_h: st.normal_force_n / st.approach_m.powf(1.5),
+                    f0: [0.0; 2],
+                    flange: st.flange_contact,
+                    weight: if *ws == Wheelset::Trailing {
+                        trailing_weight
+                    } else {
+                        1.0
+                    },
+                    steady: st,
+                });
+            }
+        }
+        let law = LawConst {
+            speed_m_s: v,
+            dt_s: dt,
+            creep,
+            grid: (num.contact_grid_nx as usize, num.contact_grid_ny as usize),
+            slip_friction: scenario
+                .effect("slip_velocity_friction")
+                .map(|e| (e.get("ratio_at_infinite_slip"), e.get("decay_s_per_m"))),
+            archard_k: s.wear.archard_k,
+            hardness_pa: s.wear.hardness_pa,
+            regimes: scenario
+                .effect("wear_regimes")
+                .map(|e| (e.get("threshold_n_per_mm2"), e.get("severe_factor"))),
+        };
+        for site in &mut sites {
+            let st = &site.steady;
+            let (fx, fy, _) = creep_force(
+                &law,
+                st,
+                st.normal_force_n,
+                [st.creepage_longitudinal, st.creepage_lateral],
+            )
+            .map_err(|what| TimeDomainError::Contact { step: 0, what })?;
+            site.f0 = [fx, fy];
+        }
+        let lag_alpha = sites
+            .iter()
+            .map(|site| {
+                scenario.effect("non_steady_contact").map(|e| {
+                    let len = e.get("relaxation_length_factor") * site.steady.a_m;
+                    (-h_step / len).exp()
+                })
+            })
+            .collect();
+        // Structure: the scenario's track, the FE wheelset (rotating if `wheel_rotation`).
+        let tp = track_params(scenario)?;
+        let spacing = tp.sleeper_spacing_m;
+        let track_len = tp.length_m();
+        let seg = n_samples as f64 * dx;
+        let need = required_track_length_m(v, seg, s.vehicle.wheelbase_m, spacing);
+        if need > track_len {
+            return Err(TimeDomainError::Numerics {
+                field: "numerics.segment_length_m",
+                what: format!(
+                    "{seg} m needs {need:.2} m of track (run-in, wheelbase, margins), the \
+                     track has {track_len:.2} m"
+                ),
+                allowed: "raise track.bays or shorten the segment".into(),
+            });
+        }
+        let track = Arc::new(TrackModel::new(tp).map_err(err_s)?);
+        let mut wp = WheelsetParams::c20_like();
+        if let Some(e) = scenario.effect("wheel_rotation") {
+            wp.rolling_speed_m_s = (v * e.get("gyroscopic_factor")).clamp(0.0, 100.0);
+        }
+        let wheel_radius_m = wp.wheel_radius_m;
+        let wmodel = Arc::new(WheelsetModel::new(wp).map_err(err_s)?);
+        let models: Vec<Arc<WheelsetModel>> = wheelsets.iter().map(|_| wmodel.clone()).collect();
+        let system = StructureSystem::new(track, &models, dt).map_err(err_s)?;
+        let ns = sites.len();
+        let mut s_wheel = vec![0.0; 9 * ns * ns];
+        for (i, a) in sites.iter().enumerate() {
+            for (j, b) in sites.iter().enumerate() {
+                if a.ws != b.ws {
+                    continue;
+                }
+                for (da, dira) in WDIRS.iter().enumerate() {
+                    for (db, dirb) in WDIRS.iter().enumerate() {
+                        s_wheel[idx(ns, i, da, j, db)] = system
+                            .wheel_step_flexibility(
+                                a.ws,
+                                (a.rail_index, *dira),
+                                (b.rail_index, *dirb),
+                            )
+                            .map_err(err_s)?;
+                    }
+                }
+            }
+        }
+        let run_in = (run_in_m(v) / dx).ceil() * dx;
+        let run_in_steps = (run_in / dx).round() as usize * m;
+        let x_ref_m = track_margin_m(spacing) + run_in + s.vehicle.wheelbase_m;
+        Ok(TimeDomainPassage {
+            sites,
+            law,
+            lag_alpha,
+            filter: scenario.effect("contact_filter").is_some(),
+            point_shift: scenario.effect("geometric_contact_point_shift").is_some(),
+            wheel_radius_m,
+            system,
+            s_wheel,
+            rails: scenario.rails(),
+            n_samples,
+            dx_m: dx,
+            steps_per_sample: m,
+            run_in_steps,
+            x_ref_m,
+            plan: SpectrumPlan::new(n_samples, dx),
+        })
+    }
+
+    /// The evaluated rails (order of the results).
+    pub fn rails(&self) -> &[Rail] {
+        &self.rails
+    }
+
+    /// The time step used [s].
+    pub fn dt_s(&self) -> f64 {
+        self.law.dt_s
+    }
+
+    /// Steady contacts of the simulated wheels.
+    pub fn steady(&self) -> Vec<SteadyContact> {
+        self.sites.iter().map(|s| s.steady.clone()).collect()
+    }
+
+    /// Mean wear of one passage on a smooth rail, per evaluated rail [m] (the steady wear of
+    /// the online law, weighted as the passage weights it).
+    pub fn steady_wear_per_passage_m(&self, rail: Rail) -> Result<f64, TimeDomainError> {
+        let mut w = 0.0;
+        for site in self.sites.iter().filter(|s| s.rail == rail) {
+            let st = &site.steady;
+            let c = [st.creepage_longitudinal, st.creepage_lateral];
+            let (fx, fy, mu) = creep_force(&self.law, st, st.normal_force_n, c)
+                .map_err(|what| TimeDomainError::Contact { step: 0, what })?;
+            let b = st.b_m;
+            w += site.weight * wear_depth(&self.law, fx.hypot(fy), c[0].hypot(c[1]), mu, b, st);
+        }
+        Ok(w)
+    }
+
+    /// One passage over the irregularities `z` (one per evaluated rail, `n_samples` each, in
+    /// the order of [`Self::rails`]); rails not evaluated are smooth. Returns the wear of
+    /// one passage per evaluated rail.
+    pub fn run(&mut self, z: &[(Rail, &[f64])]) -> Result<PassageWear, TimeDomainError> {
+        let n = self.n_samples;
+        let ns = self.sites.len();
+        let m = self.steps_per_sample;
+        let dt = self.law.dt_s;
+        let v = self.law.speed_m_s;
+        let h = v * dt;
+        for (rail, zr) in z {
+            if zr.len() != n {
+                return Err(TimeDomainError::Length {
+                    rail: *rail,
+                    got: zr.len(),
+                    want: n,
+                });
+            }
+        }
+        // Irregularity seen by each site (filtered over its patch) and its slope.
+        let mut seen: Vec<Vec<f64>> = Vec::with_capacity(ns);
+        let mut slope: Vec<Vec<f64>> = Vec::with_capacity(ns);
+        for site in &self.sites {
+            let raw = z.iter().find(|(r, _)| *r == site.rail).map(|(_, x)| *x);
+            match raw {
+                Some(zr) => {
+                    let (f, d) = self.filtered(zr, site.steady.a_m);
+                    seen.push(f);
+                    slope.push(d);
+                }
+                None => {
+                    seen.push(vec![0.0; n]);
+                    slope.push(vec![0.0; n]);
+                }
+            }
+        }
+        let n_meas = n * m;
+        let max_off = self.sites.iter().map(|s| s.offset_steps).max().unwrap_or(0);
+        let total = self.run_in_steps + n_meas + max_off;
+        self.system.reset();
+        let mut stats = PassageStats {
+            dt_s: dt,
+            min_normal_force_n: f64::INFINITY,
+            max_normal_force_n: 0.0,
+            ..PassageStats::default()
+        };
+        // Per-site raw wear deposits [m per passage].
+        let mut deposit = vec![vec![0.0; n]; ns];
+        let mut f_prev = vec![0.0; 3 * ns];
+        let mut v_prev = vec![[0.0; 3]; ns];
+        let mut lag = vec![[0.0; 2]; ns];
+        for (i, site) in self.sites.iter().enumerate() {
+            lag[i] = [
+                site.steady.creepage_longitudinal,
+                site.steady.creepage_lateral,
+            ];
+        }
+        let mut pts: Vec<RailPoint> = Vec::with_capacity(ns);
+        let mut pred = vec![0.0; 3 * ns];
+        let mut d0 = vec![0.0; 3 * ns];
+        let mut r_seen = vec![0.0; ns];
+        let mut s_c = vec![0.0; ns];
+        let mut in_window = vec![false; ns];
+        let mut smat = vec![0.0; 9 * ns * ns];
+        let mut f = vec![0.0; 3 * ns];
+        let mut outs = vec![LawOut::default(); ns];
+        let mut jac = vec![0.0; 9 * ns * ns];
+        let mut rhs = vec![0.0; 3 * ns];
+        let mut rail_loads: Vec<RailLoad> = Vec::with_capacity(ns);
+        let mut wheel_loads: Vec<WheelLoad> = Vec::with_capacity(ns);
+        let x_start = self.x_ref_m - self.run_in_steps as f64 * h;
+        let run_in_len = self.run_in_steps as f64 * h;
+        let n0_ref = self
+            .sites
+            .iter()
+            .map(|s| s.steady.normal_force_n)
+            .fold(0.0, f64::max);
+        for k in 0..total {
+            // Positions at the end of this step.
+            pts.clear();
+            for (i, site) in self.sites.iter().enumerate() {
+                // Steps since this site passed x_ref (negative during the run-in).
+                let j = (k + 1) as i64 - self.run_in_steps as i64 - site.offset_steps as i64;
+                in_window[i] = j >= 0 && (j as usize) < n_meas;
+                let jj = j.rem_euclid(n_meas as i64) as usize;
+                let (i0, frac) = (jj / m, (jj % m) as f64 / m as f64);
+                let i1 = (i0 + 1) % n;
+                let dist = j as f64 * h + run_in_len;
+                let ramp = ramp(dist / (0.5 * run_in_len));
+                let r = ramp * (seen[i][i0] * (1.0 - frac) + seen[i][i1] * frac);
+                let shift = if self.point_shift {
+                    self.wheel_radius_m * ramp * (slope[i][i0] * (1.0 - frac) + slope[i][i1] * frac)
+                } else {
+                    0.0
+                };
+                let s_pos = jj as f64 * h + shift;
+                s_c[i] = s_pos;
+                r_seen[i] = if shift != 0.0 {
+                    ramp * interp_periodic(&seen[i], s_pos / self.dx_m)
+                } else {
+                    r
+                };
+                let x_track = x_start + (k + 1) as f64 * h - site.offset_steps as f64 * h + shift;
+                let _ = x_start;
+                pts.push(
+                    self.system
+                        .track()
+                        .rail_point(site.rail_index, x_track)
+                        .map_err(err_s)?,
+                );
+            }
+            // Motions at t_n at the new points, and the prediction with f_prev held.
+            for (i, site) in self.sites.iter().enumerate() {
+                let w = self
+                    .system
+                    .wheel_motion(site.ws, site.rail_index)
+                    .map_err(err_s)?;
+                let r = self.system.rail_motion_at(&pts[i]);
+                let u = [
+                    w.longitudinal_m,
+                    w.lateral_m - r.lateral_m,
+                    w.vertical_m - r.vertical_m,
+                ];
+                let vel = [
+                    w.longitudinal_m_s,
+                    w.lateral_m_s - r.lateral_m_s,
+                    w.vertical_m_s - r.vertical_m_s,
+                ];
+                for d in 0..3 {
+                    let a = if k > 0 {
+                        (vel[d] - v_prev[i][d]) / dt
+                    } else {
+                        0.0
+                    };
+                    pred[3 * i + d] = u[d] + vel[d] * dt + 0.5 * a * dt * dt;
+                    d0[3 * i + d] = u[d];
+                }
+                v_prev[i] = vel;
+            }
+            // Step flexibility: wheels (constant) + rails at the new points.
+            smat.copy_from_slice(&self.s_wheel);
+            for i in 0..ns {
+                for j in 0..ns {
+                    if self.sites[i].ws != self.sites[j].ws {
+                        continue;
+                    }
+                    let sy = self.system.rail_step_flexibility(
+                        TrackDirection::Lateral,
+                        &pts[i],
+                        &pts[j],
+                    );
+                    let sz = self.system.rail_step_flexibility(
+                        TrackDirection::Vertical,
+                        &pts[i],
+                        &pts[j],
+                    );
+                    smat[idx(ns, i, 1, j, 1)] += sy;
+                    smat[idx(ns, i, 2, j, 2)] += sz;
+                }
+            }
+            // Newton on f = Law(P + S (f − f_prev)).
+            f.copy_from_slice(&f_prev);
+            let mut iters = 0;
+            let mut res_norm;
+            loop {
+                // Residual and law Jacobian at the current f.
+                let mut max_res: f64 = 0.0;
+                for i in 0..ns {
+                    let d = self.displacement(i, &pred, &smat, &f, &f_prev);
+                    let out = self
+                        .law_at(i, d, &d0, r_seen[i], lag[i])
+                        .map_err(|what| TimeDomainError::Contact { step: k, what })?;
+                    outs[i] = out;
+                    for a in 0..3 {
+                        rhs[3 * i + a] = out.f[a] - f[3 * i + a];
+                        max_res = max_res.max(rhs[3 * i + a].abs());
+                    }
+                }
+                res_norm = max_res;
+                if max_res <= NEWTON_TOL * n0_ref || iters >= MAX_NEWTON {
+                    break;
+                }
+                // J = I − L' S (L' block-diagonal, finite differences).
+                for x in jac.iter_mut() {
+                    *x = 0.0;
+                }
+                for i in 0..ns {
+                    let d = self.displacement(i, &pred, &smat, &f, &f_prev);
+                    let steps = [1e-6 * h, 1e-6 * h, 1e-6 * self.sites[i].steady.approach_m];
+                    let mut lp = [[0.0; 3]; 3]; // lp[a][c] = ∂f_a/∂d_c
+                    for c in 0..3 {
+                        let mut dp = d;
+                        dp[c] += steps[c];
+                        let mut dm = d;
+                        dm[c] -= steps[c];
+                        let op = self
+                            .law_at(i, dp, &d0, r_seen[i], lag[i])
+                            .map_err(|what| TimeDomainError::Contact { step: k, what })?;
+                        let om = self
+                            .law_at(i, dm, &d0, r_seen[i], lag[i])
+                            .map_err(|what| TimeDomainError::Contact { step: k, what })?;
+                        for a in 0..3 {
+                            lp[a][c] = (op.f[a] - om.f[a]) / (2.0 * steps[c]);
+                        }
+                    }
+                    for a in 0..3 {
+                        for j in 0..ns {
+                            for b in 0..3 {
+                                let mut sum = 0.0;
+                                for c in 0..3 {
+                                    sum += lp[a][c] * smat[idx(ns, i, c, j, b)];
+                                }
+                                jac[idx(ns, i, a, j, b)] = -sum;
+                            }
+                        }
+                        jac[idx(ns, i, a, i, a)] += 1.0;
+                    }
+                }
+                // Solve J Δf = rhs (rhs = Law − f); f += Δf.
+                solve_dense(&mut jac, &mut rhs, 3 * ns).map_err(|_| {
+                    TimeDomainError::NotConverged {
+                        step: k,
+                        residual_n: res_norm,
+                        iterations: iters,
+                    }
+                })?;
+                for a in 0..3 * ns {
+                    f[a] += rhs[a];
+                }
+                iters += 1;
+            }
+            if res_norm.is_nan() || res_norm > 1e-6 * n0_ref {
+                return Err(TimeDomainError::NotConverged {
+                    step: k,
+                    residual_n: res_norm,
+                    iterations: iters,
+                });
+            }
+            stats.newton_iterations += iters;
+            stats.max_newton_iterations = stats.max_newton_iterations.max(iters);
+            stats.max_residual_n = stats.max_residual_n.max(res_norm);
+            // Apply the loads and step.
+            rail_loads.clear();
+            wheel_loads.clear();
+            let mut lost = false;
+            for (i, site) in self.sites.iter().enumerate() {
+                let fi = [f[3 * i], f[3 * i + 1], f[3 * i + 2]];
+                wheel_loads.push(WheelLoad {
+                    wheelset: site.ws,
+                    wheel: site.rail_index,
+                    longitudinal_n: fi[0],
+                    lateral_n: fi[1],
+                    vertical_n: fi[2],
+                });
+                rail_loads.push(RailLoad {
+                    rail: site.rail_index,
+                    x_m: pts[i].x_m,
+                    vertical_n: -fi[2],
+                    lateral_n: -fi[1],
+                });
+                let out = outs[i];
+                lag[i] = out.lagged;
+                if out.n <= 0.0 {
+                    lost = true;
+                }
+                if in_window[i] {
+                    stats.min_normal_force_n = stats.min_normal_force_n.min(out.n);
+                    stats.max_normal_force_n = stats.max_normal_force_n.max(out.n);
+                    let w = wear_depth(&self.law, out.t, out.gamma, out.mu, out.b, &site.steady);
+                    // Depth per passage at the contact position: w per rolled length, this
+                    // step rolls h, deposited over a sample dx (hat weights).
+                    let amount = site.weight * w * h / self.dx_m;
+                    let u = s_c[i] / self.dx_m;
+                    let i0 = u.floor();
+                    let fr = u - i0;
+                    let i0 = (i0 as i64).rem_euclid(n as i64) as usize;
+                    deposit[i][i0] += amount * (1.0 - fr);
+                    deposit[i][(i0 + 1) % n] += amount * fr;
+                }
+            }
+            if lost {
+                stats.contact_loss_steps += 1;
+            }
+            self.system.step(&rail_loads, &wheel_loads).map_err(err_s)?;
+            f_prev.copy_from_slice(&f);
+            stats.steps += 1;
+        }
+        // Wear per evaluated rail (each site's deposit filtered over its patch).
+        let mut out = Vec::with_capacity(self.rails.len());
+        for rail in self.rails.clone() {
+            let mut w = vec![0.0; n];
+            for (i, site) in self.sites.iter().enumerate() {
+                if site.rail != rail {
+                    continue;
+                }
+                let wf = if self.filter {
+                    self.filtered(&deposit[i], site.steady.a_m).0
+                } else {
+                    deposit[i].clone()
+                };
+                for (a, b) in w.iter_mut().zip(&wf) {
+                    *a += b;
+                }
+            }
+            if w.iter().any(|x| !x.is_finite()) {
+                return Err(TimeDomainError::Contact {
+                    step: stats.steps,
+                    what: format!("wear of the {rail:?} rail is not finite"),
+                });
+            }
+            out.push((rail, w));
+        }
+        if stats.min_normal_force_n == f64::INFINITY {
+            stats.min_normal_force_n = 0.0;
+        }
+        Ok(PassageWear { rails: out, stats })
+    }
+
+    fn displacement(
+        &self,
+        i: usize,
+        pred: &[f64],
+        smat: &[f64],
+        f: &[f64],
+        f_prev: &[f64],
+    ) -> [f64; 3] {
+        let ns = self.sites.len();
+        let mut d = [pred[3 * i], pred[3 * i + 1], pred[3 * i + 2]];
+        for (a, da) in d.iter_mut().enumerate() {
+            for j in 0..ns {
+                for b in 0..3 {
+                    let s = smat[idx(ns, i, a, j, b)];
+                    if s != 0.0 {
+                        *da += s * (f[3 * j + b] - f_prev[3 * j + b]);
+                    }
+                }
+            }
+        }
+        d
+    }
+
+    /// The contact law of site `i` at end-of-step relative displacement `d`.
+    fn law_at(
+        &self,
+        i: usize,
+        d: [f64; 3],
+        d0: &[f64],
+        r: f64,
+        lag_prev: [f64; 2],
+    ) -> Result<LawOut, String> {
+        let site = &self.sites[i];
+        let st = &site.steady;
+        let vdt = self.law.speed_m_s * self.law.dt_s;
+        let delta = st.approach_m + d[2] + r;
+        let n = if delta > 0.0 {
+            site.c_h * delta.powf(1.5)
+        } else {
+            0.0
+        };
+        let xi = st.creepage_longitudinal + (d[0] - d0[3 * i]) / vdt;
+        let eta = st.creepage_lateral + (d[1] - d0[3 * i + 1]) / vdt;
+        let lagged = match self.lag_alpha[i] {
+            Some(al) => [
+                al * lag_prev[0] + (1.0 - al) * xi,
+                al * lag_prev[1] + (1.0 - al) * eta,
+            ],
+            None => [xi, eta],
+        };
+        let mut out = LawOut {
+            n,
+            lagged,
+            gamma: xi.hypot(eta),
+            b: st.b_m * (n / st.normal_force_n).max(0.0).cbrt(),
+            ..LawOut::default()
+        };
+        let (fx, fy, mu) = if n > 0.0 {
+            creep_force(&self.law, st, n, lagged)?
+        } else {
+            (0.0, 0.0, st.friction)
+        };
+        out.mu = mu;
+        out.t = fx.hypot(fy);
+        let flange = if site.flange {
+            -FLANGE_STIFFNESS_N_M * d[1]
+        } else {
+            0.0
+        };
+        out.f = [
+            fx - site.f0[0],
+            fy - site.f0[1] + flange,
+            -(n - st.normal_force_n),
+        ];
+        Ok(out)
+    }
+
+    /// The record filtered over a patch of semi-axis `a_m` (Gaussian σ = a/2 in the
+    /// wavenumber domain, if the contact filter is on) and its slope dz/dx (spectral).
+    fn filtered(&self, z: &[f64], a_m: f64) -> (Vec<f64>, Vec<f64>) {
+        let n = self.n_samples;
+        let mut spec = self.plan.forward(z);
+        let sigma = 0.5 * a_m;
+        for (j, c) in spec.iter_mut().enumerate() {
+            let jj = if j <= n / 2 {
+                j as f64
+            } else {
+                j as f64 - n as f64
+            };
+            let k = std::f64::consts::TAU * jj / self.plan.length_m();
+            if self.filter {
+                *c *= (-0.5 * k * k * sigma * sigma).exp();
+            }
+        }
+        let zf = self.plan.inverse_real(&spec);
+        let slope = if self.point_shift {
+            let d: Vec<Complex64> = spec
+                .iter()
+                .enumerate()
+                .map(|(j, c)| {
+                    if 2 * j == n {
+                        return Complex64::new(0.0, 0.0);
+                    }
+                    let jj = if j <= n / 2 {
+                        j as f64
+                    } else {
+                        j as f64 - n as f64
+                    };
+                    let k = std::f64::consts::TAU * jj / self.plan.length_m();
+                    c * Complex64::new(0.0, k)
+                })
+                .collect();
+            self.plan.inverse_real(&d)
+        } else {
+            vec![0.0; n]
+        };
+        (zf, slope)
+    }
+}
+
+/// Index into the (3 ns)² flexibility / Jacobian matrices.
+fn idx(ns: usize, i: usize, a: usize, j: usize, b: usize) -> usize {
+    (3 * i + a) * 3 * ns + 3 * j + b
+}
+
+/// Fade-in of the irregularity over the first half of the run-in: 0 → 1 (raised cosine).
+fn ramp(u: f64) -> f64 {
+    if u <= 0.0 {
+        0.0
+    } else if u >= 1.0 {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * u).cos())
+    }
+}
+
+/// Linear interpolation of a periodic record at fractional index `u`.
+fn interp_periodic(z: &[f64], u: f64) -> f64 {
+    let n = z.len() as i64;
+    let i0 = u.floor();
+    let fr = u - i0;
+    let i0 = (i0 as i64).rem_euclid(n) as usize;
+    z[i0] * (1.0 - fr) + z[(i0 + 1) % n as usize] * fr
+}
+
+/// Friction coefficient at creepage magnitude γ (Polach slip-velocity law if switched on).
+fn mu_at(law: &LawConst, mu0: f64, gamma: f64) -> f64 {
+    match law.slip_friction {
+        Some((a, b)) => mu0 * ((1.0 - a) * (-b * gamma * law.speed_m_s).exp() + a),
+        None => mu0,
+    }
+}
+
+/// Creep forces on the wheel (fx, fy) and µ at load `n` and creepages `c` (ξ, η), Hertz
+/// ellipse a, b ∝ N^(1/3) about the steady contact.
+fn creep_force(
+    law: &LawConst,
+    st: &SteadyContact,
+    n: f64,
+    c: [f64; 2],
+) -> Result<(f64, f64, f64), String> {
+    let sc = (n / st.normal_force_n).cbrt();
+    let (a, b) = (st.a_m * sc, st.b_m * sc);
+    let cx = c[0].clamp(-1.0, 1.0);
+    let cy = c[1].clamp(-1.0, 1.0);
+    let gamma = cx.hypot(cy);
+    let mu = mu_at(law, st.friction, gamma);
+    let contact = HertzContact {
+        a_m: a,
+        b_m: b,
+        approach_m: 0.0,
+        p_max_pa: 3.0 * n / (2.0 * std::f64::consts::PI * a * b),
+        normal_force_n: n,
+        a1_per_m: 0.0,
+        b1_per_m: 0.0,
+    };
+    let creep = Creepage {
+        longitudinal: cx,
+        lateral: cy,
+        spin_per_m: 0.0,
+    };
+    let fr = Friction::Constant(mu);
+    let (fx, fy) = match law.creep {
+        CreepLaw::Polach => {
+            let f = polach::creep_forces(&contact, &Material::STEEL, &creep, &fr, law.speed_m_s)
+                .map_err(|e| e.to_string())?;
+            (f.fx_n, f.fy_n)
+        }
+        CreepLaw::Fastsim => {
+            let opt = FastsimOptions {
+                nx: law.grid.0,
+                ny: law.grid.1,
+                bound: TractionBound::Elliptic,
+            };
+            let s = fastsim::solve(&contact, &Material::STEEL, &creep, &fr, law.speed_m_s, &opt)
+                .map_err(|e| e.to_string())?;
+            (s.forces.fx_n, s.forces.fy_n)
+        }
+    };
+    Ok((fx, fy, mu))
+}
+
+/// Wear depth of one passage per rolled length [m]: Archard as frictional work,
+/// k·T·γ/(µ H 2b) (the linear model's law, passage.rs `Laws::wear`), k raised by the
+/// `wear_regimes` transition.
+fn wear_depth(law: &LawConst, t: f64, gamma: f64, mu: f64, b: f64, st: &SteadyContact) -> f64 {
+    if t <= 0.0 || b <= 0.0 {
+        return 0.0;
+    }
+    let mut k = law.archard_k;
+    if let Some((threshold, factor)) = law.regimes {
+        let a = st.a_m * b / st.b_m;
+        let area_mm2 = std::f64::consts::PI * a * b * 1e6;
+        let x = t * gamma / area_mm2;
+        let s = 1.0 / (1.0 + (-(x - threshold) / (0.1 * threshold)).exp());
+        k *= 1.0 + (factor - 1.0) * s;
+    }
+    k * t * gamma / (mu * law.hardness_pa * 2.0 * b)
+}
+
+/// Solves the dense system A x = b in place (partial pivoting); b becomes x.
+fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Result<(), ()> {
+    for c in 0..n {
+        let mut p = c;
+        for r in c + 1..n {
+            if a[r * n + c].abs() > a[p * n + c].abs() {
+                p = r;
+            }
+        }
+        if a[p * n + c].abs().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Err(());
+        }
+        if p != c {
+            for k in 0..n {
+                a.swap(c * n + k, p * n + k);
+            }
+            b.swap(c, p);
+        }
+        let piv = a[c * n + c];
+        for r in c + 1..n {
+            let l = a[r * n + c] / piv;
+            if l != 0.0 {
+                for k in c..n {
+                    a[r * n + k] -= l * a[c * n + k];
+                }
+                b[r] -= l * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let mut s = b[c];
+        for k in c + 1..n {
+            s -= a[c * n + k] * b[k];
+        }
+        b[c] = s / a[c * n + c];
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The effective time step has an integer number of steps per sample and never exceeds
+    /// the requested one (exact arithmetic, tolerance 1e-12 relative).
+    #[test]
+    fn effective_step_is_integer_per_sample() {
+        for (v, dx, dt) in [(8.333, 5e-4, 2e-5), (20.0, 1e-3, 1e-4), (8.333, 5e-4, 6e-5)] {
+            let (e, m) = effective_time_step(v, dx, dt);
+            assert!(e <= dt * (1.0 + 1e-12), "{e} > {dt}");
+            assert!(((v * e * m as f64) / dx - 1.0).abs() < 1e-12);
+            let (_, m2) = effective_time_step(v, dx, e);
+            assert_eq!(m, m2, "stable under re-application");
+        }
+    }
+
+    /// Dense solve against a hand-checked 3×3 system (exact to 1e-12).
+    #[test]
+    fn dense_solve() {
+        let mut a = vec![2.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 4.0];
+        let x = [1.0, -2.0, 0.5];
+        let mut b = vec![
+            2.0 * x[0] + x[1],
+            x[0] + 3.0 * x[1] + x[2],
+            x[1] + 4.0 * x[2],
+        ];
+        solve_dense(&mut a, &mut b, 3).expect("regular");
+        for (g, w) in b.iter().zip(x) {
+            assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+        }
+    }
+
+    /// The fade-in is 0 before, 1 after, monotone.
+    #[test]
+    fn ramp_shape() {
+        assert_eq!(ramp(-1.0), 0.0);
+        assert_eq!(ramp(2.0), 1.0);
+        assert!(ramp(0.25) < ramp(0.5) && ramp(0.5) < ramp(0.75));
+        assert!((ramp(0.5) - 0.5).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,235 @@
+//! The time-domain passage (issue 5, DESIGN.md §3.6) and the growth loop that runs it:
+//! small-amplitude agreement with the linear frequency-domain model, numerical convergence
+//! (halving the time step and the contact grid), bit-identical reruns and resume, typed
+//! errors for bad numerics. Reduced sizes (0.8 m segment, 30-bay track, leading wheelset on
+//! the low rail) so the file stays well under a minute in the dev profile.
+
+use corrugation::engine::growth::{self, GrowthState, IterationRecord, Rail};
+use corrugation::engine::observer::CollectingObserver;
+use corrugation::engine::passage::LinearPassage;
+use corrugation::engine::passage_td::{CreepLaw, TimeDomainPassage};
+use corrugation::engine::scenario::{self, Scenario, ScenarioError, ScenarioRequest};
+use rustfft::num_complex::Complex64;
+use serde_json::{Value, json};
+
+fn resolve(overrides: Value) -> Result<Scenario, ScenarioError> {
+    scenario::resolve(&ScenarioRequest {
+        preset: Some("stockholm-r120".into()),
+        overrides: Some(overrides),
+        outputs: None,
+    })
+}
+
+/// The reduced time-domain scenario: 0.8 m of rail (holds whole periods of 50 and 80 mm),
+/// 30 sleeper bays (19.5 m of track, enough for run-in, wheelbase and margins), low rail.
+fn reduced(extra: Value) -> Scenario {
+    let mut ov = json!({
+        "max_wear_steps": 3,
+        "track": { "bays": 30 },
+        "evaluate": { "rails": ["low"] },
+        "numerics": { "passage_model": "time_domain", "segment_length_m": 0.8,
+                      "dx_m": 5.0e-4, "time_step_s": 2.0e-5,
+                      "contact_grid_nx": 16, "contact_grid_ny": 16 },
+        "outputs": { "profiles_every": 1, "profile_dx_m": 2.0e-3 }
+    });
+    merge(&mut ov, &extra);
+    resolve(ov).expect("reduced time-domain scenario resolves")
+}
+
+fn merge(a: &mut Value, b: &Value) {
+    match (a, b) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (k, v) in b {
+                merge(a.entry(k.clone()).or_insert(Value::Null), v);
+            }
+        }
+        (a, b) => *a = b.clone(),
+    }
+}
+
+/// A multi-sine of 1 µm per component on DFT bins `bins` of an `n`-sample record, with
+/// deterministic phases.
+fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            bins.iter()
+                .map(|&j| {
+                    let ph = 0.7 * j as f64 * j as f64;
+                    amplitude_m
+                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
+                })
+                .sum()
+        })
+        .collect()
+}
+
+fn dft_bin(z: &[f64], j: usize) -> Complex64 {
+    let n = z.len() as f64;
+    z.iter()
+        .enumerate()
+        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
+        .sum()
+}
+
+/// H = W/R per bin from one time-domain passage over the multi-sine.
+fn td_transfer(s: &Scenario, creep: CreepLaw, bins: &[usize]) -> Vec<Complex64> {
+    let mut p = TimeDomainPassage::with_creep_law(s, creep).expect("passage plans");
+    let n = (s.spec().numerics.segment_length_m / s.spec().numerics.dx_m).round() as usize;
+    let z = multisine(n, bins, 1e-6);
+    let out = p.run(&[(Rail::Low, &z)]).expect("passage runs");
+    assert!(
+        out.stats.max_newton_iterations < 30 && out.stats.contact_loss_steps == 0,
+        "{:?}",
+        out.stats
+    );
+    let w = &out.rails[0].1;
+    bins.iter()
+        .map(|&j| dft_bin(w, j) / dft_bin(&z, j))
+        .collect()
+}
+
+/// Issue 5 step 3: at small amplitude (1 µm per component) the time-domain passage and
+/// `LinearPassage::transfer` describe the same linearised physics, so H(1/λ) must agree at
+/// the corrugation wavelengths 50 and 80 mm. Reference: the linear model (passage.rs) on
+/// the same scenario. Measured (dt 2e-5 s): 80 mm −3.8 dB / −0.15 rad, 50 mm −2.5 dB /
+/// −0.04 rad. Tolerance: |H| within 5 dB and arg H within 0.5 rad — the models differ in
+/// the track (finite, discretely supported Timoshenko FE track vs the linear model's
+/// continuously supported Euler beam), in the other wheel (the time domain keeps the
+/// high-rail contact, Hertz + creep + flange spring, on the same flexible wheelset; the
+/// linear model sees one contact only) and in the longitudinal/torsional dynamics (time
+/// domain only). The creep law is not the cause: FASTSIM online gives the same H within
+/// 0.5 dB (`transfer_comparison_table`).
+#[test]
+fn small_amplitude_agrees_with_linear_model() {
+    let s = reduced(json!({}));
+    let lin = LinearPassage::new(&s, Rail::Low).expect("linear passage");
+    let bins = [10usize, 16]; // 80 mm, 50 mm
+    let h = td_transfer(&s, CreepLaw::Polach, &bins);
+    for (j, ht) in bins.iter().zip(&h) {
+        let lambda = 0.8 / *j as f64;
+        let hl = lin.transfer(1.0 / lambda);
+        let db = 20.0 * (ht.norm() / hl.norm()).log10();
+        let dphi = (ht / hl).arg();
+        println!(
+            "λ = {:.1} mm: time domain |H| {:.3e} arg {:+.2}; linear |H| {:.3e} arg {:+.2}",
+            lambda * 1e3,
+            ht.norm(),
+            ht.arg(),
+            hl.norm(),
+            hl.arg()
+        );
+        assert!(
+            db.abs() < 5.0 && dphi.abs() < 0.5,
+            "λ = {:.0} mm: |H| differs by {db:.2} dB (tol 5 dB), arg by {dphi:.2} rad (tol 0.5)",
+            lambda * 1e3
+        );
+    }
+}
+
+/// Diagnostic (run with `--ignored --nocapture`): H over 31–200 mm, time domain with Polach
+/// and FASTSIM against the linear model.
+#[test]
+#[ignore]
+fn transfer_comparison_table() {
+    let s = reduced(json!({}));
+    let lin = LinearPassage::new(&s, Rail::Low).expect("linear passage");
+    let bins: Vec<usize> = (4..=26).step_by(2).collect();
+    let hp = td_transfer(&s, CreepLaw::Polach, &bins);
+    let hf = td_transfer(&s, CreepLaw::Fastsim, &bins);
+    for (k, &j) in bins.iter().enumerate() {
+        let lambda = 0.8 / j as f64;
+        let hl = lin.transfer(1.0 / lambda);
+        println!(
+            "λ {:6.1} mm f {:6.1} Hz | lin {:.3e} {:+.2} | td-polach {:.3e} {:+.2} | td-fastsim {:.3e} {:+.2}",
+            lambda * 1e3,
+            s.speed_m_s() / lambda,
+            hl.norm(),
+            hl.arg(),
+            hp[k].norm(),
+            hp[k].arg(),
+            hf[k].norm(),
+            hf[k].arg()
+        );
+    }
+}
+
+fn collect(s: &Scenario, resume: Option<GrowthState>) -> Vec<IterationRecord> {
+    let mut obs = CollectingObserver::default();
+    growth::run(s, resume, &mut obs).expect("time-domain run");
+    obs.iterations
+}
+
+/// Issue 5 numerics: same seed gives bit-identical results, and a run resumed from a stored
+/// iteration equals the uninterrupted one (the passage is a function of the irregularity).
+#[test]
+fn time_domain_run_is_bit_identical_and_resumes() {
+    let s = reduced(json!({ "max_wear_steps": 2 }));
+    let a = collect(&s, None);
+    let b = collect(&s, None);
+    assert_eq!(a.len(), 2);
+    assert_eq!(a, b, "same seed: bit-identical");
+    let rest = collect(&s, Some(a[0].state.clone()));
+    assert_eq!(rest, a[1..].to_vec(), "resume after iteration 1");
+    let r = &a[0].rails[0];
+    assert!(
+        r.wear.mean_depth_per_passage_m > 0.0 && r.wear.rms_irregular_per_passage_m > 0.0,
+        "{:?}",
+        r.wear
+    );
+}
+
+/// Issue 5 numerics: "halving the time step and the contact grid changes the predicted
+/// levels by less than 1 dB in the corrugation band" (4–14 cm). Reference: the same run at
+/// half the time step and twice the contact grid in each direction; tolerance 1 dB per band.
+#[test]
+fn halving_time_step_and_grid_changes_levels_below_1_db() {
+    let a = reduced(json!({ "max_wear_steps": 2 }));
+    let b = reduced(json!({ "max_wear_steps": 2,
+        "numerics": { "time_step_s": 1.0e-5, "contact_grid_nx": 32, "contact_grid_ny": 32 } }));
+    let ra = collect(&a, None);
+    let rb = collect(&b, None);
+    let axes = growth::output_axes(&a);
+    let la = &ra.last().expect("a").rails[0].roughness_level_db;
+    let lb = &rb.last().expect("b").rails[0].roughness_level_db;
+    let pa = ra.last().expect("a").passages;
+    let pb = rb.last().expect("b").passages;
+    for (i, c) in axes.band_centres_m.iter().enumerate() {
+        if *c >= 0.04 && *c <= 0.125 {
+            let d = (la[i] - lb[i]).abs();
+            assert!(
+                d < 1.0,
+                "band {:.0} mm: {:.2} vs {:.2} dB after {pa} / {pb} passages (tol 1 dB)",
+                c * 1e3,
+                la[i],
+                lb[i]
+            );
+        }
+    }
+}
+
+fn field_errors(e: ScenarioError) -> Vec<String> {
+    match e {
+        ScenarioError::Invalid(v) => v.into_iter().map(|f| f.field).collect(),
+        other => panic!("expected field errors, got {other}"),
+    }
+}
+
+/// Bad numerics of the time-domain passage are typed errors naming the field.
+#[test]
+fn bad_time_domain_numerics_name_the_field() {
+    let e = resolve(json!({ "numerics": { "passage_model": "time_domain", "time_step_s": 1.0 } }))
+        .expect_err("time step out of range");
+    assert!(field_errors(e).contains(&"numerics.time_step_s".to_string()));
+    let e = resolve(json!({ "numerics": { "passage_model": "time_domain",
+                                            "segment_length_m": 40.0 } }))
+    .expect_err("segment longer than the track allows");
+    assert!(field_errors(e).contains(&"numerics.segment_length_m".to_string()));
+    let e = resolve(json!({ "numerics": { "passage_model": "time_domain" },
+                            "vehicle": { "wheelset_model": "modal_list" } }))
+    .expect_err("modal-list wheelset");
+    assert!(field_errors(e).contains(&"numerics.passage_model".to_string()));
+    let e = resolve(json!({ "numerics": { "passage_model": "time_domain",
+                                            "contact_grid_nx": 2 } }))
+    .expect_err("grid too coarse");
+    assert!(field_errors(e).contains(&"numerics.contact_grid_nx".to_string()));
+}
