@@ -1,8 +1,10 @@
-//! The time-domain passage (DESIGN.md §3.6; `numerics.passage_model = "time_domain"`): the
-//! bogie's evaluated wheelset(s) roll at constant speed V over the rail segment with the
-//! current irregularity r(x), the high-frequency dynamics linearised about the steady curving
-//! state, Hertz contact and a saturating creep law online, and the wear of that one passage
-//! per rail element.
+//! The time-domain passage (DESIGN.md §3.6; `numerics.passage_model = "time_domain"` and
+//! `"time_domain_online"`): the bogie's evaluated wheelset(s) roll at constant speed V over
+//! the rail segment with the current irregularity r(x), the high-frequency dynamics
+//! linearised about the steady curving state, Hertz contact and a saturating creep law
+//! online, and the wear of that one passage per rail element — from the non-Hertzian
+//! non-steady contact evaluated along the rail for the simulated motion (`time_domain`), or
+//! with that contact inside the time loop, its forces fed back (`time_domain_online`).
 //!
 //! Owns: the time loop, the implicit contact update, the per-element wear of one passage.
 //! Must not: do IO, read clocks, print, allocate inside the step loop beyond the first step,
@@ -44,6 +46,27 @@
 //!   depth per passage = k·T·γ/(µ H 2b) (k raised by the effect `wear_regimes`), deposited
 //!   at the contact position along the rail.
 //!
+//! # Non-Hertzian non-steady contact ([`NonHertzian`])
+//! A grid of `numerics.contact_grid_nx × ny` elements over 2.6 a0 × 2.6 b0 rolls along the
+//! rail one element per step (Δq = element length, adjusted to an integer number of steps
+//! per segment). Per step: the gap is the Hertzian quadratic form (curvatures of the steady
+//! ellipse) minus the rail irregularity under each element column, so the contact filter
+//! and the geometric contact-point shift arise from the surfaces; the approach is the grid's
+//! smooth approach for N0 plus the simulated change of d_z; Polonsky–Keer gives the pressure
+//! (`contact::normal`, warm start), `TangentialSolver::step_into` the transient traction with
+//! the simulated creepages (the traction carried over Δq: non-steady contact), and
+//! `contact::wear::archard_depth` the wear per element from the slip velocity, with the
+//! scenario's Archard k and hardness. Each column's wear, averaged over the running band
+//! 2b0, is deposited over the rail it swept (exact overlap: consecutive steps tile the rail).
+//! The material passes the grid three times before the measured pass. Post-processed
+//! (`time_domain`): after the time loop, from the recorded motion, evaluated rails only.
+//! Online (`time_domain_online`): inside the loop, at every contact (both rails), whenever a
+//! wheel has rolled one element; the difference between the non-Hertzian forces (N, Fx, Fy)
+//! and the online law's at that instant is added to the law until the next evaluation (a
+//! lag of at most one element, Δq/V ≈ 0.1 ms), so the structure feels the non-Hertzian
+//! forces while the Hertz law keeps the implicit update stable. The effect
+//! `wear_regimes` acts on the online law's wear only. Cost: see `corrugation bench passage`.
+//!
 //! # Implicit contact update (stable for the stiff Hertz spring at Δt ≈ 1e-5..1e-4 s)
 //! The stepper holds loads constant over a step (zero-order hold, exact modal propagation).
 //! With f the dynamic contact forces on the wheels over step n and f_p those of step n−1, the
@@ -74,8 +97,12 @@ use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
 use super::contact::fastsim::{self, FastsimOptions, TractionBound};
+use super::contact::grid::Grid;
 use super::contact::hertz::HertzContact;
+use super::contact::normal::{Load, NormalSolver};
 use super::contact::polach;
+use super::contact::tangential::{RollingState, TangentialSolution, TangentialSolver};
+use super::contact::wear::{self as contact_wear, WearCoefficient, WearLaw};
 use super::contact::{Creepage, Friction, Material};
 use super::fem::system::{RailLoad, StructureSystem, WheelLoad};
 use super::growth::Rail;
@@ -172,15 +199,46 @@ pub struct PassageStats {
     /// Smallest and largest normal force over the measured pass [N].
     pub min_normal_force_n: f64,
     pub max_normal_force_n: f64,
+    /// Post-processed non-Hertzian contact: rolling steps (all contacts), their step length
+    /// [m], and the iterations of the normal and tangential solvers in total.
+    pub contact_steps: usize,
+    pub contact_step_m: f64,
+    pub normal_iterations: usize,
+    pub tangential_iterations: usize,
+    /// Largest relative residual of the normal and tangential solvers.
+    pub max_normal_residual: f64,
+    pub max_tangential_residual: f64,
+    /// Smallest and largest non-Hertzian normal force over the measured pass [N].
+    pub min_nonhertz_force_n: f64,
+    pub max_nonhertz_force_n: f64,
 }
 
 /// Wear of one passage.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassageWear {
     /// Wear depth of one passage per rail sample [m] (positive = material removed), for every
-    /// rail asked for, in the order of [`TimeDomainPassage::rails`].
+    /// rail asked for, in the order of [`TimeDomainPassage::rails`]: the post-processed
+    /// non-Hertzian non-steady contact if the passage post-processes, else `online_rails`.
     pub rails: Vec<(Rail, Vec<f64>)>,
+    /// The same from the online law (Hertz + creep law, frictional work).
+    pub online_rails: Vec<(Rail, Vec<f64>)>,
     pub stats: PassageStats,
+}
+
+/// The non-Hertzian non-steady contact of one site, planned once (plan once, solve many).
+struct PostPlan {
+    grid: Grid,
+    normal: NormalSolver,
+    tangential: TangentialSolver,
+    /// Quadratic (Hertzian) part of the gap, A x² + B y² [m].
+    gap0: Vec<f64>,
+    /// Approach of the grid solution for N0 on the smooth gap [m] (the discrete counterpart of
+    /// the Hertz approach; the simulated approach change is added to it).
+    approach0_m: f64,
+    /// Rolling steps over the measured length and before it (material through the grid).
+    steps: usize,
+    pre_steps: usize,
+    step_m: f64,
 }
 
 /// One wheel–rail contact of the simulation.
@@ -229,6 +287,8 @@ struct LawOut {
     b: f64,
     /// Lagged creepages after this step.
     lagged: [f64; 2],
+    /// Total creep forces of the law on the wheel (x, y) [N].
+    creep: [f64; 2],
 }
 
 /// The time-domain passage, planned once per run: steady contacts, the track and wheelset
@@ -251,6 +311,27 @@ pub struct TimeDomainPassage {
     run_in_steps: usize,
     x_ref_m: f64,
     plan: SpectrumPlan,
+    /// Post-processing of the non-Hertzian non-steady contact, one per site (None: wear from
+    /// the online law).
+    post: Option<Vec<PostPlan>>,
+    /// The non-Hertzian contact runs inside the time loop (`time_domain_online`).
+    online: bool,
+    /// Online mode: the non-Hertzian minus the online law's forces at the last contact
+    /// evaluation, added to the law until the next one (x, y, z-down on the wheel) [N].
+    correction: Vec<[f64; 3]>,
+    friction_law: Vec<Friction>,
+}
+
+/// Where the non-Hertzian non-steady contact enters the passage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NonHertzian {
+    /// Not at all: wear from the online law (Hertz + creep law, frictional work).
+    Off,
+    /// Post-processed along the rail for the simulated motion (`time_domain`).
+    PostProcessed,
+    /// Inside the time loop, its forces fed back to the structure (`time_domain_online`).
+    Online,
 }
 
 impl std::fmt::Debug for TimeDomainPassage {
@@ -320,13 +401,29 @@ const WDIRS: [WheelDirection; 3] = [
 ];
 
 impl TimeDomainPassage {
-    /// Plans the passage of a scenario with the Polach creep law.
+    /// Plans the passage of a scenario: Polach online; for `time_domain` the wear comes from
+    /// the post-processed non-Hertzian non-steady contact.
     pub fn new(scenario: &Scenario) -> Result<Self, TimeDomainError> {
-        Self::with_creep_law(scenario, CreepLaw::Polach)
+        let mode = match scenario.spec().numerics.passage_model.as_str() {
+            "time_domain_online" => NonHertzian::Online,
+            _ => NonHertzian::PostProcessed,
+        };
+        Self::with_options(scenario, CreepLaw::Polach, mode)
     }
 
-    /// Plans the passage with a chosen online creep law.
+    /// Plans the passage with a chosen online creep law, wear from the online law.
     pub fn with_creep_law(scenario: &Scenario, creep: CreepLaw) -> Result<Self, TimeDomainError> {
+        Self::with_options(scenario, creep, NonHertzian::Off)
+    }
+
+    /// Plans the passage with a chosen online creep law; `post_process` evaluates the
+    /// non-Hertzian non-steady contact along the rail for the simulated motion and takes the
+    /// wear from it.
+    pub fn with_options(
+        scenario: &Scenario,
+        creep: CreepLaw,
+        contact: NonHertzian,
+    ) -> Result<Self, TimeDomainError> {
         let s = scenario.spec();
         let num = &s.numerics;
         let v = scenario.speed_m_s();
@@ -481,6 +578,31 @@ impl TimeDomainPassage {
         let run_in = (run_in_m(v) / dx).ceil() * dx;
         let run_in_steps = (run_in / dx).round() as usize * m;
         let x_ref_m = track_margin_m(spacing) + run_in + s.vehicle.wheelbase_m;
+        let friction_law = sites
+            .iter()
+            .map(|site| match law.slip_friction {
+                Some((a, b)) => Friction::PolachExponential {
+                    mu_static: site.steady.friction,
+                    a_ratio: a,
+                    b_s_per_m: b,
+                },
+                None => Friction::Constant(site.steady.friction),
+            })
+            .collect();
+        let post = if contact != NonHertzian::Off {
+            let mut plans = Vec::with_capacity(sites.len());
+            for site in &sites {
+                plans.push(post_plan(
+                    &site.steady,
+                    law.grid,
+                    n_samples as f64 * dx,
+                    0.5 * run_in,
+                )?);
+            }
+            Some(plans)
+        } else {
+            None
+        };
         Ok(TimeDomainPassage {
             sites,
             law,
@@ -497,6 +619,10 @@ impl TimeDomainPassage {
             run_in_steps,
             x_ref_m,
             plan: SpectrumPlan::new(n_samples, dx),
+            post,
+            online: contact == NonHertzian::Online,
+            correction: vec![[0.0; 3]; ns],
+            friction_law,
         })
     }
 
@@ -574,6 +700,7 @@ impl TimeDomainPassage {
             dt_s: dt,
             min_normal_force_n: f64::INFINITY,
             max_normal_force_n: 0.0,
+            min_nonhertz_force_n: f64::INFINITY,
             ..PassageStats::default()
         };
         // Per-site raw wear deposits [m per passage].
@@ -598,6 +725,29 @@ impl TimeDomainPassage {
         let mut outs = vec![LawOut::default(); ns];
         let mut jac = vec![0.0; 9 * ns * ns];
         let mut rhs = vec![0.0; 3 * ns];
+        // Simulated motion per site and step for the post-processing: (approach change d_z,
+        // ξ, η) at the end of each step.
+        let mut record: Vec<Vec<[f64; 3]>> = if self.post.is_some() && !self.online {
+            vec![Vec::with_capacity(total); ns]
+        } else {
+            Vec::new()
+        };
+        // Online non-Hertzian contact: one rolling state per site, the next evaluation
+        // position (relative to x_ref), the last one, and the wear it deposits.
+        let mut nh: Vec<NonHertz> = match (&self.post, self.online) {
+            (Some(plans), true) => plans.iter().map(|pp| NonHertz::new(&pp.grid)).collect(),
+            _ => Vec::new(),
+        };
+        let mut next_eval: Vec<f64> = vec![f64::NEG_INFINITY; ns];
+        let mut last_eval: Vec<f64> = vec![f64::NAN; ns];
+        let mut nh_wear = vec![vec![0.0; n]; if nh.is_empty() { 0 } else { ns }];
+        self.correction.iter_mut().for_each(|c| *c = [0.0; 3]);
+        let wear_law = self.wear_law();
+        if let Some(plans) = &self.post {
+            for (i, pp) in plans.iter().enumerate() {
+                next_eval[i] = -(pp.pre_steps as f64) * pp.step_m;
+            }
+        }
         let mut rail_loads: Vec<RailLoad> = Vec::with_capacity(ns);
         let mut wheel_loads: Vec<WheelLoad> = Vec::with_capacity(ns);
         let x_start = self.x_ref_m - self.run_in_steps as f64 * h;
@@ -792,6 +942,15 @@ impl TimeDomainPassage {
                 });
                 let out = outs[i];
                 lag[i] = out.lagged;
+                if !record.is_empty() {
+                    let d = self.displacement(i, &pred, &smat, &f, &f_prev);
+                    let vdt = v * dt;
+                    record[i].push([
+                        d[2],
+                        site.steady.creepage_longitudinal + (d[0] - d0[3 * i]) / vdt,
+                        site.steady.creepage_lateral + (d[1] - d0[3 * i + 1]) / vdt,
+                    ]);
+                }
                 if out.n <= 0.0 {
                     lost = true;
                 }
@@ -814,6 +973,73 @@ impl TimeDomainPassage {
                 stats.contact_loss_steps += 1;
             }
             self.system.step(&rail_loads, &wheel_loads).map_err(err_s)?;
+            // Online non-Hertzian contact: when a site has rolled one grid element, evaluate
+            // it for this step's converged motion and hold its difference to the online law
+            // until the next evaluation (a lag of at most one element).
+            if !nh.is_empty() {
+                for i in 0..ns {
+                    let site = &self.sites[i];
+                    let j = (k + 1) as i64 - self.run_in_steps as i64 - site.offset_steps as i64;
+                    let x = j as f64 * h;
+                    if x < next_eval[i] {
+                        continue;
+                    }
+                    let d = self.displacement(i, &pred, &smat, &f, &f_prev);
+                    let vdt = v * dt;
+                    let m3 = [
+                        d[2],
+                        site.steady.creepage_longitudinal + (d[0] - d0[3 * i]) / vdt,
+                        site.steady.creepage_lateral + (d[1] - d0[3 * i + 1]) / vdt,
+                    ];
+                    let zr = z.iter().find(|(r, _)| *r == site.rail).map(|(_, x)| *x);
+                    let friction = self.friction_law[i];
+                    let b0 = site.steady.b_m;
+                    let rail_on = self.rails.contains(&site.rail);
+                    let law_out = outs[i];
+                    let Some(plans) = self.post.as_mut() else {
+                        break;
+                    };
+                    let pp = &mut plans[i];
+                    let shift = if last_eval[i].is_finite() {
+                        x - last_eval[i]
+                    } else {
+                        pp.step_m
+                    };
+                    let measured = in_window[i] && rail_on;
+                    let forces = nh[i]
+                        .eval(
+                            pp, x, m3, shift, zr, self.dx_m, &friction, v, &wear_law, measured,
+                            &mut stats,
+                        )
+                        .map_err(|what| TimeDomainError::Contact {
+                            step: k,
+                            what: format!("online non-Hertzian contact: {what}"),
+                        })?;
+                    if measured {
+                        nh[i].deposit(
+                            &pp.grid,
+                            &mut nh_wear[i],
+                            self.dx_m,
+                            x,
+                            shift,
+                            b0,
+                            forces.is_some(),
+                        );
+                    }
+                    let [nf, fx, fy] = forces.unwrap_or([0.0; 3]);
+                    self.correction[i] = [
+                        fx - law_out.creep[0],
+                        fy - law_out.creep[1],
+                        -(nf - law_out.n),
+                    ];
+                    last_eval[i] = x;
+                    next_eval[i] += pp.step_m;
+                    if x >= next_eval[i] {
+                        next_eval[i] = x + pp.step_m;
+                    }
+                    stats.contact_step_m = pp.step_m;
+                }
+            }
             f_prev.copy_from_slice(&f);
             stats.steps += 1;
         }
@@ -845,7 +1071,119 @@ impl TimeDomainPassage {
         if stats.min_normal_force_n == f64::INFINITY {
             stats.min_normal_force_n = 0.0;
         }
-        Ok(PassageWear { rails: out, stats })
+        let rails = if !nh.is_empty() {
+            let mut out_nh = Vec::with_capacity(self.rails.len());
+            for rail in self.rails.clone() {
+                let mut w = vec![0.0; n];
+                for (i, site) in self.sites.iter().enumerate() {
+                    if site.rail == rail {
+                        for (a, b) in w.iter_mut().zip(&nh_wear[i]) {
+                            *a += site.weight * b;
+                        }
+                    }
+                }
+                out_nh.push((rail, w));
+            }
+            out_nh
+        } else if self.post.is_some() {
+            stats.min_nonhertz_force_n = f64::INFINITY;
+            let mut per_site = Vec::with_capacity(ns);
+            for i in 0..ns {
+                // Only the evaluated rails' contacts need their wear.
+                if !self.rails.contains(&self.sites[i].rail) {
+                    per_site.push(Vec::new());
+                    continue;
+                }
+                let zr = z
+                    .iter()
+                    .find(|(r, _)| *r == self.sites[i].rail)
+                    .map(|(_, x)| *x);
+                per_site.push(self.post_process(i, &record[i], zr, &mut stats)?);
+            }
+            let mut out_pp = Vec::with_capacity(self.rails.len());
+            for rail in self.rails.clone() {
+                let mut w = vec![0.0; n];
+                for (i, site) in self.sites.iter().enumerate() {
+                    if site.rail == rail {
+                        for (a, b) in w.iter_mut().zip(&per_site[i]) {
+                            *a += site.weight * b;
+                        }
+                    }
+                }
+                out_pp.push((rail, w));
+            }
+            if stats.min_nonhertz_force_n == f64::INFINITY {
+                stats.min_nonhertz_force_n = 0.0;
+            }
+            out_pp
+        } else {
+            out.clone()
+        };
+        if stats.min_nonhertz_force_n == f64::INFINITY {
+            stats.min_nonhertz_force_n = 0.0;
+        }
+        Ok(PassageWear {
+            rails,
+            online_rails: out,
+            stats,
+        })
+    }
+
+    /// The non-Hertzian non-steady contact of site `i` along the rail for the simulated
+    /// motion `record` (contact module doc, "the per-position path along the rail"): the
+    /// grid rolls one element per step, Δq = element length, through [`NonHertz::eval`].
+    /// Each element column's wear, averaged over the running band 2b0, is deposited over the
+    /// rail it swept (exact overlap, so consecutive steps tile the rail and a smooth rail
+    /// wears uniformly).
+    fn post_process(
+        &mut self,
+        i: usize,
+        record: &[[f64; 3]],
+        z: Option<&[f64]>,
+        stats: &mut PassageStats,
+    ) -> Result<Vec<f64>, TimeDomainError> {
+        let n = self.n_samples;
+        let dx = self.dx_m;
+        let v = self.law.speed_m_s;
+        let h = v * self.law.dt_s;
+        let site = &self.sites[i];
+        let b0 = site.steady.b_m;
+        let first = self.run_in_steps + site.offset_steps; // record index of j = 1
+        let friction = self.friction_law[i];
+        let law = self.wear_law();
+        let Some(plans) = self.post.as_mut() else {
+            return Ok(vec![0.0; n]);
+        };
+        let pp = &mut plans[i];
+        let mut nh = NonHertz::new(&pp.grid);
+        let mut out = vec![0.0; n];
+        for k in 0..pp.pre_steps + pp.steps {
+            // Wheel position relative to x_ref (the centre of the grid).
+            let s_pos = (k as f64 - pp.pre_steps as f64 + 0.5) * pp.step_m;
+            // Simulated motion at s_pos: record index of position j·h is j + first − 1.
+            let u = s_pos / h + first as f64 - 1.0;
+            let i0 = (u.floor().max(0.0) as usize).min(record.len().saturating_sub(2));
+            let fr = (u - i0 as f64).clamp(0.0, 1.0);
+            let mut m = [0.0; 3];
+            for (c, mc) in m.iter_mut().enumerate() {
+                *mc = record[i0][c] * (1.0 - fr) + record[i0 + 1][c] * fr;
+            }
+            let measured = k >= pp.pre_steps;
+            let step_m = pp.step_m;
+            let forces = nh
+                .eval(
+                    pp, s_pos, m, step_m, z, dx, &friction, v, &law, measured, stats,
+                )
+                .map_err(|what| TimeDomainError::Contact {
+                    step: k,
+                    what: format!("post-processed contact: {what}"),
+                })?;
+            if measured {
+                nh.deposit(&pp.grid, &mut out, dx, s_pos, step_m, b0, forces.is_some());
+            }
+        }
+        stats.contact_step_m = pp.step_m;
+        Ok(out)
     }
 
     fn displacement(
@@ -912,15 +1250,17 @@ impl TimeDomainPassage {
         };
         out.mu = mu;
         out.t = fx.hypot(fy);
+        out.creep = [fx, fy];
         let flange = if site.flange {
             -FLANGE_STIFFNESS_N_M * d[1]
         } else {
             0.0
         };
+        let c = self.correction[i];
         out.f = [
-            fx - site.f0[0],
-            fy - site.f0[1] + flange,
-            -(n - st.normal_force_n),
+            fx - site.f0[0] + c[0],
+            fy - site.f0[1] + flange + c[1],
+            -(n - st.normal_force_n) + c[2],
         ];
         Ok(out)
     }
@@ -965,6 +1305,217 @@ impl TimeDomainPassage {
             vec![0.0; n]
         };
         (zf, slope)
+    }
+
+    fn wear_law(&self) -> WearLaw {
+        WearLaw {
+            coefficient: WearCoefficient::Constant(self.law.archard_k),
+            hardness_pa: self.law.hardness_pa,
+        }
+    }
+}
+
+/// Scratch and rolling state of one non-Hertzian contact along the rail (allocated once per
+/// passage and contact).
+struct NonHertz {
+    gap: Vec<f64>,
+    p: Vec<f64>,
+    dz: Vec<f64>,
+    tsol: TangentialSolution,
+    state: RollingState,
+    warm: bool,
+}
+
+impl NonHertz {
+    fn new(g: &Grid) -> Self {
+        NonHertz {
+            gap: vec![0.0; g.len()],
+            p: vec![0.0; g.len()],
+            dz: vec![0.0; g.len()],
+            tsol: TangentialSolution::default(),
+            state: RollingState::at_rest(g),
+            warm: false,
+        }
+    }
+
+    /// One rolling step of the non-Hertzian contact with the wheel centre at `s_pos` (rail
+    /// coordinate), motion m = (approach change, ξ, η), rolled `shift_m` since the last step:
+    /// the gap is the Hertzian quadratic form minus the rail's irregularity under each element
+    /// column (so the contact filter and the contact-point shift arise from the surfaces),
+    /// the approach is the grid's smooth approach for N0 plus the simulated change;
+    /// Polonsky–Keer for the pressure (warm start), the transient tangential step (traction
+    /// carried over the shift), Archard wear per element from the slip velocity (if `wear`).
+    /// Returns (N, Fx, Fy) on the wheel, or None when the wheel has lost contact.
+    #[allow(clippy::too_many_arguments)]
+    fn eval(
+        &mut self,
+        pp: &mut PostPlan,
+        s_pos: f64,
+        m: [f64; 3],
+        shift_m: f64,
+        z: Option<&[f64]>,
+        dx: f64,
+        friction: &Friction,
+        v: f64,
+        law: &WearLaw,
+        wear: bool,
+        stats: &mut PassageStats,
+    ) -> Result<Option<[f64; 3]>, String> {
+        let g = pp.grid;
+        let (nx, ny) = (g.nx, g.ny);
+        for jy in 0..ny {
+            for ix in 0..nx {
+                let r = match z {
+                    Some(zr) => interp_periodic(zr, (s_pos + g.x(ix)) / dx),
+                    None => 0.0,
+                };
+                self.gap[jy * nx + ix] = pp.gap0[jy * nx + ix] - r;
+            }
+        }
+        stats.contact_steps += 1;
+        let approach = pp.approach0_m + m[0];
+        let hmin = self.gap.iter().copied().fold(f64::INFINITY, f64::min);
+        if approach <= hmin || approach <= 0.0 {
+            // Loss of contact: no traction carried over.
+            self.state = RollingState::at_rest(&g);
+            self.warm = false;
+            if wear {
+                stats.min_nonhertz_force_n = 0.0;
+            }
+            return Ok(None);
+        }
+        let ns = pp
+            .normal
+            .solve_into(&self.gap, Load::Approach(approach), &mut self.p, self.warm)
+            .map_err(|e| e.to_string())?;
+        self.warm = true;
+        stats.normal_iterations += ns.iterations;
+        stats.max_normal_residual = stats.max_normal_residual.max(ns.residual);
+        let creep = Creepage {
+            longitudinal: m[1].clamp(-1.0, 1.0),
+            lateral: m[2].clamp(-1.0, 1.0),
+            spin_per_m: 0.0,
+        };
+        pp.tangential
+            .step_into(
+                &self.p,
+                &creep,
+                friction,
+                v,
+                shift_m,
+                &mut self.state,
+                &mut self.tsol,
+            )
+            .map_err(|e| e.to_string())?;
+        stats.tangential_iterations += self.tsol.iterations;
+        stats.max_tangential_residual = stats.max_tangential_residual.max(self.tsol.residual);
+        let nf = ns.normal_force_n;
+        if wear {
+            stats.min_nonhertz_force_n = stats.min_nonhertz_force_n.min(nf);
+            stats.max_nonhertz_force_n = stats.max_nonhertz_force_n.max(nf);
+            contact_wear::archard_depth(
+                &self.p,
+                &self.tsol.slip_velocity_m_s,
+                shift_m / v,
+                law,
+                &mut self.dz,
+            )
+            .map_err(|e| e.to_string())?;
+        }
+        Ok(Some([nf, self.tsol.forces.fx_n, self.tsol.forces.fy_n]))
+    }
+
+    /// Deposits the wear of the last [`Self::eval`] (if `in_contact`): each element column's
+    /// volume, averaged over the running band 2b0, spread over the `shift_m` of rail ending at
+    /// the element's leading edge (depth · Δx/shift), so consecutive steps tile the rail.
+    #[allow(clippy::too_many_arguments)]
+    fn deposit(
+        &self,
+        g: &Grid,
+        out: &mut [f64],
+        dx: f64,
+        s_pos: f64,
+        shift_m: f64,
+        b0: f64,
+        in_contact: bool,
+    ) {
+        if !in_contact {
+            return;
+        }
+        let seg = out.len() as f64 * dx;
+        for ix in 0..g.nx {
+            let c = (0..g.ny).map(|jy| self.dz[jy * g.nx + ix]).sum::<f64>() * g.dy_m / (2.0 * b0);
+            if c == 0.0 {
+                continue;
+            }
+            // The rail swept since the last step, ending at the element's leading edge: the
+            // element's own area when the shift is one element, and successive intervals
+            // tile the rail for any sequence of shifts.
+            let hi = s_pos + g.x(ix) + 0.5 * g.dx_m;
+            deposit_interval(out, dx, seg, hi - shift_m, hi, c * g.dx_m / shift_m);
+        }
+    }
+}
+
+/// Plans the non-Hertzian contact of one steady contact: grid half-widths 1.3 a0 × 1.3 b0
+/// (room for the patch to grow with load and roughness: a ∝ N^(1/3), +10 % at +33 % load),
+/// `grid.0 × grid.1` elements, the step length Δq = one element, adjusted so that an integer
+/// number of steps covers the segment; the material passes the grid three times before the
+/// measured pass (the transient solver's history, tangential.rs `steady_passes`), at most
+/// `max_pre_m` (the run-in after the irregularity's fade-in).
+fn post_plan(
+    st: &SteadyContact,
+    grid: (usize, usize),
+    segment_m: f64,
+    max_pre_m: f64,
+) -> Result<PostPlan, TimeDomainError> {
+    let err = |e: super::contact::ContactError| TimeDomainError::Contact {
+        step: 0,
+        what: format!("planning the non-Hertzian contact: {e}"),
+    };
+    let (nx, ny) = grid;
+    let target = 2.6 * st.a_m / nx as f64;
+    let steps = (segment_m / target).round().max(1.0) as usize;
+    let step_m = segment_m / steps as f64;
+    let g = Grid::centred(nx, ny, 0.5 * nx as f64 * step_m, 1.3 * st.b_m).map_err(err)?;
+    let hz = HertzContact::from_semi_axes(st.a_m, st.b_m, st.normal_force_n, &Material::STEEL)
+        .map_err(err)?;
+    let gap0 = g.quadratic_gap(hz.a1_per_m, hz.b1_per_m);
+    let mut normal = NormalSolver::plan(&g, &Material::STEEL).map_err(err)?;
+    let smooth = normal
+        .solve(&gap0, Load::Force(st.normal_force_n))
+        .map_err(err)?;
+    let tangential = TangentialSolver::plan(&g, &Material::STEEL).map_err(err)?;
+    let pre_steps = (3 * nx).min((max_pre_m / step_m).floor() as usize);
+    Ok(PostPlan {
+        grid: g,
+        normal,
+        tangential,
+        gap0,
+        approach0_m: smooth.approach_m,
+        steps,
+        pre_steps,
+        step_m,
+    })
+}
+
+/// Adds a wear depth `depth_m` spread uniformly over the rail interval [lo, hi) to the
+/// periodic sample record `out` (cells of width dx centred on the samples), by exact overlap:
+/// sample depth += depth · overlap / dx (the volume per width is conserved).
+fn deposit_interval(out: &mut [f64], dx: f64, seg: f64, lo: f64, hi: f64, depth_m: f64) {
+    let n = out.len() as i64;
+    let len = hi - lo;
+    let lo = lo.rem_euclid(seg);
+    let hi = lo + len;
+    // Cell c covers [(c − ½) dx, (c + ½) dx).
+    let c0 = (lo / dx + 0.5).floor() as i64;
+    let c1 = (hi / dx + 0.5).floor() as i64;
+    for c in c0..=c1 {
+        let a = ((c as f64 - 0.5) * dx).max(lo);
+        let b = ((c as f64 + 0.5) * dx).min(hi);
+        if b > a {
+            out[c.rem_euclid(n) as usize] += depth_m * (b - a) / dx;
+        }
     }
 }
 
@@ -1137,6 +1688,31 @@ mod tests {
         solve_dense(&mut a, &mut b, 3).expect("regular");
         for (g, w) in b.iter().zip(x) {
             assert!((g - w).abs() < 1e-12, "{g} vs {w}");
+        }
+    }
+
+    /// Overlap deposition tiles the rail: intervals of any length stepping by their own
+    /// length over a whole period give a uniform record (to 1e-12 relative), and the volume
+    /// is conserved.
+    #[test]
+    fn overlap_deposit_is_uniform() {
+        let (n, dx) = (64, 5e-4);
+        let seg = n as f64 * dx;
+        for step in [0.37e-3, 0.5e-3, 1.13e-3] {
+            let steps = (seg / step).round() as usize;
+            let q = seg / steps as f64;
+            let mut out = vec![0.0; n];
+            for k in 0..steps {
+                let lo = 0.123e-3 + k as f64 * q - 0.01;
+                deposit_interval(&mut out, dx, seg, lo, lo + q, 1.0);
+            }
+            let want = steps as f64 * q / seg;
+            for x in &out {
+                assert!(
+                    (x - want).abs() < 1e-12 * want,
+                    "{x} vs {want} (step {step})"
+                );
+            }
         }
     }
 

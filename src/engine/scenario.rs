@@ -540,8 +540,9 @@ fn subset(errors: &mut Vec<FieldError>, field: &str, v: &[String], allowed: &[&s
 }
 
 /// Passage models this build can run: the linear frequency-domain passage
-/// (`passage::LinearPassage`) and the time-domain passage (`passage_td`).
-pub const PASSAGE_MODELS: &[&str] = &["linear_frequency", "time_domain"];
+/// (`passage::LinearPassage`) and the time-domain passage (`passage_td`) with the
+/// non-Hertzian non-steady contact post-processed or online.
+pub const PASSAGE_MODELS: &[&str] = &["linear_frequency", "time_domain", "time_domain_online"];
 
 fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
     let mut e = Vec::new();
