@@ -782,7 +782,8 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
         finding: "growth slows over the year as arg H falls".into(),
         published: "growth slows, then translation at constant amplitude".into(),
         ours: format!(
-            "max band growth rate early {early:+.2}, late {late:+.2} dB/1e5 (linear model: H fixed)"
+            "max band growth rate early {early:+.2}, late {late:+.2} dB/1e5 (linear model: H \
+             fixed, arg H does not fall; the slowdown is the plastic_flow saturation)"
         ),
         pass: late < 0.5 * early,
     });

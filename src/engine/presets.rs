@@ -44,12 +44,16 @@ fn variants() -> Vec<(&'static str, &'static str, &'static str, Value)> {
             "stockholm-r120-year",
             "stockholm-r120 over a one-year grinding interval",
             "thesis-facts.md: grinding interval one year",
-            // A coarser step bound (10 %) so a year fits in the step budget; halving it is
-            // checked by `validate`. Plastic flow on: the linear passage keeps H fixed, so
+            // A coarser step bound (25 %) so a year fits in the step budget (≤ 500 steps): the
+            // linear part of the update is exact per wavenumber (growth.rs), the bound only
+            // paces plastic flow and the outputs; halving the bound is checked by `validate`
+            // on the base preset. Plastic flow on: the linear passage keeps H fixed, so
             // without an amplitude law the growing bands grow exponentially all year; the
             // field plateau after ≈ 300 days (thesis-facts.md) is what the law represents.
-            json!({ "iterations": { "days": 365.0, "max_change_fraction": 0.1 },
-                    "max_wear_steps": 400,
+            // At 10 % and 400 steps the fastest band (-Re H ≈ 8e-5 per passage, about 1200
+            // passages per step) ended the run near day 130, short of the interval.
+            json!({ "iterations": { "days": 365.0, "max_change_fraction": 0.25 },
+                    "max_wear_steps": 500,
                     "effects": { "plastic_flow": { "enabled": true } } }),
         ),
         (
