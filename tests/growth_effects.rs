@@ -185,3 +185,47 @@ fn halving_the_wear_step_changes_levels_by_less_than_1_db() {
         }
     }
 }
+
+/// STYLE: non-convergence is returned as data, never silently. The soft bogie's curving
+/// equilibrium does not converge in this build (bogie::curving residual in the trailing roll
+/// moment); with `curving_solver_or_estimate` the kinematic estimate is used and the solver's
+/// error is recorded in every steady contact; with `curving_solver` it is an error.
+#[test]
+fn curving_fallback_is_recorded_not_silent() {
+    let resolve = |mode: &str| {
+        scenario::resolve(&ScenarioRequest {
+            preset: Some("stockholm-r120-soft".into()),
+            overrides: Some(json!({ "numerics": { "steady_state": mode } })),
+            outputs: None,
+        })
+        .expect("scenario")
+    };
+    let strict =
+        corrugation::engine::passage::steady_contacts(&resolve("curving_solver"), Rail::Low);
+    let fallback = corrugation::engine::passage::steady_contacts(
+        &resolve("curving_solver_or_estimate"),
+        Rail::Low,
+    )
+    .expect("fallback");
+    match strict {
+        Err(e) => {
+            for (_, c) in &fallback {
+                assert!(
+                    c.source.starts_with("kinematic_estimate (curving solver:")
+                        && c.source.contains("did not converge"),
+                    "fallback recorded: {}",
+                    c.source
+                );
+            }
+            assert!(
+                e.to_string().contains("residual"),
+                "error carries the residual: {e}"
+            );
+        }
+        Ok(v) => {
+            // The solver converged (a later curving build): then no fallback may be reported.
+            assert!(fallback.iter().all(|(_, c)| c.source == "curving_solver"));
+            assert!(v.iter().all(|(_, c)| c.source == "curving_solver"));
+        }
+    }
+}

@@ -1282,6 +1282,42 @@ mod tests {
         assert!((point / 80e6 - 1.0).abs() < 0.1, "point stiffness {point}");
     }
 
+    /// The smeared two-layer beam against the track pillar's FE model (discrete pads and
+    /// sleepers, Timoshenko rail, `track::TrackModel`, bv50-ballasted-metro preset: the same
+    /// vertical pad, sleeper and ballast values as the stockholm preset): the vertical rail
+    /// receptance at 50-300 Hz, mean of mid-span and above-sleeper, within 20 % in magnitude
+    /// and 0.3 rad in phase. This is the link that sets the phase of the dynamic normal
+    /// force (arg P/r ≈ +1.1 rad at 180 Hz, the ballast-damped track).
+    #[test]
+    fn beam_receptance_matches_the_fe_track_vertically() {
+        use crate::engine::track::{TrackDirection, TrackModel};
+        let t = TrackModel::from_preset("bv50-ballasted-metro").expect("track");
+        let pm = t.rail_point(0, t.middle_midspan_x_m()).expect("point");
+        let ps = t.rail_point(0, t.middle_sleeper_x_m()).expect("point");
+        for f in [50.0, 110.0, 180.0, 300.0] {
+            let w = std::f64::consts::TAU * f;
+            let beam = beam_receptance(
+                w,
+                2.1e11 * 1.93e-5,
+                50.0,
+                Complex64::new(1.2e8, w * 3e4),
+                130.0,
+                Complex64::new(5e7, w * 5e4),
+                0.65,
+            );
+            let fe = 0.5
+                * (t.receptance(TrackDirection::Vertical, &pm, &pm, f)
+                    .expect("r")
+                    + t.receptance(TrackDirection::Vertical, &ps, &ps, f)
+                        .expect("r"));
+            let ratio = beam / fe;
+            assert!(
+                (ratio.norm() - 1.0).abs() < 0.2 && ratio.arg().abs() < 0.3,
+                "{f} Hz: beam {beam} vs FE {fe} (tolerance 20 %, 0.3 rad)"
+            );
+        }
+    }
+
     /// Above the support resonance the receptance is mass-like with losses: Re < 0, Im < 0
     /// (e^{iωt} convention).
     #[test]
