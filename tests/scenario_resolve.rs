@@ -73,6 +73,25 @@ fn range_errors_name_the_dotted_path_and_range() {
 }
 
 #[test]
+fn unknown_steady_state_names_the_field_and_the_choices() {
+    // A misspelt operating-point source must not silently run the curving solver.
+    let err = scenario::resolve(&request(
+        "stockholm-r120",
+        json!({ "numerics": { "steady_state": "curving" } }),
+    ))
+    .expect_err("unknown steady state");
+    let f = fields(err);
+    let (_, allowed) = f
+        .iter()
+        .find(|(n, _)| n == "numerics.steady_state")
+        .expect("numerics.steady_state named");
+    let allowed = allowed.as_deref().unwrap_or_default();
+    for v in scenario::STEADY_STATES {
+        assert!(allowed.contains(v), "{v} missing from {allowed}");
+    }
+}
+
+#[test]
 fn nan_and_infinite_values_are_rejected() {
     // JSON has no NaN: serde_json writes a non-finite f64 as null, which must be rejected.
     let s = scenario::resolve(&request("stockholm-r120", json!({}))).expect("base");

@@ -267,9 +267,12 @@ pub struct IterationSpec {
 #[derive(Debug, Clone, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct NumericsSpec {
-    /// Steady state the passage is linearised about: `curving_solver` (`bogie::curving::solve`
-    /// with S1002 on the scenario's rail, FASTSIM creep law) or `kinematic_estimate` (the
-    /// closed-form angle-of-attack estimate documented in `passage::steady_contacts`).
+    /// Steady state the passage is linearised about, one of [`STEADY_STATES`]:
+    /// `curving_solver` (`bogie::curving::solve` with S1002 on the scenario's rail; an error
+    /// with the residual where it does not converge), `curving_solver_or_estimate` (the same,
+    /// falling back to the kinematic estimate with the solver's error recorded in
+    /// `SteadyContact::source`), or `kinematic_estimate` (the closed-form angle-of-attack
+    /// estimate documented in `passage::kinematic_steady_contacts`).
     pub steady_state: String,
     /// Passage model: `linear_frequency` (linearised passage in the wavenumber domain),
     /// `time_domain` (time stepping, post-processed non-steady contact), or
@@ -542,6 +545,13 @@ fn subset(errors: &mut Vec<FieldError>, field: &str, v: &[String], allowed: &[&s
 /// Passage models this build can run: the linear frequency-domain passage
 /// (`passage::LinearPassage`) and the time-domain passage (`passage_td`) with the
 /// non-Hertzian non-steady contact post-processed or online.
+/// The allowed values of `numerics.steady_state`.
+pub const STEADY_STATES: &[&str] = &[
+    "curving_solver",
+    "curving_solver_or_estimate",
+    "kinematic_estimate",
+];
+
 pub const PASSAGE_MODELS: &[&str] = &["linear_frequency", "time_domain", "time_domain_online"];
 
 fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
@@ -883,6 +893,12 @@ fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
     );
 
     let n = &s.numerics;
+    one_of(
+        &mut e,
+        "numerics.steady_state",
+        &n.steady_state,
+        STEADY_STATES,
+    );
     one_of(
         &mut e,
         "numerics.passage_model",
