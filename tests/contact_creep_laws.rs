@@ -134,15 +134,70 @@ fn fastsim_spin_lateral_case() {
             "{bound:?}: Mz = {mz:.3} N·m, ref {mz_ref} (10 %)"
         );
     }
-    // Polach's closed form has no CONTACT counterpart; its spin term is known to be coarse at
-    // large spin (φa = 5e-3 ≫ |η| here). Measured −0.737 against the half-space −0.6074:
-    // bound at 25 % so that a regression in the spin term is caught.
+    // Polach's closed form has no CONTACT counterpart; its spin term is coarse at large spin
+    // (φa = 5e-3 ≫ |η| here). Measured −0.635 (smoothed eq. 14; −0.647 unsmoothed) against
+    // the half-space −0.6074: bound at 6 % so that a regression in the spin term is caught.
     let p = polach::creep_forces(&h, &m, &c, &mu, 30.0).expect("valid");
     let fy = p.fy_n / (0.3 * 82e3);
     assert!(
-        (fy + 0.6074).abs() < 0.25 * 0.6074,
-        "Polach Fy/µFn = {fy:.4}, CONTACT −0.6074 (25 %)"
+        (fy + 0.6074).abs() < 0.06 * 0.6074,
+        "Polach Fy/µFn = {fy:.4}, CONTACT −0.6074 (6 %)"
     );
+}
+
+/// Polach's spin correction (eq. 14) switches at η = −φa/2; the smoothed form (polach.rs
+/// module doc) must have a continuous slope there: on the fastsim geometry (a = 8, b = 4 mm,
+/// 82 kN, µ = 0.3, φ = 0.625 /m) the one-sided slopes ∂Fy/∂η at the switch (step 1e-3·φa)
+/// agree within 2 % (eq. 14 as printed: factor ≈ 2.5), and Fy stays within 0.08 µFn of
+/// FASTSIM (elliptic bound, 40×40) for η ∈ [−φa/8, φa/2] (measured ≤ 0.07). Outside that
+/// band Polach's law departs from FASTSIM by up to 0.4 µFn (η = −φa: +0.22 against +0.62;
+/// η = φa: −0.85 against −0.96): documented in the module doc, not hidden by the tolerance.
+#[test]
+fn polach_spin_switch_is_smooth() {
+    let m = Material::STEEL;
+    let h = HertzContact::from_semi_axes(8e-3, 4e-3, 82e3, &m).expect("valid");
+    let mu = Friction::Constant(0.3);
+    let phi = 0.625;
+    let pa = phi * h.a_m;
+    let fy = |eta: f64| -> f64 {
+        let c = Creepage {
+            longitudinal: 0.0,
+            lateral: eta,
+            spin_per_m: phi,
+        };
+        polach::creep_forces(&h, &m, &c, &mu, 30.0)
+            .expect("valid")
+            .fy_n
+            / (0.3 * 82e3)
+    };
+    let (e0, d) = (-0.5 * pa, 1e-3 * pa);
+    let left = (fy(e0) - fy(e0 - d)) / d;
+    let right = (fy(e0 + d) - fy(e0)) / d;
+    assert!(
+        (left / right - 1.0).abs() < 0.02,
+        "slopes at η = −φa/2: left {left:.4e}, right {right:.4e} (2 %)"
+    );
+    let opts = FastsimOptions {
+        nx: 40,
+        ny: 40,
+        bound: TractionBound::Elliptic,
+    };
+    for i in -1..=4 {
+        let eta = pa * i as f64 / 8.0;
+        let c = Creepage {
+            longitudinal: 0.0,
+            lateral: eta,
+            spin_per_m: phi,
+        };
+        let f = fastsim::solve(&h, &m, &c, &mu, 30.0, &opts).expect("valid");
+        let fs = f.forces.fy_n / (0.3 * 82e3);
+        let ours = fy(eta);
+        assert!(
+            (ours - fs).abs() < 0.08,
+            "η = {:.3} φa: Polach {ours:.4}, FASTSIM {fs:.4} (0.08 µFn)",
+            i as f64 / 8.0
+        );
+    }
 }
 
 /// Saturation: at large creepage both laws approach µFn (Coulomb), and with falling friction

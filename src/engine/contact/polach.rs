@@ -13,8 +13,23 @@
 //! saturation ratio of the translational force and its φ term by that of the spin force (an
 //! engineering approximation; use FASTSIM or the exact solver when Mz matters).
 //!
-//! Accuracy with large spin is limited: for CONTACT's `fastsim` spin + lateral case
-//! (published-tables.md §2.3(d)) this law gives Fy/µFn ≈ −0.74 against the half-space −0.61.
+//! Spin correction (Polach 1999 eq. 14): `η_C = η + φa` if `|η + φa| > |η|`, else `η`. Only
+//! `|η_C|` enters (through `s_C = sqrt(ξ² + η_C²)`), so the original is continuous but has a
+//! kink at `η = −φa/2` (for ξ = 0 the slope ∂Fy/∂η jumps by a factor ≈ 2.5 on the fastsim
+//! geometry), which stalls Newton iterations of the curving solver. Here the switch is
+//! smoothed: `η_C² = η² + m(z)`, `z = (η + φa)² − η² = φa(2η + φa)`,
+//! `m(z) = (z + sqrt(z² + ε²))/2` (a smooth max(z, 0)) with `ε = (φa)²/2`. Away from the
+//! switch (`|z| ≫ ε`) this is eq. 14 to `O(ε²/|z|)`; at the switch `|η_C| = 0.61 φa` instead
+//! of 0.5 φa. It is C∞ in η and φ, and reduces to `|η|` without spin.
+//!
+//! Accuracy with large spin is limited (tests/contact_creep_laws.rs): for CONTACT's
+//! `fastsim` spin + lateral case (published-tables.md §2.3(d), η = −0.125 φa) this law gives
+//! Fy/µFn = −0.635 (eq. 14 unsmoothed: −0.647) against the half-space −0.6074 and FASTSIM's
+//! −0.60. Against FASTSIM (elliptic bound) on that geometry Fy agrees within 0.07 µFn for
+//! η ∈ [−φa/8, φa/2] only: when η opposes the spin (η < −φa/4) Polach's spin force is far
+//! too large (η = −φa: Fy/µFn = +0.22 against FASTSIM's +0.62, both forms of eq. 14), and
+//! for η > φa/2 the law saturates early (η = φa: −0.85 against −0.96). Use FASTSIM or the
+//! exact solver where spin dominates.
 
 use super::hertz::HertzContact;
 use super::kalker::creep_coefficients;
@@ -78,13 +93,14 @@ pub fn creep_forces_with(
     let k = creep_coefficients(a / b, material.poisson)?;
     let g = material.shear_modulus_pa;
     let (sx, sy, phi) = (creepage.longitudinal, creepage.lateral, creepage.spin_per_m);
-    // Eq. (14): lateral creepage corrected for spin.
-    let sy_c = if (sy + phi * a).abs() > sy.abs() {
-        sy + phi * a
-    } else {
-        sy
-    };
-    let s_c = sx.hypot(sy_c);
+    // Eq. (14): lateral creepage corrected for spin, |η_C| = max(|η|, |η + φa|), made smooth
+    // (module doc): η_C² = η² + m(z), z = (η + φa)² − η² = φa(2η + φa), with the smooth
+    // maximum m(z) = (z + sqrt(z² + ε²))/2 of z and 0, ε = (φa)²/2.
+    let pa = phi * a;
+    let z = pa * (2.0 * sy + pa);
+    let eps_z = 0.5 * pa * pa;
+    let sy_c2 = sy * sy + 0.5 * (z + z.hypot(eps_z));
+    let s_c = (sx * sx + sy_c2).sqrt();
     if s_c == 0.0 {
         return Ok(CreepForces::default());
     }
