@@ -141,3 +141,55 @@ fn normal_bad_input() {
         Err(ContactError::LengthMismatch { .. })
     ));
 }
+
+/// Warm start along the rail (issue 5's passage: a 5 µm, 40 mm roughness passes under the
+/// tractcurv contact, 0.1 mm per solve, 32×32): each warm-started solve equals a cold solve
+/// of the same gap to 1e-7 of p_max (both at the default tolerance 1e-9, measured 7e-9) and
+/// needs fewer iterations on average (measured 25 against 40; asserted < 0.75×).
+#[test]
+fn warm_start_on_a_moving_gap() {
+    let m = Material::STEEL;
+    let h = HertzContact::from_a1_and_ratio(0.8, 0.5, 106.7e3, &m).expect("valid");
+    let grid = Grid::centred(32, 32, 1.1 * h.a_m, 1.1 * h.b_m).expect("grid");
+    let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);
+    let mut ns = NormalSolver::plan(&grid, &m).expect("plan");
+    let mut p = vec![0.0; grid.len()];
+    let mut cold = vec![0.0; grid.len()];
+    let mut rough = gap.clone();
+    let (mut warm_it, mut cold_it, mut worst) = (0usize, 0usize, 0.0_f64);
+    for k in 0..40 {
+        let s = k as f64 * 1e-4;
+        for j in 0..grid.ny {
+            for i in 0..grid.nx {
+                let x = grid.x(i) + s;
+                rough[j * grid.nx + i] =
+                    gap[j * grid.nx + i] + 5e-6 * (2.0 * std::f64::consts::PI * x / 0.04).sin();
+            }
+        }
+        let w = ns
+            .solve_into(&rough, Load::Force(h.normal_force_n), &mut p, k > 0)
+            .expect("warm");
+        let c = ns
+            .solve_into(&rough, Load::Force(h.normal_force_n), &mut cold, false)
+            .expect("cold");
+        if k > 0 {
+            warm_it += w.iterations;
+            cold_it += c.iterations;
+            let pmax = cold.iter().cloned().fold(0.0, f64::max);
+            let e = p
+                .iter()
+                .zip(&cold)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            worst = worst.max(e / pmax);
+        }
+    }
+    assert!(
+        worst < 1e-7,
+        "warm vs cold pressure {worst:e} of p_max (1e-7)"
+    );
+    assert!(
+        (warm_it as f64) < 0.75 * cold_it as f64,
+        "iterations: warm {warm_it}, cold {cold_it} (warm < 0.75 cold)"
+    );
+}

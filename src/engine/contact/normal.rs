@@ -6,6 +6,12 @@
 //! load-balance step for force control), with the influence matrix applied by FFT
 //! ([`super::influence`]). Must not: do IO, allocate per iteration, or loop without a cap.
 //!
+//! The displacement `u = C p` is carried from one iteration to the next,
+//! `u ← s·(u − τ C t + C c)`, where `C t` is the product the CG step needs anyway, `c` the part
+//! of the pressure change not along −τ t (elements clipped to zero or re-entering; its product
+//! is skipped when it is zero, i.e. once the contact set has settled) and `s` the load-balance
+//! scaling: one FFT product per iteration instead of Polonsky–Keer's two.
+//!
 //! Problem (Kalker 1990 §5.3): find `p ≥ 0` with deformed gap `e = h + C p − δ ≥ 0`, `p·e = 0`,
 //! and either `Σ p ΔA = N` (force control, δ unknown) or δ given (approach control).
 
@@ -206,8 +212,14 @@ impl NormalSolver {
         t.fill(0.0);
         let mut residual = f64::INFINITY;
         let mut approach = delta_given;
+        // u = C p is computed once, then carried (module doc): one FFT product
+        // per iteration once the contact set is settled, two while it changes. A full product
+        // every 50 iterations bounds the round-off drift.
+        self.influence.apply(p, u);
         for iter in 1..=self.options.max_iterations {
-            self.influence.apply(p, u);
+            if iter % 50 == 0 {
+                self.influence.apply(p, u);
+            }
             // Gap residual in the current contact set.
             let mut sum = 0.0;
             let mut count = 0usize;
@@ -269,6 +281,7 @@ impl NormalSolver {
             let mut change = 0.0;
             let mut total = 0.0;
             let mut entered = false;
+            let mut corrected = false;
             for k in 0..n {
                 let old = p[k];
                 if old > 0.0 {
@@ -283,8 +296,24 @@ impl NormalSolver {
                 }
                 change += (p[k] - old).abs();
                 total += old;
+                // Part of the change not along −τ t (clipped or re-entered elements); g is
+                // not read again in this iteration.
+                g[k] = (p[k] - old) + tau * t[k];
+                if g[k] != 0.0 {
+                    corrected = true;
+                }
             }
             delta_cg = if entered { 0.0 } else { 1.0 };
+            // u ← u − τ C t + C (correction).
+            for k in 0..n {
+                u[k] -= tau * r[k];
+            }
+            if corrected {
+                self.influence.apply(g, r);
+                for k in 0..n {
+                    u[k] += r[k];
+                }
+            }
             if force_control {
                 let f: f64 = p.iter().sum::<f64>() * area;
                 if f <= 0.0 {
@@ -292,7 +321,9 @@ impl NormalSolver {
                         reason: "the pressure vanished everywhere during the iteration",
                     });
                 }
-                p.iter_mut().for_each(|v| *v *= target / f);
+                let scale = target / f;
+                p.iter_mut().for_each(|v| *v *= scale);
+                u.iter_mut().for_each(|v| *v *= scale);
             }
             residual = change / total.max(1e-300);
             // Converged when the pressure no longer changes *and* the gap closes in the
