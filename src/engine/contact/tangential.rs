@@ -59,7 +59,17 @@ pub enum TangentialMethod {
 /// ξ ≈ 1.2e-3, and the fastsim spin + lateral case) the forces then agree with FISTA at 1e-9
 /// within 1.3e-5 µN at every step (tests/contact_solver.rs asserts 1e-4), far inside what the
 /// Kalker linear limit (Fx ≈ 0.7 % of µN, tested to 1 %) needs; 1e-5 costs ~30 % more FFT
-/// products for ~10× smaller force errors. Caps: 20 000 inner iterations (FFT
+/// products for ~10× smaller force errors. For a time-domain passage, where the grid's
+/// discretisation error (~1 % of µN) dominates, looser values trade accuracy for speed;
+/// measured on the same 32×32 sequences against FISTA at 1e-9 (FFT products per step,
+/// largest force error over µN; longitudinal / spin + lateral):
+///
+/// | tolerance | products | error | products (spin) | error (spin) |
+/// |---|---|---|---|---|
+/// | 1e-4 | 36 | 1.2e-5 | 53 | 9.7e-6 |
+/// | 1e-3 | 25 | 3.3e-4 | 38 | 2.2e-4 |
+/// | 3e-3 | 18 | 9.1e-4 | 31 | 7.9e-4 |
+/// | 1e-2 | 13 | 8.5e-3 | 24 | 9.0e-3 | Caps: 20 000 inner iterations (FFT
 /// products), 50 outer (friction) iterations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentialOptions {
