@@ -10,17 +10,21 @@ use corrugation::calibration::{
 use serde_json::json;
 
 fn campaign() -> corrugation::calibration::Campaign {
+    campaign_with(&[EngineEffect {
+        effect: "plastic_flow".into(),
+        param: "saturation_amplitude_m".into(),
+        value: 7.5e-5,
+    }])
+}
+
+fn campaign_with(hidden: &[EngineEffect]) -> corrugation::calibration::Campaign {
     engine_campaign(
         "stockholm-like on the engine (ci-small), plastic_flow hidden",
         &json!({ "preset": "ci-small" }),
         3500.0,
         &[0.0, 30.0, 60.0, 139.0, 300.0, 469.0],
         &default_bands(),
-        &[EngineEffect {
-            effect: "plastic_flow".into(),
-            param: "saturation_amplitude_m".into(),
-            value: 7.5e-5,
-        }],
+        hidden,
         1.5,
         11,
     )
@@ -72,11 +76,15 @@ fn engine_refit_of_plastic_flow_closes_the_gap() {
 /// whole library (`EngineCheck::Library`). Reference: the campaign's hidden truth
 /// (plastic_flow); the engine refit of the right effect must leave ≈ the 1.5 dB noise.
 ///
-/// Measured (ci-small, seed 11): the surrogate says UNEXPLAINED — its plastic-flow signature
-/// (logistic cap on growing bands) is not what the engine's crest flattening does (it feeds
-/// harmonics into bands that otherwise decay by tens of dB), so plastic_flow is not
-/// identifiable in the surrogate screening. The engine screening names it. The surrogate
-/// verdict is printed, not asserted.
+/// Measured (ci-small, seed 11): the surrogate says UNEXPLAINED — on main the ci-small
+/// engine baseline itself is not Stockholm-like (all bands but 250 mm decay by 20–100 dB over
+/// 469 days, the surrogate baseline misses it at χ²/n ≈ 112), and the engine's crest
+/// flattening shows there as harmonics feeding the decaying bands, which no surrogate modifier
+/// can be derived from until the growth physics (branch s3-phys) makes corrugation grow. The
+/// gated engine verdict ([`engine_verdict`]: family-wise LRT, ΔBIC, forward validation,
+/// plausibility, ambiguity) names plastic_flow. The surrogate verdict is printed, not asserted.
+///
+/// [`engine_verdict`]: corrugation::calibration::engine_sim::engine_verdict
 #[test]
 fn engine_screening_names_plastic_flow_and_closes_the_gap() {
     let c = campaign();
@@ -107,6 +115,29 @@ fn engine_screening_names_plastic_flow_and_closes_the_gap() {
         );
     }
     println!("not refitted: {:?}", rep.engine_skipped);
+    let v = rep.engine_verdict.as_ref().expect("engine verdict");
+    println!(
+        "ENGINE VERDICT {} {:?}: gap chi2/n {:.2} -> {:.2}, RMS {:.2} -> {:.2} dB; dchi2 {:.1} (crit {:.1}), dBIC {:.1}, held-out gain {:?} dB, gates {:?}",
+        v.label,
+        v.effect,
+        v.chi2_red_before,
+        v.chi2_red_after,
+        v.rms_total_before_db,
+        v.rms_total_after_db,
+        v.delta_chi2,
+        v.critical_delta_chi2,
+        v.delta_bic,
+        v.holdout_gain_db,
+        v.gates
+    );
+    // CALIBRATION.md §6.5 end-to-end: the gated engine verdict names the hidden effect.
+    assert!(
+        v.label == "EXPLAINED" && v.effect.as_deref() == Some("plastic_flow"),
+        "engine verdict {} {:?} (gates {:?})",
+        v.label,
+        v.effect,
+        v.gates
+    );
     println!("audit simulator: {}", rep.audit.simulator);
     let best = rep.engine_refits.first().expect("engine refits");
     assert_eq!(
@@ -123,5 +154,35 @@ fn engine_screening_names_plastic_flow_and_closes_the_gap() {
     assert!(
         rep.audit.simulator.contains("engine::growth::run"),
         "audit must name the engine"
+    );
+}
+
+#[test]
+fn engine_null_campaign_names_no_effect() {
+    // Null control of the engine verdict: the same campaign with no effect hidden (engine
+    // truth = the scenario) must name nothing (NO_DISCREPANCY; 1.5 dB noise, 90 cells).
+    let c = campaign_with(&[]);
+    let opts = CalibrationOptions {
+        bootstrap_replicates: 99,
+        stability_resamples: 20,
+        engine: EngineCheck::Library { evals: 8 },
+        ..Default::default()
+    };
+    let rep = calibrate(&c, &opts, &mut |_| true).expect("calibrate");
+    let v = rep.engine_verdict.as_ref().expect("engine verdict");
+    println!(
+        "null: engine verdict {} {:?}, best {:?} dchi2 {:.1} (crit {:.1}) gates {:?}",
+        v.label,
+        v.effect,
+        rep.engine_refits.first().map(|r| &r.effect),
+        v.delta_chi2,
+        v.critical_delta_chi2,
+        v.gates
+    );
+    assert!(
+        v.effect.is_none() && v.label == "NO_DISCREPANCY",
+        "engine verdict on a null campaign: {} {:?}",
+        v.label,
+        v.effect
     );
 }

@@ -348,14 +348,37 @@ pub struct EngineRefit {
     pub engine_steps: usize,
     /// Runs repeated with a 4× coarser change bound (see [`EngineSimulator::levels`]).
     pub coarsened_runs: usize,
+    /// Observed cells.
+    pub n_cells: usize,
+    /// Forward validation (CALIBRATION.md §5.6 item 5): the parameter refitted on all days but
+    /// the last, RMS (measured − engine) over the last day's bands without / with the effect
+    /// [dB]; None with fewer than 3 days.
+    pub holdout_rms_before_db: Option<f64>,
+    pub holdout_rms_after_db: Option<f64>,
+    /// The value refitted on the training days.
+    pub holdout_value: Option<f64>,
+    /// Whether the refitted value sits within 1 % (of the search interval) of a bound.
+    pub pinned: bool,
 }
 
 fn gaps(c: &Campaign, pred: &[Vec<f64>]) -> (Vec<f64>, f64, f64) {
+    gaps_days(c, pred, 0..c.days.len())
+}
+
+/// [`gaps`] over the days with index in `days`.
+fn gaps_days(
+    c: &Campaign,
+    pred: &[Vec<f64>],
+    days: std::ops::Range<usize>,
+) -> (Vec<f64>, f64, f64) {
     let nb = c.band_centres_m.len();
     let mut ss = vec![0.0; nb];
     let mut n = vec![0usize; nb];
     let mut chi2 = 0.0;
     for (k, row) in c.levels_db.iter().enumerate() {
+        if !days.contains(&k) {
+            continue;
+        }
         for (b, v) in row.iter().enumerate() {
             if let Some(m) = v {
                 let r = m - pred[k][b];
@@ -379,6 +402,74 @@ fn gaps(c: &Campaign, pred: &[Vec<f64>]) -> (Vec<f64>, f64, f64) {
     let total_n: usize = n.iter().sum();
     let tot = (ss.iter().sum::<f64>() / total_n.max(1) as f64).sqrt();
     (per, tot, chi2 / total_n.max(1) as f64)
+}
+
+/// Golden-section refit of one registry parameter over the days `days` (see
+/// [`refit_on_engine`]); returns the value and whether it is pinned at a search bound.
+fn golden_refit(
+    sim: &mut EngineSimulator,
+    c: &Campaign,
+    effect: &str,
+    p: &effects::EffectParam,
+    evals: usize,
+    days: std::ops::Range<usize>,
+) -> Result<(f64, bool), CalibrationError> {
+    let log = p.min > 0.0 && p.max / p.min > 10.0;
+    let (lo, hi) = if log {
+        (p.min.ln(), p.max.ln())
+    } else {
+        (p.min, p.max)
+    };
+    let to_value = |u: f64| (if log { u.exp() } else { u }).clamp(p.min, p.max);
+    let eval = |sim: &mut EngineSimulator, u: f64| -> Result<f64, CalibrationError> {
+        let fx = [EngineEffect {
+            effect: effect.into(),
+            param: p.name.into(),
+            value: to_value(u),
+        }];
+        let pred = sim.levels(&fx)?;
+        Ok(gaps_days(c, &pred, days.clone()).2)
+    };
+    // Coarse grid first (the χ² of a saturation can be flat at one end), then golden section
+    // around the best grid point.
+    let grid = 5usize;
+    let mut best = (f64::INFINITY, lo);
+    for i in 0..grid {
+        let u = lo + (hi - lo) * i as f64 / (grid - 1) as f64;
+        let f = eval(sim, u)?;
+        if f < best.0 {
+            best = (f, u);
+        }
+    }
+    let step = (hi - lo) / (grid - 1) as f64;
+    let (mut a, mut b) = ((best.1 - step).max(lo), (best.1 + step).min(hi));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = b - g * (b - a);
+    let mut x2 = a + g * (b - a);
+    let mut f1 = eval(sim, x1)?;
+    let mut f2 = eval(sim, x2)?;
+    for _ in 0..evals.saturating_sub(grid + 2) {
+        if f1 <= f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - g * (b - a);
+            f1 = eval(sim, x1)?;
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + g * (b - a);
+            f2 = eval(sim, x2)?;
+        }
+    }
+    for (f, u) in [(f1, x1), (f2, x2)] {
+        if f < best.0 {
+            best = (f, u);
+        }
+    }
+    let pinned = best.1 <= lo + 0.01 * (hi - lo) || best.1 >= hi - 0.01 * (hi - lo);
+    Ok((to_value(best.1), pinned))
 }
 
 /// Refit the first registry parameter of `effect` on the real engine by minimising χ² over
@@ -427,61 +518,22 @@ pub fn refit_on_engine(
     }
     let mut sim = EngineSimulator::new(&scen, &c.days, &c.band_centres_m)?;
     let before = sim.levels(&[])?;
-    let log = p.min > 0.0 && p.max / p.min > 10.0;
-    let (lo, hi) = if log {
-        (p.min.ln(), p.max.ln())
-    } else {
-        (p.min, p.max)
-    };
-    let to_value = |u: f64| (if log { u.exp() } else { u }).clamp(p.min, p.max);
-    let eval = |sim: &mut EngineSimulator, u: f64| -> Result<f64, CalibrationError> {
-        let fx = [EngineEffect {
+    let nd = c.days.len();
+    let (value, pinned) = golden_refit(&mut sim, c, effect, p, evals, 0..nd)?;
+    // Forward validation: refit on all days but the last, predict the last.
+    let (holdout_before, holdout_after, holdout_value) = if nd >= 3 {
+        let (v, _) = golden_refit(&mut sim, c, effect, p, evals, 0..nd - 1)?;
+        let pred = sim.levels(&[EngineEffect {
             effect: effect.into(),
             param: p.name.into(),
-            value: to_value(u),
-        }];
-        let pred = sim.levels(&fx)?;
-        Ok(gaps(c, &pred).2)
+            value: v,
+        }])?;
+        let rms = |pr: &[Vec<f64>]| gaps_days(c, pr, nd - 1..nd).1;
+        (Some(rms(&before)), Some(rms(&pred)), Some(v))
+    } else {
+        (None, None, None)
     };
-    // Coarse grid first (the χ² of a saturation can be flat at one end), then golden section
-    // around the best grid point.
-    let grid = 5usize;
-    let mut best = (f64::INFINITY, lo);
-    for i in 0..grid {
-        let u = lo + (hi - lo) * i as f64 / (grid - 1) as f64;
-        let f = eval(&mut sim, u)?;
-        if f < best.0 {
-            best = (f, u);
-        }
-    }
-    let step = (hi - lo) / (grid - 1) as f64;
-    let (mut a, mut b) = ((best.1 - step).max(lo), (best.1 + step).min(hi));
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = b - g * (b - a);
-    let mut x2 = a + g * (b - a);
-    let mut f1 = eval(&mut sim, x1)?;
-    let mut f2 = eval(&mut sim, x2)?;
-    for _ in 0..evals.saturating_sub(grid + 2) {
-        if f1 <= f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - g * (b - a);
-            f1 = eval(&mut sim, x1)?;
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + g * (b - a);
-            f2 = eval(&mut sim, x2)?;
-        }
-    }
-    for (f, u) in [(f1, x1), (f2, x2)] {
-        if f < best.0 {
-            best = (f, u);
-        }
-    }
-    let value = to_value(best.1);
+
     let after = sim.levels(&[EngineEffect {
         effect: effect.into(),
         param: p.name.into(),
@@ -504,6 +556,128 @@ pub fn refit_on_engine(
         engine_runs: sim.engine_runs,
         engine_steps: sim.engine_steps,
         coarsened_runs: sim.coarsened_runs,
+        n_cells: c
+            .levels_db
+            .iter()
+            .map(|r| r.iter().filter(|v| v.is_some()).count())
+            .sum(),
+        holdout_rms_before_db: holdout_before,
+        holdout_rms_after_db: holdout_after,
+        holdout_value,
+        pinned,
+    })
+}
+
+/// The verdict of the engine refits (CALIBRATION.md §5.6 items 7 and 9, applied to the
+/// real-engine refits): the best refit is named if it passes
+/// - (b) a family-wise likelihood-ratio test: Δχ² above the χ²₁ quantile at α / m (Bonferroni
+///   over the m refitted candidates; the engine is too slow for the max-T bootstrap),
+/// - (c) ΔBIC = −Δχ² + ln n ≤ `max_delta_bic`,
+/// - (d) forward validation: the last day predicted from a refit on the other days improves
+///   the held-out RMS by ≥ max(`min_holdout_gain_db`, 10 % of the baseline's),
+/// - (e) the value is not pinned at a bound of the registry range;
+///
+/// and is AMBIGUOUS if the runner-up also passes with Δχ² within 2. EXPLAINED when the final
+/// χ² is adequate (≤ n + 2.326·√(2n), the one-sided 1 % point), else PARTIALLY_EXPLAINED;
+/// with no effect passing, NO_DISCREPANCY if the engine without effects is already adequate,
+/// else UNEXPLAINED.
+/// Base parameters are NOT recalibrated on the engine (they stay as the scenario says), so
+/// this verdict assumes the scenario's wear coefficient, friction and traffic are right; the
+/// surrogate verdict is the one that guards against a mis-set base.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EngineVerdict {
+    /// EXPLAINED, PARTIALLY_EXPLAINED, AMBIGUOUS, UNEXPLAINED or NO_DISCREPANCY.
+    pub label: String,
+    pub effect: Option<String>,
+    pub delta_chi2: f64,
+    pub critical_delta_chi2: f64,
+    pub delta_bic: f64,
+    pub holdout_gain_db: Option<f64>,
+    pub gates: Vec<(String, bool)>,
+    pub runner_up: Option<String>,
+    pub rms_total_before_db: f64,
+    pub rms_total_after_db: f64,
+    pub chi2_red_before: f64,
+    pub chi2_red_after: f64,
+}
+
+/// z with Φ(z) = q, by bisection on [`super::fit::normal_cdf`] (|error| < 1e-9).
+fn normal_quantile(q: f64) -> f64 {
+    let (mut lo, mut hi) = (-10.0, 10.0);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if super::fit::normal_cdf(mid) < q {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// See [`EngineVerdict`]; `refits` best χ² first (as [`engine_screen`] returns them).
+pub fn engine_verdict(
+    refits: &[EngineRefit],
+    alpha: f64,
+    max_delta_bic: f64,
+    min_holdout_gain_db: f64,
+) -> Option<EngineVerdict> {
+    let best = refits.first()?;
+    let n = best.n_cells.max(1) as f64;
+    let m = refits.len().max(1) as f64;
+    let z = normal_quantile(1.0 - alpha / (2.0 * m));
+    let crit = z * z;
+    let dchi = |r: &EngineRefit| (r.chi2_red_before - r.chi2_red_after) * r.n_cells as f64;
+    let passes = |r: &EngineRefit| -> (Vec<(String, bool)>, f64, Option<f64>) {
+        let d = dchi(r);
+        let dbic = -d + n.ln();
+        let gain = match (r.holdout_rms_before_db, r.holdout_rms_after_db) {
+            (Some(b), Some(a)) => Some(b - a),
+            _ => None,
+        };
+        let fwd = match (gain, r.holdout_rms_before_db) {
+            (Some(g), Some(b)) => g >= min_holdout_gain_db.max(0.1 * b),
+            _ => false,
+        };
+        (
+            vec![
+                ("familywise_lrt".into(), d > crit),
+                ("delta_bic".into(), dbic <= max_delta_bic),
+                ("forward_validation".into(), fwd),
+                ("plausible".into(), !r.pinned),
+            ],
+            dbic,
+            gain,
+        )
+    };
+    let (gates, dbic, gain) = passes(best);
+    let all = gates.iter().all(|g| g.1);
+    let runner = refits.get(1).filter(|r| {
+        let (g, _, _) = passes(r);
+        g.iter().all(|x| x.1) && dchi(best) - dchi(r) < 2.0
+    });
+    let adequate_at = |chi2_red: f64| chi2_red * n <= n + 2.326 * (2.0 * n).sqrt();
+    let adequate = adequate_at(best.chi2_red_after);
+    let label = match (all, runner.is_some(), adequate) {
+        (false, _, _) if adequate_at(best.chi2_red_before) => "NO_DISCREPANCY",
+        (false, _, _) => "UNEXPLAINED",
+        (true, true, _) => "AMBIGUOUS",
+        (true, false, true) => "EXPLAINED",
+        (true, false, false) => "PARTIALLY_EXPLAINED",
+    };
+    Some(EngineVerdict {
+        label: label.into(),
+        effect: all.then(|| best.effect.clone()),
+        delta_chi2: dchi(best),
+        critical_delta_chi2: crit,
+        delta_bic: dbic,
+        holdout_gain_db: gain,
+        gates,
+        runner_up: runner.map(|r| r.effect.clone()),
+        rms_total_before_db: best.rms_total_before_db,
+        rms_total_after_db: best.rms_total_after_db,
+        chi2_red_before: best.chi2_red_before,
+        chi2_red_after: best.chi2_red_after,
     })
 }
 

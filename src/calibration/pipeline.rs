@@ -1126,6 +1126,7 @@ pub fn calibrate(
             figures: None,
             engine_refits: vec![],
             engine_skipped: vec![],
+            engine_verdict: None,
             audit: audit(campaign, opts, gate, 0, 0, vec![]),
         });
     };
@@ -1869,6 +1870,12 @@ pub fn calibrate(
             engine_refits.iter().map(|r| r.engine_runs).sum::<usize>()
         );
     }
+    let engine_verdict = super::engine_sim::engine_verdict(
+        &engine_refits,
+        opts.alpha,
+        opts.max_delta_bic,
+        opts.min_holdout_gain_db,
+    );
     check(progress, 1.0)?;
     let _ = pack;
     Ok(CalibrationReport {
@@ -1890,6 +1897,7 @@ pub fn calibrate(
         figures: Some(figures),
         engine_refits,
         engine_skipped,
+        engine_verdict,
         audit: aud,
     })
 }

@@ -275,6 +275,8 @@ pub struct CalibrationReport {
     pub engine_refits: Vec<super::engine_sim::EngineRefit>,
     /// Candidates the engine could not refit, with the reason.
     pub engine_skipped: Vec<String>,
+    /// The gated verdict of the engine refits (None without engine refits).
+    pub engine_verdict: Option<super::engine_sim::EngineVerdict>,
     pub audit: Audit,
 }
 
@@ -539,6 +541,33 @@ impl CalibrationReport {
             }
             for k in &self.engine_skipped {
                 s += &format!("- not refitted: {k}\n");
+            }
+            if let Some(v) = &self.engine_verdict {
+                s += &format!(
+                    "\n**Engine verdict: {}** {} — gap χ²/n {} → {}, RMS {} → {} dB; Δχ² {} (critical {}), ΔBIC {}, held-out gain {} dB; gates {}{}\n",
+                    v.label,
+                    v.effect.as_deref().unwrap_or("(no effect named)"),
+                    f(v.chi2_red_before, 2),
+                    f(v.chi2_red_after, 2),
+                    f(v.rms_total_before_db, 2),
+                    f(v.rms_total_after_db, 2),
+                    f(v.delta_chi2, 1),
+                    f(v.critical_delta_chi2, 1),
+                    f(v.delta_bic, 1),
+                    v.holdout_gain_db
+                        .map(|g| f(g, 2))
+                        .unwrap_or_else(|| "–".into()),
+                    v.gates
+                        .iter()
+                        .map(|g| format!("{} {}", g.0, if g.1 { "✓" } else { "✗" }))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    v.runner_up
+                        .as_ref()
+                        .map(|r| format!("; runner-up {r}"))
+                        .unwrap_or_default()
+                );
+                s += "(base parameters as the scenario states: not recalibrated on the engine)\n";
             }
         }
         s
