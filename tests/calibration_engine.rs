@@ -186,3 +186,70 @@ fn engine_null_campaign_names_no_effect() {
         v.effect
     );
 }
+
+/// Full-size end-to-end case (CALIBRATION.md §6.5, issue 7): the Stockholm-like campaign on
+/// `stockholm-r120-year` with plastic_flow hidden; run with `--ignored` (each engine run takes
+/// ~15 s in the dev profile, the library screening ~70 runs).
+///
+/// Measured on main (dcad9e8 + this branch): the engine runs away — without plastic_flow it
+/// does not reach day 469 within 500 wear steps even with the coarsened retry, and with it
+/// the low-rail levels reach 160 dB at day 300 and 280 dB at day 469 (crest flattening acts on
+/// crests only, troughs keep deepening). The first assertion says so until the growth physics
+/// (branch s3-phys) is merged; the rest is the same gated engine verdict as the CI-size test.
+#[test]
+#[ignore]
+fn full_size_stockholm_saturation_is_explained_by_plastic_flow_on_the_engine() {
+    let c = engine_campaign(
+        "stockholm-like on the engine (stockholm-r120-year), plastic_flow hidden",
+        &json!({ "preset": "stockholm-r120-year" }),
+        3500.0,
+        &[0.0, 30.0, 60.0, 139.0, 300.0, 469.0],
+        &default_bands(),
+        &[EngineEffect {
+            effect: "plastic_flow".into(),
+            param: "saturation_amplitude_m".into(),
+            value: 7.5e-5,
+        }],
+        1.5,
+        11,
+    )
+    .expect("engine campaign");
+    let max_level = c
+        .levels_db
+        .iter()
+        .flatten()
+        .flatten()
+        .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+    // Reference: thesis-facts.md "Measured": corrugation up to 0.15 mm peak-to-peak, i.e.
+    // band levels below ~40 dB re 1 µm; 60 dB allows for the model spread.
+    assert!(
+        max_level < 60.0,
+        "engine campaign is not Stockholm-like: max band level {max_level:.0} dB (limit 60)"
+    );
+    let opts = CalibrationOptions {
+        bootstrap_replicates: 199,
+        stability_resamples: 40,
+        engine: EngineCheck::Library { evals: 8 },
+        ..Default::default()
+    };
+    let rep = calibrate(&c, &opts, &mut |_| true).expect("calibrate");
+    println!("surrogate verdict {}: {}", rep.verdict.label(), rep.summary);
+    let v = rep.engine_verdict.as_ref().expect("engine verdict");
+    println!(
+        "ENGINE VERDICT {} {:?}: gap chi2/n {:.2} -> {:.2}, RMS {:.2} -> {:.2} dB; held-out gain {:?} dB; gates {:?}",
+        v.label,
+        v.effect,
+        v.chi2_red_before,
+        v.chi2_red_after,
+        v.rms_total_before_db,
+        v.rms_total_after_db,
+        v.holdout_gain_db,
+        v.gates
+    );
+    assert!(
+        v.label == "EXPLAINED" && v.effect.as_deref() == Some("plastic_flow"),
+        "engine verdict {} {:?}",
+        v.label,
+        v.effect
+    );
+}

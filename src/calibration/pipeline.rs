@@ -9,8 +9,19 @@
 //! Bootstrap replicates use the Gauss–Newton linearisation around each fit (CALIBRATION.md §5.9):
 //! with whitened noise ε, the linearised LRT of candidate column u (unit, orthogonalised) is
 //! `(uᵀε)²` (sign-constrained for one-sided effects), so the max-T over the whole library,
-//! including the onset grid of the regime effect, is exact for the linearised model. A few
+//! including the onset grid of the regime effect and the amplitude ladder of every effect
+//! ([`ladder_steps`]: secant signatures at 1, 4 and 16 probe steps, because saturating
+//! effects do not look like their tangent), is exact for the linearised model. A few
 //! replicates are re-run with full nonlinear refits and the agreement is reported.
+//!
+//! Detection power is bounded by the signal the data carry: `GeneratedTruth::truth_signal_norm`
+//! measures it for synthetic campaigns. At "3 × linear MDE" the contact filter, falling
+//! friction and plastic flow carry a median 1.1–1.3 MDE of recoverable signal (measured over 20
+//! seeds each; discrete support 3.0), which no test detects in 90 % of seeds — read T1 rates
+//! with that column (`corrugation calibrate --selftest`).
+//!
+//! With engine refits requested, [`super::engine_sim::engine_verdict`] gates them like the
+//! surrogate candidates (report field `engine_verdict`).
 
 use nalgebra::DMatrix;
 use serde::Serialize;
