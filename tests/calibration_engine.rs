@@ -191,11 +191,12 @@ fn engine_null_campaign_names_no_effect() {
 /// `stockholm-r120-year` with plastic_flow hidden; run with `--ignored` (each engine run takes
 /// ~15 s in the dev profile, the library screening ~70 runs).
 ///
-/// Measured on main (dcad9e8 + this branch): the engine runs away — without plastic_flow it
-/// does not reach day 469 within 500 wear steps even with the coarsened retry, and with it
-/// the low-rail levels reach 160 dB at day 300 and 280 dB at day 469 (crest flattening acts on
-/// crests only, troughs keep deepening). The first assertion says so until the growth physics
-/// (branch s3-phys) is merged; the rest is the same gated engine verdict as the CI-size test.
+/// Measured: on dcad9e8 the engine ran away (levels 160 dB at day 300, 280–326 dB at day 469
+/// with plastic_flow; without it day 469 was not reached in 500 wear steps). After the
+/// s3-phys merge (db17870, symmetric tanh crest flattening) neither run reaches day 469
+/// within 500 wear steps, even with the retry at max(f, min(4f, 0.5)), so the campaign
+/// cannot be generated yet; the level assertion then guards against a runaway engine. The
+/// rest is the same gated engine verdict as the CI-size test.
 #[test]
 #[ignore]
 fn full_size_stockholm_saturation_is_explained_by_plastic_flow_on_the_engine() {
