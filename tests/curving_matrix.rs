@@ -2,7 +2,7 @@
 //! radii (100…300 m at 30…50 km/h) × µ {0.6, 0.3} × primary kx scale {1, 0.01}, plus the
 //! 10.5 kN·m traction case (thesis-facts.md, "Curving of the C20 bogie"); 37 FASTSIM solves,
 //! ≈ 10 s in the dev profile. Criteria: every case converges with residual < 5 N (the solver
-//! tolerance), and within 150 iterations (work counter: the cases need 13–105 today; the
+//! tolerance), and within 150 iterations (work counter: the cases need 8–63 today; the
 //! earlier pseudo-transient solver needed up to 581 and failed 16 of them).
 
 use corrugation::engine::bogie::curving::{

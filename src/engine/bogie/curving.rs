@@ -29,8 +29,9 @@
 //! - Solver: nonlinear elimination with Levenberg–Marquardt (see `newton`): the stiff
 //!   per-wheelset equations (vertical force, roll and axle moment) are solved exactly at every
 //!   trial point, the six lateral/yaw equations by LM on the Schur-complement Jacobian with
-//!   residuals scaled by the wheel load; inside a continuation in curvature, cant and traction
-//!   from straight track. [`solve_with_fallback`] continues from a reference problem (the
+//!   residuals scaled by the wheel load. The case is tried directly from the centred
+//!   wheelsets first; a failed attempt is retried as a continuation in curvature, cant and
+//!   traction from straight track with halved increments. [`solve_with_fallback`] continues from a reference problem (the
 //!   unmodified bogie, no traction, default friction) and [`sweep`] from the nearest converged
 //!   neighbour when a case fails. Iterations are capped at [`MAX_NEWTON_ITERATIONS`]; failure
 //!   is [`CurvingError::NotConverged`] with the residual and the equation it is in — never a
@@ -41,7 +42,7 @@
 //!   the residual at which Newton-type iterations stalled tens of newtons from equilibrium.
 //! - Measured (`tests/curving_matrix.rs`: 9 default radii 100…300 m at 30…50 km/h × µ {0.6,
 //!   0.3} × kx scale {1, 0.01}, plus the 10.5 kN·m traction case): all 37 converge directly
-//!   in 13–105 iterations, ≈ 10 s together in the dev profile.
+//!   in 8–63 iterations (651 in all), ≈ 10 s together in the dev profile.
 //!
 //! Sign of the angle of attack: positive when the wheelset's forward direction points toward
 //! the high rail (a leading wheelset pressing its flange against the high rail has a positive
@@ -555,11 +556,13 @@ pub fn solve(
     case.validate()?;
     // Continuation from straight track (λ = 0: trivially centred) to the case (λ = 1),
     // scaling curvature, cant and traction moment together; each step is a damped Newton
-    // solve started from the previous solution, and a failed step is retried shorter.
+    // solve started from the previous solution, and a failed step is retried shorter. The
+    // first step is the whole way (the LM iteration usually gets there directly: 651
+    // iterations for the 37-case matrix instead of 900 with a first step of 0.25).
     let mut model = Model::new(bogie, geometry, case, 0.0)?;
     let mut q = model.initial_guess()?;
     let mut lambda: f64 = 0.0;
-    let mut dl: f64 = 0.25;
+    let mut dl: f64 = 1.0;
     let mut iterations = 0;
     loop {
         let target = (lambda + dl).min(1.0);
