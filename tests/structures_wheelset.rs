@@ -6,6 +6,9 @@
 use std::sync::Arc;
 
 use corrugation::engine::fem::modal::ModalStepper;
+use corrugation::engine::growth::Rail;
+use corrugation::engine::passage::LinearPassage;
+use corrugation::engine::scenario::{self, ScenarioRequest};
 use corrugation::engine::wheelset::{ModeFamily, WheelDirection, WheelsetModel, WheelsetParams};
 
 /// Thesis (thesis-facts.md; published-tables.md §2.9): first symmetric and antisymmetric
@@ -252,4 +255,44 @@ fn gyroscopic_terms_are_conservative() {
     let h1 = rolling.receptance(a, a, 110.0).expect("h");
     let d = (h1 - h0).norm() / h0.norm();
     assert!(d > 1e-3, "rotation changed the receptance by only {d:e}");
+}
+
+/// The wheelset on its rails (issue 5 hypothesis test): in the coupled passage model
+/// (`LinearPassage`, stockholm-r120, low rail, curving steady state, FE wheelset) the rail
+/// contact stiffens the wheelset, so the |H| peaks that belong to the 1st symmetric and
+/// antisymmetric bending modes sit ABOVE the modes of the wheelset on its suspension. A
+/// grid scan of web stiffness 4e6–1.5e7 N·m/rad, axle body Ø 150–190 mm and rim inertia
+/// 8–12 kg·m² gave shifts of +17 % to +28 % (this preset: 110 → 131 Hz, 180 → 212 Hz);
+/// asserted: one |H| local maximum 10–35 % above each mode (60–320 Hz, 0.5 Hz steps).
+/// This is why the free-mode tuning to 110 / 180 Hz does not put the coupled peaks there;
+/// retuning so that the coupled peaks sit at 110 / 180 Hz was tried and did not make the
+/// 80 mm band grow (arg H at 110 Hz stays above −π/2), so the preset was kept.
+#[test]
+fn coupled_peaks_sit_above_the_suspended_bending_modes() {
+    let w = WheelsetModel::c20_like().expect("preset");
+    let s = scenario::resolve(&ScenarioRequest {
+        preset: Some("stockholm-r120".into()),
+        overrides: None,
+        outputs: None,
+    })
+    .expect("scenario");
+    assert_eq!(s.spec().vehicle.wheelset_model, "fe_c20", "FE wheelset");
+    let v = s.speed_m_s();
+    let p = LinearPassage::new(&s, Rail::Low).expect("passage");
+    let fs: Vec<f64> = (0..=520).map(|i| 60.0 + 0.5 * f64::from(i)).collect();
+    let h: Vec<f64> = fs.iter().map(|f| p.transfer(f / v).norm()).collect();
+    let peaks: Vec<f64> = (1..fs.len() - 1)
+        .filter(|&i| h[i] > h[i - 1] && h[i] >= h[i + 1])
+        .map(|i| fs[i])
+        .collect();
+    for name in [
+        "symmetric vertical bending",
+        "antisymmetric vertical bending",
+    ] {
+        let f = w.find_mode(name).expect("mode").freq_hz;
+        assert!(
+            peaks.iter().any(|fp| (1.10..=1.35).contains(&(fp / f))),
+            "no |H| peak 10-35 % above the 1st {name} at {f:.1} Hz; peaks at {peaks:?} Hz"
+        );
+    }
 }
