@@ -11,28 +11,32 @@ use corrugation::engine::passage::LinearPassage;
 use corrugation::engine::scenario::{self, ScenarioRequest};
 use corrugation::engine::wheelset::{ModeFamily, WheelDirection, WheelsetModel, WheelsetParams};
 
-/// Thesis (thesis-facts.md; published-tables.md §2.9): first symmetric and antisymmetric
-/// bending of the leading wheelset at ≈ 110 and ≈ 180 Hz. Tolerance 3 % each. The labels
-/// come from the shapes: the symmetric mode has mirror correlation > 0.9, the
-/// antisymmetric one < −0.9, both store > 90 % of their strain energy in the wheelset.
+/// The C20-like geometry is calibrated so that the COUPLED modes (wheelset on its rails)
+/// sit at the thesis' 110 / 180 Hz (see `c20_like_coupled_peaks_at_110_and_180_hz`); the
+/// rail contact stiffens the wheelset, so its own 1st symmetric / antisymmetric bending
+/// modes on the primary suspension lie BELOW those targets: 10–30 % below each (the scan
+/// of the calibration gave 88 / 147 Hz, i.e. 20 % / 18 % below). The labels come from the
+/// shapes: the symmetric mode has mirror correlation > 0.9, the antisymmetric one < −0.9,
+/// both store > 90 % of their strain energy in the wheelset.
 #[test]
-fn c20_like_bending_modes_near_110_and_180_hz() {
+fn c20_like_bending_modes_below_the_coupled_targets() {
     let w = WheelsetModel::c20_like().expect("preset");
     let sym = w.find_mode("symmetric vertical bending").expect("sym mode");
     let anti = w
         .find_mode("antisymmetric vertical bending")
         .expect("antisym mode");
     eprintln!("sym {:.1} Hz, antisym {:.1} Hz", sym.freq_hz, anti.freq_hz);
-    assert!(
-        (sym.freq_hz - 110.0).abs() / 110.0 < 0.03,
-        "1st sym bending {} Hz vs 110 (3 %)",
-        sym.freq_hz
-    );
-    assert!(
-        (anti.freq_hz - 180.0).abs() / 180.0 < 0.03,
-        "1st antisym bending {} Hz vs 180 (3 %)",
-        anti.freq_hz
-    );
+    for (f, target, name) in [
+        (sym.freq_hz, 110.0, "1st sym bending"),
+        (anti.freq_hz, 180.0, "1st antisym bending"),
+    ] {
+        let below = 1.0 - f / target;
+        assert!(
+            (0.10..=0.30).contains(&below),
+            "{name} {f} Hz is {:.0} % below the coupled target {target} Hz (want 10-30 %)",
+            100.0 * below
+        );
+    }
     assert!(
         sym.symmetry_index > 0.9 && sym.elastic_fraction > 0.9,
         "{sym:?}"
@@ -257,26 +261,24 @@ fn gyroscopic_terms_are_conservative() {
     assert!(d > 1e-3, "rotation changed the receptance by only {d:e}");
 }
 
-/// The wheelset on its rails (issue 5 hypothesis test): in the coupled passage model
-/// (`LinearPassage`, stockholm-r120, low rail, curving steady state, FE wheelset) the rail
-/// contact stiffens the wheelset, so the |H| peaks that belong to the 1st symmetric and
-/// antisymmetric bending modes sit ABOVE the modes of the wheelset on its suspension. A
-/// grid scan of web stiffness 4e6–1.5e7 N·m/rad, axle body Ø 150–190 mm and rim inertia
-/// 8–12 kg·m² gave shifts of +17 % to +28 % (this preset: 110 → 131 Hz, 180 → 212 Hz);
-/// asserted: one |H| local maximum 10–35 % above each mode (60–320 Hz, 0.5 Hz steps).
-/// This is why the free-mode tuning to 110 / 180 Hz does not put the coupled peaks there;
-/// retuning so that the coupled peaks sit at 110 / 180 Hz was tried and did not make the
-/// 80 mm band grow (arg H at 110 Hz stays above −π/2), so the preset was kept.
+/// Thesis (thesis-facts.md; presets.md §2 and §7, [U]): the growth peaks of the Stockholm
+/// case at ≈ 110 and ≈ 180 Hz are the 1st symmetric and antisymmetric bending modes of the
+/// leading wheelset AS THEY RESPOND IN THE TRACK. With both wheels coupled to their rails
+/// (`LinearPassage`, stockholm-r120, low rail, curving steady state, FE wheelset), |H| has
+/// local maxima within ±5 % of 110 Hz and of 180 Hz (swept 60–320 Hz in 0.5 Hz steps).
 #[test]
-fn coupled_peaks_sit_above_the_suspended_bending_modes() {
-    let w = WheelsetModel::c20_like().expect("preset");
+fn c20_like_coupled_peaks_at_110_and_180_hz() {
     let s = scenario::resolve(&ScenarioRequest {
         preset: Some("stockholm-r120".into()),
         overrides: None,
         outputs: None,
     })
     .expect("scenario");
-    assert_eq!(s.spec().vehicle.wheelset_model, "fe_c20", "FE wheelset");
+    assert_eq!(
+        s.spec().vehicle.wheelset_model,
+        "fe_c20",
+        "preset uses the FE wheelset"
+    );
     let v = s.speed_m_s();
     let p = LinearPassage::new(&s, Rail::Low).expect("passage");
     let fs: Vec<f64> = (0..=520).map(|i| 60.0 + 0.5 * f64::from(i)).collect();
@@ -285,14 +287,10 @@ fn coupled_peaks_sit_above_the_suspended_bending_modes() {
         .filter(|&i| h[i] > h[i - 1] && h[i] >= h[i + 1])
         .map(|i| fs[i])
         .collect();
-    for name in [
-        "symmetric vertical bending",
-        "antisymmetric vertical bending",
-    ] {
-        let f = w.find_mode(name).expect("mode").freq_hz;
+    for target in [110.0, 180.0] {
         assert!(
-            peaks.iter().any(|fp| (1.10..=1.35).contains(&(fp / f))),
-            "no |H| peak 10-35 % above the 1st {name} at {f:.1} Hz; peaks at {peaks:?} Hz"
+            peaks.iter().any(|f| (f / target - 1.0).abs() <= 0.05),
+            "no |H| peak within 5 % of {target} Hz; peaks at {peaks:?} Hz"
         );
     }
 }

@@ -135,19 +135,25 @@ impl WheelsetParams {
     /// cannot give the thesis' ratio 110/180 Hz of the first symmetric to antisymmetric
     /// bending mode (a rigid-wheel scan gave ≈ 0.44 for every axle diameter and inertia), so
     /// the wheel web is flexible: the rim's diametral inertia (9 kg·m², a 150 kg rim ring at
-    /// r ≈ 0.38 m) is tied to the hub by a rotational web spring. The three free parameters
-    /// — web stiffness 1.5e7 N·m/rad, rim inertia, axle body Ø 190 mm (above the [U] 150–170
-    /// mm of presets.md §2: the value that the scan needed) — were tuned by a grid scan so
-    /// that the first symmetric and antisymmetric vertical bending modes lie at 110 and 180
-    /// Hz, the thesis figures (thesis-facts.md). The first torsion mode then follows at
-    /// ≈ 99 Hz (presets.md: 60–100 Hz [U]; the §7 table's 80 Hz would need a wheel polar
-    /// inertia beyond m·r²). Primary suspension: kz 1.0 MN/m, cz 10 kN·s/m (presets.md §7
+    /// r ≈ 0.38 m) is tied to the hub by a rotational web spring. The free parameters — web
+    /// stiffness 1.0e7 N·m/rad and axle body Ø 165 mm (inside the [U] 150–170 mm of
+    /// presets.md §2), rim inertia 9 kg·m² — are a CALIBRATION to the published growth
+    /// frequencies: the thesis' 110 / 180 Hz (thesis-facts.md; presets.md §7 [U]) are the
+    /// frequencies at which the modes respond IN the track, so the geometry was grid-scanned
+    /// (web 4e6–1.1e7 N·m/rad, body 150–190 mm, rim 8–12 kg·m²) for the |H| peaks of the
+    /// coupled passage model (`passage::LinearPassage`, stockholm-r120, low rail, both wheels
+    /// on their rails) to sit at 110 / 180 Hz: they are at 112 / 180 Hz. The wheelset's own
+    /// 1st symmetric / antisymmetric vertical bending modes are then 88 / 147 Hz (free–free
+    /// 87.5 / 146.8 Hz; the rail contact raises them by ≈ 25 %). (The earlier tuning, web
+    /// 1.5e7 and body Ø 190 mm, put the FREE modes at 110 / 180 Hz and the coupled |H| peaks
+    /// at 131 / 212 Hz.) The first torsion mode follows at
+    /// ≈ 76 Hz (presets.md §7: 80 Hz, range 60–100 Hz [U]). Primary suspension: kz 1.0 MN/m, cz 10 kN·s/m (presets.md §7
     /// [U]); kx 20 MN/m, ky 6 MN/m with 5 kN·s/m are ESTIMATES [U] for rubber chevron
     /// springs. Drive torsion spring 2e4 N·m/rad [U]: it only keeps the rigid rolling
     /// rotation from being free (a ≈ 3 Hz mode). Modal damping 1.5 % (presets.md §7: 1–2 %).
     pub fn c20_like() -> WheelsetParams {
-        const WEB: f64 = 1.5e7;
-        let body = 0.19;
+        const WEB: f64 = 1.0e7;
+        let body = 0.165;
         let seg = |a: f64, b: f64, d: f64| AxleSegment {
             y_from_m: a,
             y_to_m: b,
