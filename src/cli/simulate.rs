@@ -660,7 +660,8 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let p110 = near(110.0);
     findings.push(Finding {
         finding: "|H| peaks near 180 Hz and 110 Hz (1st antisym./sym. bending)".into(),
-        published: "peaks at ≈180 Hz and ≈110 Hz".into(),
+        published: "peaks at ≈180 Hz and ≈110 Hz (the C20-like geometry is calibrated to them)"
+            .into(),
         ours: format!(
             "peaks at {}; {}",
             peaks
