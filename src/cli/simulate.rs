@@ -804,14 +804,7 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
         ours: format!("max change {dmax_dx:.3} dB"),
         pass: dmax_dx < 1.0,
     });
-    findings.push(Finding {
-        finding: "halving the time step and the contact grid: < 1 dB".into(),
-        published: "< 1 dB (issue 5 numerics)".into(),
-        ours: "not reproduced: the time-domain passage with the non-Hertzian grid is not in \
-               this build (linear frequency-domain passage only)"
-            .into(),
-        pass: false,
-    });
+    findings.push(time_step_and_grid_finding(base)?);
     let (_, rd) = run_preset(base, base_ov.clone())?;
     findings.push(Finding {
         finding: "same seed: bit-identical".into(),
@@ -906,6 +899,55 @@ pub fn validate(_args: ValidateArgs) -> anyhow::Result<ExitCode> {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
+    })
+}
+
+/// Issue 5 numerics, "halving the time step and the contact grid size changes the predicted
+/// levels by less than 1 dB in the corrugation band": one time-domain passage
+/// (`time_domain`: Hertz + Polach online, post-processed non-Hertzian non-steady contact) of
+/// the leading wheelset over the ISO 3095 roughness of the low rail, 2 m of rail, at
+/// dt 2e-5 s with a 20 × 20 grid and at dt 1e-5 s with 40 × 40; compared: the 1/3-octave
+/// levels of the irregular wear in the 4–14 cm bands (the roughness levels after any number
+/// of wear steps follow from them).
+fn time_step_and_grid_finding(base: &str) -> anyhow::Result<Finding> {
+    use crate::engine::passage_td::TimeDomainPassage;
+    let levels = |dt: f64, grid: u32| -> anyhow::Result<(Vec<f64>, OutputAxes)> {
+        let s = resolve_or_explain(&ScenarioRequest {
+            preset: Some(base.into()),
+            overrides: Some(json!({
+                "evaluate": { "rails": ["low"] },
+                "numerics": { "passage_model": "time_domain", "segment_length_m": 2.0,
+                              "time_step_s": dt, "contact_grid_nx": grid,
+                              "contact_grid_ny": grid } })),
+            outputs: None,
+        })?;
+        let init = growth::initial_state(&s)?;
+        let z = &init.rails.first().context("low rail")?.1;
+        let mut p = TimeDomainPassage::new(&s).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let out = p
+            .run(&[(Rail::Low, z)])
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let w = &out.rails.first().context("wear")?.1;
+        let m = w.iter().sum::<f64>() / w.len().max(1) as f64;
+        let w_irr: Vec<f64> = w.iter().map(|x| x - m).collect();
+        let plan = crate::engine::spectrum::SpectrumPlan::new(w.len(), init.dx_m);
+        Ok((plan.band_levels_db(&w_irr), growth::output_axes(&s)))
+    };
+    let (la, axes) = levels(2e-5, 20)?;
+    let (lb, _) = levels(1e-5, 40)?;
+    let idx = corrugation_bands(&axes);
+    let dmax = idx
+        .iter()
+        .map(|&i| (la[i] - lb[i]).abs())
+        .fold(0.0, f64::max);
+    Ok(Finding {
+        finding: "halving the time step and the contact grid: < 1 dB".into(),
+        published: "< 1 dB (issue 5 numerics)".into(),
+        ours: format!(
+            "max change {dmax:.3} dB of the wear levels in 4-14 cm (time_domain passage, \
+             dt 2e-5 -> 1e-5 s, grid 20 -> 40)"
+        ),
+        pass: dmax < 1.0,
     })
 }
 
