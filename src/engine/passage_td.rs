@@ -99,9 +99,11 @@ use serde::{Deserialize, Serialize};
 use super::contact::fastsim::{self, FastsimOptions, TractionBound};
 use super::contact::grid::Grid;
 use super::contact::hertz::HertzContact;
-use super::contact::normal::{Load, NormalSolver};
+use super::contact::normal::{Load, NormalOptions, NormalSolver};
 use super::contact::polach;
-use super::contact::tangential::{RollingState, TangentialSolution, TangentialSolver};
+use super::contact::tangential::{
+    RollingState, TangentialOptions, TangentialSolution, TangentialSolver,
+};
 use super::contact::wear::{self as contact_wear, WearCoefficient, WearLaw};
 use super::contact::{Creepage, Friction, Material};
 use super::fem::system::{RailLoad, StructureSystem, WheelLoad};
@@ -310,6 +312,7 @@ pub struct TimeDomainPassage {
     steps_per_sample: usize,
     run_in_steps: usize,
     x_ref_m: f64,
+    sleeper_spacing_m: f64,
     plan: SpectrumPlan,
     /// Post-processing of the non-Hertzian non-steady contact, one per site (None: wear from
     /// the online law).
@@ -618,6 +621,7 @@ impl TimeDomainPassage {
             steps_per_sample: m,
             run_in_steps,
             x_ref_m,
+            sleeper_spacing_m: spacing,
             plan: SpectrumPlan::new(n_samples, dx),
             post,
             online: contact == NonHertzian::Online,
@@ -721,6 +725,9 @@ impl TimeDomainPassage {
         let mut s_c = vec![0.0; ns];
         let mut in_window = vec![false; ns];
         let mut smat = vec![0.0; 9 * ns * ns];
+        let mut s_rail = vec![0.0; 9 * ns * ns];
+        let mut s_rail_at = f64::NEG_INFINITY;
+        let s_rail_tol = self.sleeper_spacing_m / 64.0;
         let mut f = vec![0.0; 3 * ns];
         let mut outs = vec![LawOut::default(); ns];
         let mut jac = vec![0.0; 9 * ns * ns];
@@ -819,9 +826,25 @@ impl TimeDomainPassage {
                 }
                 v_prev[i] = vel;
             }
-            // Step flexibility: wheels (constant) + rails at the new points.
+            // Step flexibility: wheels (constant) + rails at the new points. The rail part
+            // changes with the position in the sleeper bay; it is refreshed whenever the
+            // wheels have moved 1/64 of a bay (≈ 1 cm: < 1 % change of the flexibility; it
+            // only weights the implicit update, the structure itself is stepped exactly).
+            let moved = (pts[0].x_m - s_rail_at).abs();
+            if moved >= s_rail_tol {
+                s_rail_at = pts[0].x_m;
+                s_rail.iter_mut().for_each(|x| *x = 0.0);
+            }
             smat.copy_from_slice(&self.s_wheel);
+            if moved < s_rail_tol {
+                for (m, r) in smat.iter_mut().zip(&s_rail) {
+                    *m += r;
+                }
+            }
             for i in 0..ns {
+                if moved < s_rail_tol {
+                    break;
+                }
                 for j in 0..ns {
                     if self.sites[i].ws != self.sites[j].ws {
                         continue;
@@ -836,6 +859,8 @@ impl TimeDomainPassage {
                         &pts[i],
                         &pts[j],
                     );
+                    s_rail[idx(ns, i, 1, j, 1)] = sy;
+                    s_rail[idx(ns, i, 2, j, 2)] = sz;
                     smat[idx(ns, i, 1, j, 1)] += sy;
                     smat[idx(ns, i, 2, j, 2)] += sz;
                 }
@@ -1481,11 +1506,29 @@ fn post_plan(
     let hz = HertzContact::from_semi_axes(st.a_m, st.b_m, st.normal_force_n, &Material::STEEL)
         .map_err(err)?;
     let gap0 = g.quadratic_gap(hz.a1_per_m, hz.b1_per_m);
-    let mut normal = NormalSolver::plan(&g, &Material::STEEL).map_err(err)?;
+    // Tolerances for the rolling path: pressure change 1e-7 (forces to ~1e-5, well below the
+    // 1e-3 dynamic variations that make the wear spectrum) and traction change 1e-4 (the
+    // transient step is warm-started from the carried traction); halving the time step and
+    // the grid is checked against these (tests/growth_time_domain.rs).
+    let mut normal = NormalSolver::plan(&g, &Material::STEEL)
+        .and_then(|s| {
+            s.with_options(NormalOptions {
+                tolerance: 1e-7,
+                ..NormalOptions::default()
+            })
+        })
+        .map_err(err)?;
     let smooth = normal
         .solve(&gap0, Load::Force(st.normal_force_n))
         .map_err(err)?;
-    let tangential = TangentialSolver::plan(&g, &Material::STEEL).map_err(err)?;
+    let tangential = TangentialSolver::plan(&g, &Material::STEEL)
+        .and_then(|s| {
+            s.with_options(TangentialOptions {
+                tolerance: 1e-4,
+                ..TangentialOptions::default()
+            })
+        })
+        .map_err(err)?;
     let pre_steps = (3 * nx).min((max_pre_m / step_m).floor() as usize);
     Ok(PostPlan {
         grid: g,
