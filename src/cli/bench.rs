@@ -72,11 +72,14 @@ fn bench_passage() -> anyhow::Result<ExitCode> {
                 .map_err(|e| anyhow::anyhow!("{e}"))?;
             let plan_s = t.elapsed().as_secs_f64();
             let t = Instant::now();
+            let c0 = cpu_seconds();
             let out = p.run(&z).map_err(|e| anyhow::anyhow!("{e}"))?;
             let run_s = t.elapsed().as_secs_f64();
+            let cpu_s = cpu_seconds() - c0;
             let st = &out.stats;
             println!(
-                "grid {grid}x{grid} {name}: plan {plan_s:.2} s, passage {run_s:.2} s \
+                "grid {grid}x{grid} {name}: plan {plan_s:.2} s, passage {run_s:.2} s wall, \
+                 {cpu_s:.2} s CPU \
                  ({} steps of {:.1e} s, {:.1} us/step; {} contact steps of {:.2} mm, \
                  {:.1} normal + {:.1} tangential iterations per contact step; Newton max {} it)",
                 st.steps,
@@ -91,4 +94,19 @@ fn bench_passage() -> anyhow::Result<ExitCode> {
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// CPU time of this process [s] (user + system, Linux /proc/self/stat, 100 ticks/s); 0 if
+/// unavailable. On a shared machine the wall time overstates the work.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|t| {
+            let rest = t.rsplit(')').next()?.to_string();
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            let u: f64 = f.get(11)?.parse().ok()?;
+            let s: f64 = f.get(12)?.parse().ok()?;
+            Some((u + s) / 100.0)
+        })
+        .unwrap_or(0.0)
 }
