@@ -303,13 +303,17 @@ fn check_resume(scenario: &Scenario, s: &GrowthState) -> Result<(), EngineError>
     Ok(())
 }
 
-/// Crest flattening by plastic flow: crests above the saturation height are pulled towards
-/// it smoothly, z -> z_s·tanh(z/z_s) for z > 0 (troughs untouched); the mean is removed after.
+/// Amplitude limitation by plastic flow, symmetric in crests and troughs: the irregularity is
+/// pulled smoothly towards the shakedown amplitude z_s, z -> z_s·tanh(z/z_s), on peaks and
+/// troughs alike. Physical basis: the field shows a plastically deformed surface layer of
+/// similar depth on peaks and troughs (thesis-facts.md, measured), so the law must not single
+/// out crests; the former crest-only law rectified the profile (pulled its mean down and fed
+/// even harmonics). Smooth, so calibration can refit z_s (a hard clip has no effect below z_s
+/// and no gradient). Caveat: it acts once per wear step, so its strength depends on the step
+/// count (the loop passes no step size to it). The mean is removed after.
 fn plastic_flow(z: &mut [f64], saturation_m: f64) {
     for x in z.iter_mut() {
-        if *x > 0.0 {
-            *x = saturation_m * (*x / saturation_m).tanh();
-        }
+        *x = saturation_m * (*x / saturation_m).tanh();
     }
     let mean = z.iter().sum::<f64>() / z.len().max(1) as f64;
     z.iter_mut().for_each(|x| *x -= mean);
