@@ -102,20 +102,21 @@ fn td_transfer_with(
 /// Issue 5 step 3: at small amplitude (1 µm per component) the time-domain passage and
 /// `LinearPassage::transfer` describe the same linearised physics, so H(1/λ) must agree at
 /// the corrugation wavelengths 50 and 80 mm. Reference: the linear model (passage.rs) on
-/// the same scenario. Measured (dt 2e-5 s): 80 mm −3.8 dB / −0.15 rad, 50 mm −2.5 dB /
-/// −0.04 rad. Tolerance: |H| within 5 dB and arg H within 0.5 rad — the models differ in
-/// the track (finite, discretely supported Timoshenko FE track vs the linear model's
-/// continuously supported Euler beam), in the other wheel (the time domain keeps the
-/// high-rail contact, Hertz + creep + flange spring, on the same flexible wheelset; the
-/// linear model sees one contact only) and in the longitudinal/torsional dynamics (time
-/// domain only). The creep law is not the cause: FASTSIM online gives the same H within
-/// 0.5 dB (`transfer_comparison_table`). The online non-Hertzian non-steady contact
-/// (`time_domain_online`, 16 × 16 grid, measured 80 mm −1.9 dB / −0.02 rad, 50 mm +0.2 dB /
-/// −0.2 rad) is held to the same tolerance.
+/// the same scenario. Measured (dt 2e-5 s, 16 × 16, main of 06:40 UTC with the s3-phys
+/// linear model): online law 80 mm −0.5 dB / −0.04 rad, 50 mm +2.3 dB / +0.13 rad; online
+/// non-Hertzian 80 mm +0.7 dB / +0.03 rad, 50 mm +3.5 dB / +0.01 rad. Tolerance: |H| within
+/// 5 dB and arg H within 0.5 rad — the models differ in the track (finite, discretely
+/// supported Timoshenko FE track vs the linear model's beam), in the other wheel (the time
+/// domain keeps the high-rail contact, Hertz + creep + flange spring, on the same flexible
+/// wheelset; the linear model sees one contact) and in the longitudinal/torsional dynamics
+/// (time domain only). The creep law is not the cause: FASTSIM online gives the same H
+/// within 0.5 dB (`transfer_comparison_table`), and the post-processed non-Hertzian wear
+/// equals the online law's within 0.5 dB / 0.15 rad at 31–200 mm.
 #[test]
 fn small_amplitude_agrees_with_linear_model() {
     // 16 × 16: the linear model linearises FASTSIM on this grid (its H at 80 mm moves by
-    // 2 dB between 12 × 12 and 16 × 16, see the report), the online contact uses it too.
+    // 2 dB between 12 × 12 and 16 × 16 before the s3-phys update), the online contact
+    // uses it too.
     let s = reduced(json!({ "numerics": { "contact_grid_nx": 16, "contact_grid_ny": 16 } }));
     let lin = LinearPassage::new(&s, Rail::Low).expect("linear passage");
     let bins = [10usize, 16]; // 80 mm, 50 mm
