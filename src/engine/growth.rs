@@ -19,6 +19,8 @@
 //! short wavelengths; plastic flow (if on) then flattens crests. Everything is a function of
 //! the scenario and the [`GrowthState`], so a resumed run is bit-identical.
 
+use std::ops::ControlFlow;
+
 use rustfft::num_complex::Complex64;
 use serde::{Deserialize, Serialize};
 
@@ -319,6 +321,97 @@ fn plastic_flow(z: &mut [f64], saturation_m: f64) {
     z.iter_mut().for_each(|x| *x -= mean);
 }
 
+/// What one iteration produced, for [`close_iteration`].
+struct IterationParts {
+    k: u32,
+    step: f64,
+    last: bool,
+    dx_m: f64,
+    rails_out: Vec<RailIteration>,
+    new_rails: Vec<(Rail, Vec<f64>)>,
+}
+
+/// The record of one rail in one iteration: spectra `(levels, rates, |H|, arg H)`, wear
+/// `(mean depth per passage, RMS of the irregular wear)`, and the decimated profile every
+/// `outputs.profiles_every` iterations and at the last.
+fn rail_iteration(
+    scenario: &Scenario,
+    axes: &OutputAxes,
+    (k, last): (u32, bool),
+    (rail, z_new, dx_m): (Rail, &[f64], f64),
+    (after, rate, mag, phase): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>),
+    (mean_depth, rms_w): (f64, f64),
+) -> RailIteration {
+    let outputs = &scenario.spec().outputs;
+    let profile = if k.is_multiple_of(outputs.profiles_every) || last {
+        Some(decimate(z_new, dx_m, outputs.profile_dx_m))
+    } else {
+        None
+    };
+    RailIteration {
+        rail,
+        roughness_level_db: after,
+        transfer_magnitude: mag,
+        transfer_phase_rad: phase,
+        dominant_wavelengths_m: spectrum::dominant_wavelengths(&axes.band_centres_m, &rate, 3),
+        growth_rate_db_per_1e5_passages: rate,
+        wear: WearStats {
+            mean_depth_per_passage_m: mean_depth,
+            rms_irregular_per_passage_m: rms_w,
+            irregularity_peak_to_peak_m: peak_to_peak(z_new),
+        },
+        profile,
+    }
+}
+
+/// Close an iteration (both passage paths): the next state, its record to the observer,
+/// and whether the run ends here (cancelled, or the planned days reached early).
+fn close_iteration(
+    scenario: &Scenario,
+    prev: &GrowthState,
+    parts: IterationParts,
+    observer: &mut dyn Observer,
+) -> ControlFlow<RunOutcome, GrowthState> {
+    let spec = scenario.spec();
+    let it = &spec.iterations;
+    let IterationParts {
+        k,
+        step,
+        last,
+        dx_m,
+        rails_out,
+        new_rails,
+    } = parts;
+    let state = GrowthState {
+        iteration: k,
+        passages: prev.passages + step,
+        dx_m,
+        rails: new_rails,
+        next_wear_step_passages: (2.0 * step.max(1.0)).min(it.max_wear_step_passages),
+    };
+    let rec = IterationRecord {
+        index: k,
+        passages: state.passages,
+        days: state.passages / spec.passages_per_day,
+        wear_step_passages: step,
+        rails: rails_out,
+        state: state.clone(),
+    };
+    if observer.on_iteration(&rec) == Control::Stop {
+        return ControlFlow::Break(RunOutcome {
+            termination: TerminationReason::Cancelled,
+            iterations: state.iteration,
+        });
+    }
+    if last && it.days.is_some() && k < scenario.planned_iterations() {
+        return ControlFlow::Break(RunOutcome {
+            termination: TerminationReason::Completed,
+            iterations: state.iteration,
+        });
+    }
+    ControlFlow::Continue(state)
+}
+
 /// Run (or resume) the growth loop.
 pub fn run(
     scenario: &Scenario,
@@ -438,54 +531,27 @@ pub fn run(
                     (h.norm(), h.arg())
                 })
                 .unzip();
-            let profile = if k % spec.outputs.profiles_every == 0 || last {
-                Some(decimate(&z_new, fft.dx_m(), spec.outputs.profile_dx_m))
-            } else {
-                None
-            };
-            rails_out.push(RailIteration {
-                rail: *rail,
-                roughness_level_db: after,
-                transfer_magnitude: mag,
-                transfer_phase_rad: phase,
-                dominant_wavelengths_m: spectrum::dominant_wavelengths(
-                    &axes.band_centres_m,
-                    &rate,
-                    3,
-                ),
-                growth_rate_db_per_1e5_passages: rate,
-                wear: WearStats {
-                    mean_depth_per_passage_m: rp.model.mean_wear_per_passage_m(),
-                    rms_irregular_per_passage_m: rms_w,
-                    irregularity_peak_to_peak_m: peak_to_peak(&z_new),
-                },
-                profile,
-            });
+            rails_out.push(rail_iteration(
+                scenario,
+                &axes,
+                (k, last),
+                (*rail, &z_new, fft.dx_m()),
+                (after, rate, mag, phase),
+                (rp.model.mean_wear_per_passage_m(), rms_w),
+            ));
             new_rails.push((*rail, z_new));
         }
-        state = GrowthState {
-            iteration: k,
-            passages: state.passages + step,
+        let parts = IterationParts {
+            k,
+            step,
+            last,
             dx_m: fft.dx_m(),
-            rails: new_rails,
-            next_wear_step_passages: (2.0 * step.max(1.0)).min(it.max_wear_step_passages),
+            rails_out,
+            new_rails,
         };
-        let rec = IterationRecord {
-            index: k,
-            passages: state.passages,
-            days: state.passages / spec.passages_per_day,
-            wear_step_passages: step,
-            rails: rails_out,
-            state: state.clone(),
-        };
-        if observer.on_iteration(&rec) == Control::Stop {
-            return cancelled(&state);
-        }
-        if last && target_passages.is_some() && k < planned {
-            return Ok(RunOutcome {
-                termination: TerminationReason::Completed,
-                iterations: state.iteration,
-            });
+        match close_iteration(scenario, &state, parts, observer) {
+            ControlFlow::Continue(next) => state = next,
+            ControlFlow::Break(outcome) => return Ok(outcome),
         }
     }
     Ok(RunOutcome {
@@ -618,54 +684,27 @@ fn run_time_domain(
             let after = fft.band_levels_db(&z_new);
             let rate = spectrum::growth_rate_db_per_1e5(&before, &after, step);
             let (mag, phase) = fft.transfer(&w_irr, z, &axes.transfer_wavelengths_m);
-            let profile = if k.is_multiple_of(spec.outputs.profiles_every) || last {
-                Some(decimate(&z_new, fft.dx_m(), spec.outputs.profile_dx_m))
-            } else {
-                None
-            };
-            rails_out.push(RailIteration {
-                rail: *rail,
-                roughness_level_db: after,
-                transfer_magnitude: mag,
-                transfer_phase_rad: phase,
-                dominant_wavelengths_m: spectrum::dominant_wavelengths(
-                    &axes.band_centres_m,
-                    &rate,
-                    3,
-                ),
-                growth_rate_db_per_1e5_passages: rate,
-                wear: WearStats {
-                    mean_depth_per_passage_m: m,
-                    rms_irregular_per_passage_m: rms_w,
-                    irregularity_peak_to_peak_m: peak_to_peak(&z_new),
-                },
-                profile,
-            });
+            rails_out.push(rail_iteration(
+                scenario,
+                &axes,
+                (k, last),
+                (*rail, &z_new, fft.dx_m()),
+                (after, rate, mag, phase),
+                (m, rms_w),
+            ));
             new_rails.push((*rail, z_new));
         }
-        state = GrowthState {
-            iteration: k,
-            passages: state.passages + step,
+        let parts = IterationParts {
+            k,
+            step,
+            last,
             dx_m: fft.dx_m(),
-            rails: new_rails,
-            next_wear_step_passages: (2.0 * step.max(1.0)).min(it.max_wear_step_passages),
+            rails_out,
+            new_rails,
         };
-        let rec = IterationRecord {
-            index: k,
-            passages: state.passages,
-            days: state.passages / spec.passages_per_day,
-            wear_step_passages: step,
-            rails: rails_out,
-            state: state.clone(),
-        };
-        if observer.on_iteration(&rec) == Control::Stop {
-            return cancelled(&state);
-        }
-        if last && target_passages.is_some() && k < planned {
-            return Ok(RunOutcome {
-                termination: TerminationReason::Completed,
-                iterations: state.iteration,
-            });
+        match close_iteration(scenario, &state, parts, observer) {
+            ControlFlow::Continue(next) => state = next,
+            ControlFlow::Break(outcome) => return Ok(outcome),
         }
     }
     Ok(RunOutcome {
