@@ -282,3 +282,44 @@ fn bad_time_domain_numerics_name_the_field() {
     .expect_err("grid too coarse");
     assert!(field_errors(e).contains(&"numerics.contact_grid_nx".to_string()));
 }
+
+/// A cancel request reaches a running passage (not only the gaps between passages): an
+/// observer that says Stop at the first progress report from inside the passage (fraction
+/// > 0) ends the run as Cancelled with no iteration stored. A fine-grid passage takes
+/// minutes, so a job must not wait for it to finish.
+#[test]
+fn cancel_stops_a_running_passage() {
+    use corrugation::engine::growth::TerminationReason;
+    use corrugation::engine::observer::{Control, Observer, Progress};
+    struct StopInside {
+        inside: Vec<f64>,
+        iterations: usize,
+    }
+    impl Observer for StopInside {
+        fn on_progress(&mut self, p: &Progress) -> Control {
+            if p.stage == "passage" && p.fraction_of_iteration > 0.0 {
+                self.inside.push(p.fraction_of_iteration);
+                return Control::Stop;
+            }
+            Control::Continue
+        }
+        fn on_iteration(&mut self, _: &IterationRecord) -> Control {
+            self.iterations += 1;
+            Control::Continue
+        }
+    }
+    let s = reduced(json!({ "max_wear_steps": 1 }));
+    let mut obs = StopInside {
+        inside: Vec::new(),
+        iterations: 0,
+    };
+    let out = growth::run(&s, None, &mut obs).expect("cancelled run is not an error");
+    assert_eq!(out.termination, TerminationReason::Cancelled);
+    assert_eq!((out.iterations, obs.iterations), (0, 0), "nothing stored");
+    assert_eq!(obs.inside.len(), 1, "stopped at the first report inside");
+    assert!(
+        obs.inside[0] > 0.0 && obs.inside[0] < 0.8,
+        "the report came from inside the passage: fraction {}",
+        obs.inside[0]
+    );
+}

@@ -628,7 +628,13 @@ fn run_time_domain(
             return cancelled(&state);
         }
         let zs: Vec<(Rail, &[f64])> = state.rails.iter().map(|(r, z)| (*r, &z[..])).collect();
-        let wear = passage.run(&zs).map_err(numerical(k))?;
+        let mut keep_going =
+            |f: f64| observer.on_progress(&progress(k, 0.8 * f, "passage")) != Control::Stop;
+        let wear = match passage.run_with(&zs, &mut keep_going) {
+            Ok(w) => w,
+            Err(super::passage_td::TimeDomainError::Stopped) => return cancelled(&state),
+            Err(e) => return Err(numerical(k)(e)),
+        };
         if observer.on_progress(&progress(k, 0.8, "wear")) == Control::Stop {
             return cancelled(&state);
         }

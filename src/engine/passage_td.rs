@@ -182,7 +182,14 @@ pub enum TimeDomainError {
         residual_n: f64,
         iterations: usize,
     },
+    #[error("passage stopped by its caller")]
+    Stopped,
 }
+
+/// How often a passage asks its caller whether to go on: every this many time steps (a
+/// few ms of work at 15 µs per step) and every this many non-Hertzian evaluations.
+const ASK_EVERY_STEPS: usize = 2048;
+const ASK_EVERY_EVALUATIONS: usize = 64;
 
 /// Work counters and diagnostics of one passage (returned data, not errors).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -664,6 +671,17 @@ impl TimeDomainPassage {
     /// the order of [`Self::rails`]); rails not evaluated are smooth. Returns the wear of
     /// one passage per evaluated rail.
     pub fn run(&mut self, z: &[(Rail, &[f64])]) -> Result<PassageWear, TimeDomainError> {
+        self.run_with(z, &mut |_| true)
+    }
+
+    /// [`Self::run`], asking `keep_going(fraction done)` every few milliseconds of work; a
+    /// `false` ends the passage with [`TimeDomainError::Stopped`] (cancellation of a job
+    /// must not wait for a passage that can take minutes on a fine contact grid).
+    pub fn run_with(
+        &mut self,
+        z: &[(Rail, &[f64])],
+        keep_going: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<PassageWear, TimeDomainError> {
         let n = self.n_samples;
         let ns = self.sites.len();
         let m = self.steps_per_sample;
@@ -764,7 +782,11 @@ impl TimeDomainPassage {
             .iter()
             .map(|s| s.steady.normal_force_n)
             .fold(0.0, f64::max);
+        let time_share = if self.post.is_some() { 0.5 } else { 1.0 };
         for k in 0..total {
+            if k % ASK_EVERY_STEPS == 0 && !keep_going(time_share * k as f64 / total as f64) {
+                return Err(TimeDomainError::Stopped);
+            }
             // Positions at the end of this step.
             pts.clear();
             for (i, site) in self.sites.iter().enumerate() {
@@ -1123,7 +1145,8 @@ impl TimeDomainPassage {
                     .iter()
                     .find(|(r, _)| *r == self.sites[i].rail)
                     .map(|(_, x)| *x);
-                per_site.push(self.post_process(i, &record[i], zr, &mut stats)?);
+                let mut ask = |f: f64| keep_going(0.5 + 0.5 * (i as f64 + f) / ns as f64);
+                per_site.push(self.post_process(i, &record[i], zr, &mut stats, &mut ask)?);
             }
             let mut out_pp = Vec::with_capacity(self.rails.len());
             for rail in self.rails.clone() {
@@ -1166,6 +1189,7 @@ impl TimeDomainPassage {
         record: &[[f64; 3]],
         z: Option<&[f64]>,
         stats: &mut PassageStats,
+        keep_going: &mut dyn FnMut(f64) -> bool,
     ) -> Result<Vec<f64>, TimeDomainError> {
         let n = self.n_samples;
         let dx = self.dx_m;
@@ -1182,7 +1206,11 @@ impl TimeDomainPassage {
         let pp = &mut plans[i];
         let mut nh = NonHertz::new(&pp.grid);
         let mut out = vec![0.0; n];
-        for k in 0..pp.pre_steps + pp.steps {
+        let evaluations = pp.pre_steps + pp.steps;
+        for k in 0..evaluations {
+            if k % ASK_EVERY_EVALUATIONS == 0 && !keep_going(k as f64 / evaluations as f64) {
+                return Err(TimeDomainError::Stopped);
+            }
             // Wheel position relative to x_ref (the centre of the grid).
             let s_pos = (k as f64 - pp.pre_steps as f64 + 0.5) * pp.step_m;
             // Simulated motion at s_pos: record index of position j·h is j + first − 1.
