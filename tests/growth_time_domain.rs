@@ -284,9 +284,9 @@ fn bad_time_domain_numerics_name_the_field() {
 }
 
 /// A cancel request reaches a running passage (not only the gaps between passages): an
-/// observer that says Stop at the first progress report from inside the passage (fraction
-/// > 0) ends the run as Cancelled with no iteration stored. A fine-grid passage takes
-/// minutes, so a job must not wait for it to finish.
+/// observer that says Stop at the first progress report from inside the passage (a
+/// fraction above zero) ends the run as Cancelled with no iteration stored. A fine-grid
+/// passage takes minutes, so a job must not wait for it to finish.
 #[test]
 fn cancel_stops_a_running_passage() {
     use corrugation::engine::growth::TerminationReason;
