@@ -466,7 +466,7 @@ pub(super) async fn spectra_history(
     history(state, id, axis, &q).await
 }
 
-pub(super) async fn history(
+async fn history(
     state: &AppState,
     id: &str,
     axis: &str,

@@ -39,6 +39,16 @@ pub enum Rail {
     High,
 }
 
+impl Rail {
+    /// The rail on the other side of the track.
+    pub fn other(self) -> Rail {
+        match self {
+            Rail::Low => Rail::High,
+            Rail::High => Rail::Low,
+        }
+    }
+}
+
 /// The axes of the per-iteration spectra, fixed for a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OutputAxes {
@@ -180,10 +190,26 @@ fn plan(scenario: &Scenario) -> Result<Plan, EngineError> {
         iteration: 0,
         what: e.to_string(),
     };
+    // One curving equilibrium for every rail a passage needs: the evaluated rails first
+    // (they name the solver's errors), then the other wheel's rail if it is not evaluated.
     let rail_list = scenario.rails();
-    let steady = super::passage::steady_contacts_for(scenario, &rail_list).map_err(numerical)?;
-    for (rail, st) in rail_list.into_iter().zip(steady) {
-        let model = LinearPassage::with_steady(scenario, rail, st).map_err(numerical)?;
+    let mut asked = rail_list.clone();
+    for r in [Rail::Low, Rail::High] {
+        if !asked.contains(&r) {
+            asked.push(r);
+        }
+    }
+    let steady = super::passage::steady_contacts_for(scenario, &asked).map_err(numerical)?;
+    let of = |r: Rail| {
+        let k = asked
+            .iter()
+            .position(|a| *a == r)
+            .expect("both rails asked for");
+        steady[k].clone()
+    };
+    for rail in rail_list {
+        let model = LinearPassage::with_steady(scenario, rail, of(rail), of(rail.other()))
+            .map_err(numerical)?;
         let mut h = vec![Complex64::new(0.0, 0.0); n];
         for j in 1..=n / 2 {
             let hj = model.transfer(fft.wavenumber_per_m(j));

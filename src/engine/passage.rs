@@ -375,14 +375,9 @@ pub fn steady_contacts(
     scenario: &Scenario,
     rail: Rail,
 ) -> Result<Vec<(Wheelset, SteadyContact)>, PassageError> {
-    match scenario.spec().numerics.steady_state.as_str() {
-        "kinematic_estimate" => kinematic_steady_contacts(scenario, rail),
-        "curving_solver_or_estimate" => match curving_steady_contacts(scenario, rail) {
-            Ok(v) => Ok(v),
-            Err(e) => fallback(scenario, rail, &e),
-        },
-        _ => curving_steady_contacts(scenario, rail),
-    }
+    Ok(steady_contacts_for(scenario, &[rail])?
+        .pop()
+        .unwrap_or_default())
 }
 
 /// The kinematic estimate in place of a curving equilibrium that did not converge, with the
@@ -733,15 +728,21 @@ impl FeWheel {
 impl LinearPassage {
     /// Build the model for one rail (steady state, linearisation, modal data).
     pub fn new(scenario: &Scenario, rail: Rail) -> Result<Self, PassageError> {
-        let steady = steady_contacts(scenario, rail)?;
-        Self::with_steady(scenario, rail, steady)
+        let mut both = steady_contacts_for(scenario, &[rail, rail.other()])?.into_iter();
+        let (Some(steady), Some(other)) = (both.next(), both.next()) else {
+            unreachable!("steady_contacts_for returns one entry per rail asked for")
+        };
+        Self::with_steady(scenario, rail, steady, other)
     }
 
-    /// Build the model about given steady contacts (see [`steady_contacts_for`]).
+    /// Build the model about given steady contacts of this rail and of the other rail (the
+    /// other wheel of each wheelset), from one [`steady_contacts_for`] call: one curving
+    /// equilibrium serves both.
     pub fn with_steady(
         scenario: &Scenario,
         rail: Rail,
         steady: Vec<(Wheelset, SteadyContact)>,
+        other_steady: Vec<(Wheelset, SteadyContact)>,
     ) -> Result<Self, PassageError> {
         let s = scenario.spec();
         let pad_scale = scenario
@@ -818,23 +819,7 @@ impl LinearPassage {
             }
             _ => None,
         };
-        // The other wheel of each wheelset, at the other rail (same operating point source).
-        let other_rail = match rail {
-            Rail::Low => Rail::High,
-            Rail::High => Rail::Low,
-        };
-        // A fallback already recorded for this rail means the curving solver failed for this
-        // scenario: take the other rail from the same estimate instead of failing again.
-        let other_steady = match steady.first() {
-            Some((_, c)) if c.source.starts_with("kinematic_estimate (") => {
-                let mut v = kinematic_steady_contacts(scenario, other_rail)?;
-                for (_, o) in v.iter_mut() {
-                    o.source = c.source.clone();
-                }
-                v
-            }
-            _ => steady_contacts(scenario, other_rail)?,
-        };
+        let other_rail = rail.other();
         let mut cases = Vec::new();
         for (ws, st) in steady {
             if !(st.normal_force_n > 0.0 && st.a_m.is_finite() && st.a_m > 0.0) {
