@@ -5,7 +5,7 @@
 //! the constant-µ passage bit for bit; the sign of the creep damper's work; growth with the
 //! modifier against constant µ 0.3; the rejected combination with the falling dry-rail law.
 //! Reduced scenarios (kinematic steady state, modal-list wheelset, 2 m segment) except where
-//! the curving loop or the FE wheelset is the point.
+//! the curving solver (µ(Vγ) per contact) or the FE wheelset is the point.
 
 mod common;
 
@@ -136,8 +136,8 @@ fn transfer_at(p: &LinearPassage) -> Vec<Complex64> {
 
 /// µ' = 0 (`friction_ratio_at_zero_slip` 1, `friction` 0.3) is the thesis' constant-µ 0.3
 /// case: H must equal the constant-friction passage's bit for bit — with the kinematic
-/// estimate (reduced) and with the curving solver and the FE wheelset (the steady loop then
-/// settles after one solve at µ∞). Tolerance: exact equality.
+/// estimate (reduced) and with the curving solver and the FE wheelset (the solver's law
+/// µ∞ (1 − 0·e^(−s/s_c)) is µ∞ exactly). Tolerance: exact equality.
 #[test]
 fn constant_limit_reproduces_constant_friction_bit_for_bit() {
     let flat = json!({ "effects": { "friction_modifier": {
@@ -462,10 +462,10 @@ fn time_domain_step_table() {
     }
 }
 
-/// Full model (curving solver with the friction loop, FE wheelset), R 120 m, 30 km/h: the
+/// Full model (curving solver with µ(Vγ) per contact, FE wheelset), R 120 m, 30 km/h: the
 /// modifier against constant µ 0.3 on the transfer function's 4–14 cm band rates (−Re H ×
 /// 8.686e5 dB/1e5, 9-point band means). Measured: the 40 mm band (208 Hz) +25.9 → +3.1
-/// dB/1e5, every other band negative in both. The modifier cuts the growth but does not
+/// dB/1e5 (+3.13 with one µ per zone, +3.08 per contact), every other band negative in both. The modifier cuts the growth but does not
 /// remove it here (issue 6 must-show not reached; `modifier_chain_table` shows a creep
 /// damper ≈ 3× steeper would). Tolerance: the modifier's largest band rate below a quarter
 /// of the constant-µ one.

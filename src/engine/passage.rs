@@ -30,8 +30,8 @@
 //! (`bogie::curving`), the kinematic estimate ([`kinematic_steady_contacts`]), or the curving
 //! equilibrium with the estimate where it does not converge (recorded in `source`). Friction
 //! at a contact: the zone's constant µ, Polach's falling µ(s) (`slip_velocity_friction`), or
-//! the friction modifier's rising µ(s) ([`FrictionModifier`]; the curving equilibrium is then
-//! iterated until the zone µ equals µ at the slip it produces). Must not do IO; pure
+//! the friction modifier's rising µ(s) ([`FrictionModifier`]; the curving equilibrium then
+//! evaluates it at every contact's own slip, `bogie::curving::FrictionLaw`). Must not do IO; pure
 //! functions of the scenario.
 
 use rustfft::num_complex::Complex64;
@@ -214,16 +214,25 @@ impl FrictionModifier {
         Ok(())
     }
 
+    /// The characteristic as the curving solver's zone law (`bogie::curving::FrictionLaw`,
+    /// with [`Self::design_friction`] the zone value µ∞): the one definition of µ(s) that the
+    /// equilibrium (per contact, inside the creep law) and the passages evaluate.
+    pub fn curving_law(&self) -> super::bogie::curving::FrictionLaw {
+        super::bogie::curving::FrictionLaw::SlipVelocity {
+            ratio_at_zero_slip: self.ratio_at_zero_slip,
+            slip_velocity_scale_m_s: self.slip_velocity_scale_m_s,
+        }
+    }
+
     /// µ(s) at sliding velocity `s_m_s` ≥ 0.
     pub fn mu(&self, s_m_s: f64) -> f64 {
-        let r = self.ratio_at_zero_slip;
-        self.design_friction * (1.0 - (1.0 - r) * (-s_m_s / self.slip_velocity_scale_m_s).exp())
+        self.curving_law().mu(self.design_friction, s_m_s)
     }
 
     /// µ'(s) = (µ∞ − µ0)/s_c · exp(−s/s_c) [s/m].
     pub fn slope_s_per_m(&self, s_m_s: f64) -> f64 {
-        let c = self.slip_velocity_scale_m_s;
-        self.design_friction * (1.0 - self.ratio_at_zero_slip) / c * (-s_m_s / c).exp()
+        self.curving_law()
+            .slope_s_per_m(self.design_friction, s_m_s)
     }
 
     /// The full-sliding creep-force tangents at load `n` and creepages (ξ, η), speed `v`:
@@ -678,11 +687,54 @@ pub fn steady_contacts_for(
     }
 }
 
-fn solve_curving(
+/// The curving equilibrium of a scenario (`bogie::curving::solve_with_fallback`); with the
+/// friction modifier the low rail and the high-rail crown carry its law, which the solver
+/// evaluates at every contact's own sliding velocity. `rail` names the rail in a failure's
+/// error, which carries the solver's residual.
+pub fn solve_curving(
     scenario: &Scenario,
     rail: Rail,
 ) -> Result<super::bogie::curving::CurvingSolution, PassageError> {
-    use super::bogie::curving::{self, Bogie, CurvingCase, FrictionZones};
+    use super::bogie::curving::{self, Bogie, FrictionZones};
+    let (bogie, geometry, mut case) = curving_inputs(scenario, rail)?;
+    let err = |what: String| PassageError::Steady {
+        wheelset: Wheelset::Leading,
+        rail,
+        what,
+    };
+    // Friction modifier: the zones it treats (low rail, high-rail crown) carry its µ(s) with
+    // µ∞ as the zone value; the lubricated gauge face keeps its constant µ. One solve: each
+    // contact saturates at µ(V γ) of its own slip (the trailing wheelset's low-rail contact
+    // slides about half as fast as the leading one's, so its µ is lower).
+    if let Some(fm) = FrictionModifier::of(scenario) {
+        case.friction = FrictionZones {
+            low_rail: fm.design_friction,
+            high_rail_crown: fm.design_friction,
+            low_rail_law: fm.curving_law(),
+            high_rail_crown_law: fm.curving_law(),
+            ..case.friction
+        };
+    }
+    // Direct solve, then continuation from the unmodified preset / the R = 125 m anchor
+    // (bogie::curving::solve_with_fallback); a failure still carries the residual.
+    curving::solve_with_fallback(&bogie, &geometry, &case, &Bogie::c20_like())
+        .map_err(|e| err(e.to_string()))
+}
+
+/// The bogie, the contact geometry and the curving case of a scenario, with the scenario's
+/// constant zone friction.
+fn curving_inputs(
+    scenario: &Scenario,
+    rail: Rail,
+) -> Result<
+    (
+        super::bogie::curving::Bogie,
+        super::geometry::ContactGeometry,
+        super::bogie::curving::CurvingCase,
+    ),
+    PassageError,
+> {
+    use super::bogie::curving::{Bogie, CurvingCase, FrictionZones};
     use super::geometry::{ContactGeometry, LayoutParams};
     use super::profile::{RailProfile, WheelProfile};
     let s = scenario.spec();
@@ -701,13 +753,12 @@ fn solve_curving(
     bogie.primary_ky_n_per_m = s.vehicle.primary.ky_n_m;
     bogie.primary_kz_n_per_m = s.vehicle.primary.kz_n_m;
     FrictionModifier::check(scenario)?;
-    let fm = FrictionModifier::of(scenario);
     let mut case = CurvingCase::new(s.radius_m, v);
     case.cant_m = s.cant_mm * 1e-3;
     case.traction_moment_nm = s.vehicle.traction_moment_nm;
-    let zones = |low_rail: f64, high_rail_crown: f64| FrictionZones {
-        low_rail,
-        high_rail_crown,
+    case.friction = FrictionZones {
+        low_rail: s.friction.low_rail,
+        high_rail_crown: s.friction.high_rail_crown,
         high_rail_gauge_face: s.friction.high_rail_gauge_face,
         ..FrictionZones::default()
     };
@@ -723,29 +774,62 @@ fn solve_curving(
     };
     let geometry =
         ContactGeometry::new(wheel, rail_profile, layout).map_err(|e| err(e.to_string()))?;
-    // Direct solve, then continuation from the unmodified preset / the R = 125 m anchor
-    // (bogie::curving::solve_with_fallback); a failure still carries the residual.
-    let Some(fm) = fm else {
-        case.friction = zones(s.friction.low_rail, s.friction.high_rail_crown);
-        return curving::solve_with_fallback(&bogie, &geometry, &case, &Bogie::c20_like())
-            .map_err(|e| err(e.to_string()));
-    };
-    // Friction modifier: the curving solver takes one µ per zone, the modifier's µ depends
-    // on the slip the equilibrium gives. Relaxed fixed point µ_{k+1} = µ_k + ω (µ(V γ(µ_k))
-    // − µ_k) from µ∞ for each treated zone, γ the creepage of the zone's operating contact
-    // (the loaded crown contact, leading wheelset first: the one that corrugates). At
-    // stockholm-r120 the plain map contracts by ≈ 0.01 on the low rail and oscillates with
-    // factor ≈ −0.37 on the high-rail crown (measured); ω = 0.75 makes both |factor| ≤ 0.25.
-    // Tolerance 1e-4 in µ (0.2 mm/s of slip at µ' 0.5 s/m): below it the curving solver's own
-    // tolerance shows (µ wanders by ≈ 1e-5 between solves). A failure to settle within the
-    // cap is an error carrying the residual.
+    Ok((bogie, geometry, case))
+}
+
+/// The friction modifier with one µ per zone, the model before the law was evaluated per
+/// contact, kept as a check ([`modifier_zone_fixed_point`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ZoneFrictionFixedPoint {
+    /// The equilibrium at the settled zone friction (constant laws).
+    pub solution: super::bogie::curving::CurvingSolution,
+    /// µ of the low rail and of the high-rail crown.
+    pub zone_friction: [f64; 2],
+    /// Curving solves made.
+    pub solves: usize,
+    /// Last |µ(V γ) − µ| of the zone operating contacts.
+    pub residual: f64,
+}
+
+/// The friction modifier forced to one µ per zone: every contact of a treated zone takes µ at
+/// the sliding velocity of the zone's operating contact (the loaded crown contact, leading
+/// wheelset first), found by the relaxed fixed point µ_{k+1} = µ_k + ω (µ(V γ(µ_k)) − µ_k)
+/// from µ∞ over constant-µ curving solves. At stockholm-r120 the plain map contracts by
+/// ≈ 0.01 on the low rail and oscillates with factor ≈ −0.37 on the high-rail crown
+/// (measured); ω = 0.75 makes both |factor| ≤ 0.25. Tolerance 1e-4 in µ (0.2 mm/s of slip at
+/// µ' 0.5 s/m): below it the curving solver's own tolerance shows (µ wanders by ≈ 1e-5
+/// between solves). This was the model of [`solve_curving`] until the law went inside the
+/// creep law; the trailing wheelset and every other contact of a zone were forced to the
+/// operating contact's µ. Kept as a check of the per-contact model (the two agree on the
+/// leading wheelset, tests/curving_friction_law.rs). A failure to settle within the cap is
+/// an error carrying the residual; the effect must be on.
+pub fn modifier_zone_fixed_point(
+    scenario: &Scenario,
+) -> Result<ZoneFrictionFixedPoint, PassageError> {
+    use super::bogie::curving::{self, Bogie, FrictionZones};
     const MAX_FRICTION_ITERATIONS: usize = 12;
     const FRICTION_TOLERANCE: f64 = 1e-4;
     const RELAXATION: f64 = 0.75;
+    let rail = Rail::Low;
+    let err = |what: String| PassageError::Steady {
+        wheelset: Wheelset::Leading,
+        rail,
+        what,
+    };
+    let Some(fm) = FrictionModifier::of(scenario) else {
+        return Err(err("the friction_modifier effect is off".into()));
+    };
+    let (bogie, geometry, mut case) = curving_inputs(scenario, rail)?;
+    let v = scenario.speed_m_s();
+    let zones = case.friction;
     let mut mu = [fm.design_friction, fm.design_friction];
     let mut residual = f64::INFINITY;
-    for _ in 0..MAX_FRICTION_ITERATIONS {
-        case.friction = zones(mu[0], mu[1]);
+    for k in 0..MAX_FRICTION_ITERATIONS {
+        case.friction = FrictionZones {
+            low_rail: mu[0],
+            high_rail_crown: mu[1],
+            ..zones
+        };
         let sol = curving::solve_with_fallback(&bogie, &geometry, &case, &Bogie::c20_like())
             .map_err(|e| err(e.to_string()))?;
         let next = [
@@ -754,7 +838,12 @@ fn solve_curving(
         ];
         residual = (next[0] - mu[0]).abs().max((next[1] - mu[1]).abs());
         if residual <= FRICTION_TOLERANCE {
-            return Ok(sol);
+            return Ok(ZoneFrictionFixedPoint {
+                solution: sol,
+                zone_friction: mu,
+                solves: k + 1,
+                residual,
+            });
         }
         mu = [
             mu[0] + RELAXATION * (next[0] - mu[0]),
@@ -768,16 +857,13 @@ fn solve_curving(
 }
 
 /// Whether the friction modifier treats a curving contact: every low-rail contact, and the
-/// high-rail contacts with the crown's friction (blend weight zero: not the lubricated gauge
-/// face or the gauge corner between).
-fn modifier_treats(
-    sol: &super::bogie::curving::CurvingSolution,
-    c: &super::bogie::curving::ContactResult,
-) -> bool {
+/// high-rail crown contacts outside the gauge-face blend (weight zero: not the lubricated
+/// gauge face or the gauge corner between).
+fn modifier_treats(c: &super::bogie::curving::ContactResult) -> bool {
     use super::bogie::curving::{RailSide, Zone};
     match c.rail {
         RailSide::Low => true,
-        RailSide::High => c.zone == Zone::Crown && c.friction == sol.case.friction.high_rail_crown,
+        RailSide::High => c.zone == Zone::Crown && c.gauge_face_weight == 0.0,
     }
 }
 
@@ -798,7 +884,7 @@ fn modifier_zone_friction(
     sol.wheelsets.iter().find_map(|w| {
         w.contacts
             .iter()
-            .filter(|c| c.rail == side && c.zone == Zone::Crown && modifier_treats(sol, c))
+            .filter(|c| c.rail == side && c.zone == Zone::Crown && modifier_treats(c))
             .max_by(|a, b| a.normal_force_n.total_cmp(&b.normal_force_n))
             .map(|c| fm.mu(v * c.creepage_longitudinal.hypot(c.creepage_lateral)))
     })
@@ -866,19 +952,16 @@ fn contacts_from_curving(
             approach_m: c.approach_m,
             traction_ratio: c.traction_ratio / c.friction,
             full_sliding: c.sliding,
-            friction_modified: fm_on && modifier_treats(sol, c),
+            friction_modified: fm_on && modifier_treats(c),
             flange_contact: flange,
             rail_contact_offset_m: c.rail_t_m,
             wear_depth_per_passage_m: 0.0,
             source: "curving_solver".into(),
         };
+        // With the modifier `c.friction` is already µ(V γ) of this contact's own slip: the
+        // curving solver evaluated the same law (FrictionModifier::curving_law) there.
         let laws = laws_for(scenario, &st, v);
         let (t, _) = laws.force(laws.n0, laws.eta0)?;
-        if st.friction_modified {
-            // µ at this contact's own steady slip (the zone µ of the solve is that of the
-            // zone's operating contact, equal to it within the loop's tolerance).
-            st.friction = laws.mu(laws.xi.hypot(laws.eta0));
-        }
         st.wear_depth_per_passage_m = laws.wear(t, laws.n0, laws.eta0)?;
         out.push((ws, st));
     }

@@ -22,6 +22,12 @@
 //!   of Polach's saturating law ([`crate::engine::contact::polach`]) at creepages from the
 //!   rigid-body slip of the wheel over the resting rail. So two-point contact and flange
 //!   contact need no special case.
+//! - Friction per contact: each zone (low rail, high-rail crown, high-rail gauge face) has a
+//!   value and a [`FrictionLaw`], constant or slip-velocity dependent; the law is evaluated
+//!   at every contact at its own sliding velocity V·√(ξ² + η²) inside the residual, so the
+//!   creep law saturates at that contact's µ(s)·N and each wheelset finds its own friction
+//!   (the friction modifier's trailing wheelset slides slower than the leading one and has a
+//!   lower µ). The forward-difference Jacobian sees the µ′(s) term of the creep forces.
 //! - Primary suspension per axlebox: longitudinal kx and lateral ky springs at lateral
 //!   semi-spacing b_p; the yaw stiffness between wheelset and frame is 2 kx b_p². Relative
 //!   yaw is ψ_i − x_i/R − ψ_f (the local tangent at x_i is turned by −x_i/R), relative lateral
@@ -346,7 +352,138 @@ impl Bogie {
     }
 }
 
-/// Coefficient of friction per rail zone.
+/// How a zone's coefficient of friction depends on the sliding velocity of a contact.
+///
+/// The law is evaluated **per contact**, at that contact's own rigid sliding velocity
+/// s = V·√(ξ² + η²) (spin excluded, as the passage's slip-velocity laws,
+/// `passage::FrictionModifier`), inside the creep-force evaluation: FASTSIM / Polach then
+/// saturate at µ(s)·N. The equilibrium's forward-difference Jacobian differentiates the
+/// residual with the law inside, so it carries the µ′(s) term of the creep force without an
+/// analytic derivative.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum FrictionLaw {
+    /// µ is the zone's value at every sliding velocity (Coulomb; the thesis's dry 0.6 and
+    /// lubricated 0.1, thesis-facts.md).
+    Constant,
+    /// µ(s) = µ_z·[1 − (1 − r)·exp(−s/s_c)], µ_z the zone's value: the friction of developed
+    /// sliding µ∞ (s ≫ s_c), r = µ(0)/µ∞. r < 1 is a positive (rising) characteristic — the
+    /// friction modifier's third body (Eadie, Kalousek & Chiddick 2002, Wear 253; effects.rs
+    /// `friction_modifier`); r > 1 a falling one (Polach 2005, Wear 258, eq. 19, with
+    /// A = 1/r, B = 1/s_c, µ0 = r µ∞); r = 1 is [`FrictionLaw::Constant`].
+    SlipVelocity {
+        /// r = µ(0)/µ∞, 0.05..=20.
+        ratio_at_zero_slip: f64,
+        /// s_c (m/s), 1e-3..=10: the sliding velocity over which µ passes from µ(0) to µ∞.
+        slip_velocity_scale_m_s: f64,
+    },
+}
+
+impl FrictionLaw {
+    /// µ of a zone of value `mu_zone` at sliding velocity `s_m_s` (m/s). Constant returns
+    /// `mu_zone` itself (bit for bit).
+    pub fn mu(&self, mu_zone: f64, s_m_s: f64) -> f64 {
+        match *self {
+            FrictionLaw::Constant => mu_zone,
+            FrictionLaw::SlipVelocity {
+                ratio_at_zero_slip: r,
+                slip_velocity_scale_m_s: c,
+            } => mu_zone * (1.0 - (1.0 - r) * (-s_m_s.abs() / c).exp()),
+        }
+    }
+
+    /// dµ/ds (s/m) of a zone of value `mu_zone` at sliding velocity `s_m_s` ≥ 0.
+    pub fn slope_s_per_m(&self, mu_zone: f64, s_m_s: f64) -> f64 {
+        match *self {
+            FrictionLaw::Constant => 0.0,
+            FrictionLaw::SlipVelocity {
+                ratio_at_zero_slip: r,
+                slip_velocity_scale_m_s: c,
+            } => mu_zone * (1.0 - r) / c * (-s_m_s.abs() / c).exp(),
+        }
+    }
+
+    /// The same law in the contact module's form ([`Friction`]: Polach's µ0 [(1 − A)
+    /// e^(−Bw) + A], µ0 = r µ_z, A = 1/r, B = 1/s_c), for callers that evaluate it on local
+    /// slip velocities. A rising law (r < 1) has A > 1, which `Friction::validate` does not
+    /// accept yet (the grid solvers' local-µ iteration assumes a falling law).
+    pub fn contact_friction(&self, mu_zone: f64) -> Friction {
+        match *self {
+            FrictionLaw::Constant => Friction::Constant(mu_zone),
+            FrictionLaw::SlipVelocity {
+                ratio_at_zero_slip: r,
+                slip_velocity_scale_m_s: c,
+            } => Friction::PolachExponential {
+                mu_static: r * mu_zone,
+                a_ratio: 1.0 / r,
+                b_s_per_m: 1.0 / c,
+            },
+        }
+    }
+
+    /// r, with 1 for the constant law (continuation between laws walks r).
+    fn ratio(&self) -> f64 {
+        match *self {
+            FrictionLaw::Constant => 1.0,
+            FrictionLaw::SlipVelocity {
+                ratio_at_zero_slip, ..
+            } => ratio_at_zero_slip,
+        }
+    }
+
+    /// The law a fraction `t` of the way from `a` to `b` (r linear, s_c of whichever has
+    /// one, `b` first); Constant when both are (so constant-µ continuation is unchanged).
+    fn blend(a: &FrictionLaw, b: &FrictionLaw, t: f64) -> FrictionLaw {
+        let scale = match (a, b) {
+            (
+                _,
+                FrictionLaw::SlipVelocity {
+                    slip_velocity_scale_m_s: c,
+                    ..
+                },
+            )
+            | (
+                FrictionLaw::SlipVelocity {
+                    slip_velocity_scale_m_s: c,
+                    ..
+                },
+                FrictionLaw::Constant,
+            ) => *c,
+            (FrictionLaw::Constant, FrictionLaw::Constant) => return FrictionLaw::Constant,
+        };
+        FrictionLaw::SlipVelocity {
+            ratio_at_zero_slip: a.ratio() + (b.ratio() - a.ratio()) * t,
+            slip_velocity_scale_m_s: scale,
+        }
+    }
+
+    fn validate(&self, field: &'static str) -> Result<(), CurvingError> {
+        if let FrictionLaw::SlipVelocity {
+            ratio_at_zero_slip,
+            slip_velocity_scale_m_s,
+        } = *self
+        {
+            check(
+                ratio_at_zero_slip,
+                0.05,
+                20.0,
+                field,
+                "ratio_at_zero_slip 0.05..=20",
+            )?;
+            check(
+                slip_velocity_scale_m_s,
+                1e-3,
+                10.0,
+                field,
+                "slip_velocity_scale_m_s 1e-3..=10 m/s",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Coefficient of friction per rail zone: a value and a law per zone ([`FrictionLaw`],
+/// evaluated per contact at its own sliding velocity).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FrictionZones {
     /// Low rail (default 0.6, dry; thesis-facts.md).
@@ -355,6 +492,13 @@ pub struct FrictionZones {
     pub high_rail_crown: f64,
     /// High-rail gauge face (default 0.1, lubricated).
     pub high_rail_gauge_face: f64,
+    /// Law of the low rail (default constant; the friction modifier's rising µ(s) with
+    /// `low_rail` its µ∞).
+    pub low_rail_law: FrictionLaw,
+    /// Law of the high-rail crown (default constant).
+    pub high_rail_crown_law: FrictionLaw,
+    /// Law of the high-rail gauge face (default constant: the lubricant's).
+    pub high_rail_gauge_face_law: FrictionLaw,
     /// Contact angle (rad) at the middle of the crown → gauge-face friction blend (± 0.15 rad,
     /// [`GAUGE_FACE_BLEND_RAD`]). Default [`DEFAULT_GAUGE_FACE_BOUNDARY_RAD`] = 0.39 rad: the
     /// crown is dry up to where the rail's R13 gauge-corner arc begins, and the lubricant
@@ -370,6 +514,9 @@ impl Default for FrictionZones {
             low_rail: 0.6,
             high_rail_crown: 0.6,
             high_rail_gauge_face: 0.1,
+            low_rail_law: FrictionLaw::Constant,
+            high_rail_crown_law: FrictionLaw::Constant,
+            high_rail_gauge_face_law: FrictionLaw::Constant,
             gauge_face_min_contact_angle_rad: DEFAULT_GAUGE_FACE_BOUNDARY_RAD,
         }
     }
@@ -507,6 +654,11 @@ impl CurvingCase {
         ] {
             check(v, 0.01, 1.0, name, "0.01..=1.0")?;
         }
+        f.low_rail_law.validate("friction.low_rail_law")?;
+        f.high_rail_crown_law
+            .validate("friction.high_rail_crown_law")?;
+        f.high_rail_gauge_face_law
+            .validate("friction.high_rail_gauge_face_law")?;
         check(
             f.gauge_face_min_contact_angle_rad,
             0.1,
@@ -588,7 +740,16 @@ pub struct ContactResult {
     pub force_longitudinal_n: f64,
     pub force_lateral_n: f64,
     pub spin_moment_nm: f64,
+    /// µ of this contact: its zone law at [`Self::sliding_velocity_m_s`] (on the high rail
+    /// blended between crown and gauge face by [`Self::gauge_face_weight`]); the creep law
+    /// saturated at µN.
     pub friction: f64,
+    /// Rigid sliding velocity V·√(ξ² + η²) (m/s) at which the friction law was evaluated.
+    pub sliding_velocity_m_s: f64,
+    /// Weight w of the gauge-face friction in µ = µ_crown + w (µ_gauge − µ_crown): 0 on the
+    /// crown and the low rail, 1 on the lubricated gauge face, between across the blend band
+    /// ([`GAUGE_FACE_BLEND_RAD`]).
+    pub gauge_face_weight: f64,
     /// F_T / F_N with F_T = √(F_ξ² + F_η²).
     pub traction_ratio: f64,
     /// θ = atan2(F_η, F_ξ) (rad), the direction of the resultant creep force.
@@ -1138,6 +1299,14 @@ pub fn solve_continued(
         c.friction.low_rail = lin(f0.low_rail, f1.low_rail, t);
         c.friction.high_rail_crown = lin(f0.high_rail_crown, f1.high_rail_crown, t);
         c.friction.high_rail_gauge_face = lin(f0.high_rail_gauge_face, f1.high_rail_gauge_face, t);
+        c.friction.low_rail_law = FrictionLaw::blend(&f0.low_rail_law, &f1.low_rail_law, t);
+        c.friction.high_rail_crown_law =
+            FrictionLaw::blend(&f0.high_rail_crown_law, &f1.high_rail_crown_law, t);
+        c.friction.high_rail_gauge_face_law = FrictionLaw::blend(
+            &f0.high_rail_gauge_face_law,
+            &f1.high_rail_gauge_face_law,
+            t,
+        );
         c.gauge_override_m = Some(lin(c0.gauge_m(), case.gauge_m(), t));
         (b, c)
     };
@@ -1483,7 +1652,10 @@ impl<'a> Model<'a> {
                     lateral: (dot(&slip, &e_y) / v).clamp(-1.0, 1.0),
                     spin_per_m: (dot(&omega, &n) / v).clamp(-1e4, 1e4),
                 };
-                let (rail, zone, mu) = self.zone(side, &cpnt);
+                // The zone's law at this contact's own sliding velocity (FrictionLaw).
+                let sliding_velocity_m_s = v * creep.longitudinal.hypot(creep.lateral);
+                let (rail, zone, mu, gauge_face_weight) =
+                    self.zone(side, &cpnt, sliding_velocity_m_s);
                 let fric = Friction::Constant(mu);
                 let (fr, slip_fraction) = match self.case.creep_law {
                     CreepLaw::Fastsim { n } => {
@@ -1539,6 +1711,8 @@ impl<'a> Model<'a> {
                             force_lateral_n: fr.fy_n,
                             spin_moment_nm: fr.mz_nm,
                             friction: mu,
+                            sliding_velocity_m_s,
+                            gauge_face_weight,
                             traction_ratio: ft / n_force,
                             phase_rad: fr.fy_n.atan2(fr.fx_n),
                             sliding: stick == 0.0,
@@ -1558,11 +1732,12 @@ impl<'a> Model<'a> {
         Ok(axle_moment)
     }
 
-    /// Rail, zone and friction of a contact. On the high rail µ goes from the crown value to
-    /// the gauge-face value with the contact angle, smoothly (a cubic smoothstep) over
-    /// ±[`GAUGE_FACE_BLEND_RAD`] around the zone boundary: lubricant spreads gradually over
-    /// the gauge corner, and a jump in µ would make the equilibrium discontinuous.
-    fn zone(&self, side: Side, c: &ContactPoint) -> (RailSide, Zone, f64) {
+    /// Rail, zone, friction and gauge-face weight of a contact sliding at `s_m_s` (m/s):
+    /// each zone's [`FrictionLaw`] at that velocity. On the high rail µ goes from the crown
+    /// value to the gauge-face value with the contact angle, smoothly (a cubic smoothstep)
+    /// over ±[`GAUGE_FACE_BLEND_RAD`] around the zone boundary: lubricant spreads gradually
+    /// over the gauge corner, and a jump in µ would make the equilibrium discontinuous.
+    fn zone(&self, side: Side, c: &ContactPoint, s_m_s: f64) -> (RailSide, Zone, f64, f64) {
         let f = &self.case.friction;
         match side {
             Side::Left => {
@@ -1571,15 +1746,22 @@ impl<'a> Model<'a> {
                     / (2.0 * GAUGE_FACE_BLEND_RAD))
                     .clamp(0.0, 1.0);
                 let w = u * u * (3.0 - 2.0 * u);
-                let mu = f.high_rail_crown + w * (f.high_rail_gauge_face - f.high_rail_crown);
+                let crown = f.high_rail_crown_law.mu(f.high_rail_crown, s_m_s);
+                let gauge = f.high_rail_gauge_face_law.mu(f.high_rail_gauge_face, s_m_s);
+                let mu = crown + w * (gauge - crown);
                 let zone = if c.contact_angle_rad > d {
                     Zone::GaugeFace
                 } else {
                     Zone::Crown
                 };
-                (RailSide::High, zone, mu)
+                (RailSide::High, zone, mu, w)
             }
-            Side::Right => (RailSide::Low, Zone::Crown, f.low_rail),
+            Side::Right => (
+                RailSide::Low,
+                Zone::Crown,
+                f.low_rail_law.mu(f.low_rail, s_m_s),
+                0.0,
+            ),
         }
     }
 }

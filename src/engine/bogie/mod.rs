@@ -9,6 +9,6 @@ pub mod consistency;
 pub mod curving;
 
 pub use curving::{
-    Bogie, CurvingCase, CurvingError, CurvingSolution, FrictionZones, solve, solve_continued,
-    solve_with_fallback, sweep,
+    Bogie, CurvingCase, CurvingError, CurvingSolution, FrictionLaw, FrictionZones, solve,
+    solve_continued, solve_with_fallback, sweep,
 };
