@@ -125,6 +125,78 @@ fn full_sliding_tangent_matches_the_derivation() {
     );
 }
 
+/// Full model (curving solver with the modifier's law per contact, FE wheelset), R 120 m,
+/// 30 km/h, leading and trailing wheelset on the low rail: each steady contact's µ is the
+/// law at its own sliding velocity V√(ξ² + η²) (tolerance 1e-9), so its creep force stays
+/// within its own µN (T/(µN) ≤ 1.01: FASTSIM's 16 × 16 midpoint quadrature of the elliptic
+/// bound overshoots µN by 0.7 % in full sliding; with one µ per zone the trailing contact
+/// carried 1.12 µN of its own µ); the two wheelsets' µ differ (printed); and where a contact is in
+/// full sliding by the linearisation's criterion (FASTSIM within 1 % of µN) its tangents
+/// are the derivation's at that contact's own µ'(s) (tolerance 1e-6 relative, as
+/// [`full_sliding_tangent_matches_the_derivation`]; the leading contact is, the trailing one
+/// at 96 % of µN is not).
+#[test]
+fn full_model_each_wheelset_has_its_own_friction_and_tangent() {
+    let s = full(
+        json!({ "effects": { "friction_modifier": { "enabled": true },
+                                      "trailing_wheelset": { "enabled": true } } }),
+    );
+    let m = FrictionModifier::of(&s).expect("effect on");
+    let v = s.speed_m_s();
+    let p = LinearPassage::new(&s, Rail::Low).expect("passage");
+    let steady = p.steady();
+    assert_eq!(steady.len(), 2, "leading and trailing: {steady:?}");
+    let mut checked_tangent = 0;
+    for (st, lin) in steady.iter().zip(p.linearisations()) {
+        let sv = v * st.creepage_longitudinal.hypot(st.creepage_lateral);
+        println!(
+            "{:?}: µ {:.5} at {:.4} m/s, T/(µN) {:.4}, full sliding {}, dT/deta {:.4e} N",
+            st.wheelset, st.friction, sv, st.traction_ratio, st.full_sliding, lin.t_eta
+        );
+        assert!(st.friction_modified, "{st:?}");
+        assert!(
+            (st.friction - m.mu(sv)).abs() <= 1e-9,
+            "{:?}: µ {} vs µ(V|γ|) {} (tol 1e-9)",
+            st.wheelset,
+            st.friction,
+            m.mu(sv)
+        );
+        assert!(
+            st.traction_ratio <= 1.01,
+            "{:?}: T/(µN) {} above its own µ (tol 1.01, FASTSIM quadrature)",
+            st.wheelset,
+            st.traction_ratio
+        );
+        if st.traction_ratio >= 0.99 {
+            let (t_n, t_eta, cy_eta) = m.full_sliding_tangents(
+                st.normal_force_n,
+                st.creepage_longitudinal,
+                st.creepage_lateral,
+                v,
+            );
+            for (name, fd, an) in [
+                ("dT/dN", lin.t_n, t_n),
+                ("dT/deta", lin.t_eta, t_eta),
+                ("dc_y/deta", lin.cy_eta, cy_eta),
+            ] {
+                assert!(
+                    (fd - an).abs() <= 1e-6 * an.abs(),
+                    "{:?} {name}: passage {fd:.9e} vs derivation {an:.9e} (tol 1e-6 relative)",
+                    st.wheelset
+                );
+            }
+            checked_tangent += 1;
+        }
+    }
+    assert!(checked_tangent >= 1, "no contact in full sliding");
+    assert!(
+        (steady[0].friction - steady[1].friction).abs() > 0.01,
+        "leading / trailing µ {:.4} / {:.4} should differ by > 0.01",
+        steady[0].friction,
+        steady[1].friction
+    );
+}
+
 fn transfer_at(p: &LinearPassage) -> Vec<Complex64> {
     [
         0.2, 0.125, 0.1, 0.08, 0.063, 0.05, 0.045, 0.04, 0.0315, 0.02, 0.01, 0.005,
