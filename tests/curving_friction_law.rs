@@ -58,6 +58,52 @@ fn low_main(sol: &CurvingSolution, i: usize) -> &ContactResult {
         .expect("low-rail contact")
 }
 
+/// The law itself: µ(0) = r µ_z, µ → µ_z for s ≫ s_c, the slope equals a central difference
+/// (step 1e-6 m/s for s ≤ 5 s_c, tolerance 1e-6 relative), the modifier's µ(s) is this law (bit for bit:
+/// passage.rs delegates), and the contact module's Polach form µ0 [(1 − A) e^(−Bw) + A] with
+/// µ0 = r µ_z, A = 1/r, B = 1/s_c is the same function (tolerance 1e-14 relative), for a
+/// rising (r 0.45, the modifier) and a falling (r 2, a dry-rail Polach law) characteristic.
+#[test]
+fn the_law_and_its_forms_agree() {
+    for r in [0.45, 2.0] {
+        let law = FrictionLaw::SlipVelocity {
+            ratio_at_zero_slip: r,
+            slip_velocity_scale_m_s: 0.1,
+        };
+        let mu_z = 0.35;
+        assert!((law.mu(mu_z, 0.0) - r * mu_z).abs() < 1e-15);
+        assert!((law.mu(mu_z, 10.0) - mu_z).abs() < 1e-15);
+        let polach = law.contact_friction(mu_z);
+        for sv in [0.0, 0.03, 0.084, 0.129, 0.5, 2.0] {
+            let (a, b) = (law.mu(mu_z, sv), polach.mu_at(sv));
+            assert!(
+                (a - b).abs() <= 1e-14 * a,
+                "r {r}, s {sv}: law {a} vs Polach form {b} (tol 1e-14 relative)"
+            );
+            // Slope where it is well above round-off (s ≤ 5 s_c).
+            if sv > 0.0 && sv <= 0.5 {
+                let h = 1e-6;
+                let fd = (law.mu(mu_z, sv + h) - law.mu(mu_z, sv - h)) / (2.0 * h);
+                let an = law.slope_s_per_m(mu_z, sv);
+                assert!(
+                    (fd - an).abs() <= 1e-6 * an.abs(),
+                    "r {r}, s {sv}: slope {an} vs central difference {fd} (tol 1e-6 relative)"
+                );
+            }
+        }
+    }
+    let fm = FrictionModifier {
+        design_friction: 0.35,
+        ratio_at_zero_slip: 0.45,
+        slip_velocity_scale_m_s: 0.1,
+    };
+    for sv in [0.0, 0.084, 0.129] {
+        assert_eq!(fm.mu(sv), fm.curving_law().mu(0.35, sv));
+    }
+    assert_eq!(FrictionLaw::Constant.mu(0.6, 0.3), 0.6);
+    assert_eq!(FrictionLaw::Constant.slope_s_per_m(0.6, 0.3), 0.0);
+}
+
 /// At the solved stockholm-r120 equilibrium (30 km/h) with the modifier, every treated
 /// contact's µ equals the law at its own sliding velocity, µ(V√(ξ² + η²)) (tolerance 1e-9;
 /// the velocity itself to 1e-12 m/s), and every gauge-face contact's µ the blend
