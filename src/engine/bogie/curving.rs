@@ -372,9 +372,12 @@ pub enum FrictionLaw {
     /// `friction_modifier`); r > 1 a falling one (Polach 2005, Wear 258, eq. 19, with
     /// A = 1/r, B = 1/s_c, µ0 = r µ∞); r = 1 is [`FrictionLaw::Constant`].
     SlipVelocity {
-        /// r = µ(0)/µ∞, 0.05..=20.
+        /// r = µ(0)/µ∞, 0.05..=20: the modifier's range 0.05–1 (effects.rs) and falling laws
+        /// down to the `slip_velocity_friction` effect's smallest A = 1/r = 0.05 (its default
+        /// A = 0.4 is Polach 2005, Table 1: r = 2.5).
         ratio_at_zero_slip: f64,
-        /// s_c (m/s), 1e-3..=10: the sliding velocity over which µ passes from µ(0) to µ∞.
+        /// s_c (m/s), 1e-3..=10: the sliding velocity over which µ passes from µ(0) to µ∞
+        /// (the modifier's 0.01–2 m/s; Polach's B = 1/s_c up to the contact module's 1e3 s/m).
         slip_velocity_scale_m_s: f64,
     },
 }
