@@ -464,7 +464,21 @@ paths:
       summary: Calibrate the model against a measured campaign (a job of kind `calibration`)
       description: |
         The campaign (DESIGN.md §6) is validated at submission; invalid fields are named as
-        `campaign.<field>`. Progress is in percent (`planned_iterations` = 100).
+        `campaign.<field>`, invalid options as `options.<field>`. Progress is in percent
+        (`planned_iterations` = 100).
+
+        Engine refits (`options.engine`, default off; the CLI's `--engine SCOPE:EVALS`): after
+        the surrogate verdict the wear coefficient is recalibrated on the real growth engine
+        (`engine::growth::run`, report field `engine_base`) and each effect of the scope is
+        refitted jointly with it in `evals` engine histories (`engine_refits`), gated into
+        `engine_verdict`; the audit names the engine and its run count. Scope `shortlist`:
+        the effects the surrogate names, else its top `shortlist` screening scores; `library`:
+        every library effect the engine registry has. Minutes of engine runs at full size
+        (the Stockholm case: 86 runs). The surrogate phase reports below 5 %, the engine phase
+        from 5 % on (runs done / planned plus the fraction of the run in progress; `stage`
+        says which); a cancel stops the engine run in progress at its next progress point. A
+        campaign without a scenario (data-only), or whose scenario the engine cannot run, is
+        422 naming `options.engine`.
       parameters:
         - $ref: '#/components/parameters/IdempotencyKey'
       requestBody:
@@ -509,6 +523,36 @@ paths:
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/calibrations/{id}/cancel:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    post:
+      tags: [calibration]
+      operationId: cancelCalibration
+      summary: Cancel a calibration
+      description: |
+        A queued calibration is cancelled at once (200). A running one stops at its next
+        progress point — in the engine phase the next progress point of the engine run in
+        progress — and ends `cancelled` without a report (202, `cancel_requested: true`).
+        Cancelling a cancelled calibration is a no-op (200); a succeeded or failed one is 409
+        `run_finished`. A worker shutdown is not a cancel: the calibration is re-queued and
+        runs again from its stored input (same input and seed, the same report).
+      responses:
+        '200':
+          description: Cancelled (or already cancelled).
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Calibration' }
+        '202':
+          description: Cancellation requested; the worker stops at its next progress point.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Calibration' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
         '500': { $ref: '#/components/responses/Internal' }
   /v1/calibrations/{id}/report:
     parameters:
@@ -1111,13 +1155,23 @@ components:
             bootstrap_replicates: { type: integer, minimum: 99, maximum: 20000, description: 'Default 499.' }
             stability_resamples: { type: integer, minimum: 20, maximum: 2000, description: 'Default 100.' }
             max_effects: { type: integer, minimum: 0, maximum: 3, description: 'Default 3.' }
+            shortlist: { type: integer, minimum: 1, maximum: 10, description: 'Short-list size K (default 4): the surrogate joint refits, and the effects refitted on the engine with scope `shortlist` when the surrogate names none.' }
+            engine:
+              type: [object, 'null']
+              additionalProperties: false
+              description: 'Real-engine refits after the surrogate verdict (default off, also when null).'
+              properties:
+                scope: { type: string, enum: [shortlist, library, 'off'], description: 'Required. `shortlist`: the named effects, else the top `shortlist` screening scores; `library`: every library effect the engine registry has.' }
+                evals: { type: integer, minimum: 6, maximum: 60, description: 'Engine histories per refitted effect (default 12).' }
     Calibration:
       type: object
       additionalProperties: false
-      required: [id, status, progress, timings, attempt, error, idempotency_key, campaign_name, options, verdict, summary, report, links]
+      required: [id, status, stage, cancel_requested, progress, timings, attempt, error, idempotency_key, campaign_name, options, verdict, summary, report, links]
       properties:
         id: { type: string, format: uuid }
         status: { $ref: '#/components/schemas/RunStatus' }
+        stage: { type: [string, 'null'], enum: [surrogate, engine, null], description: 'While running: `engine` once the engine phase of an engine-refit calibration began (progress ≥ 5 %), else `surrogate`; null otherwise.' }
+        cancel_requested: { type: boolean }
         progress: { $ref: '#/components/schemas/Progress' }
         timings: { $ref: '#/components/schemas/Timings' }
         attempt: { type: integer, minimum: 0 }
@@ -1134,9 +1188,10 @@ components:
         report: { type: [object, 'null'], description: 'The full report (as GET .../report?format=json).' }
         links:
           type: object
-          required: [self, report_json, report_md, figures]
+          required: [self, report_json, report_md, cancel, figures]
           properties:
             self: { type: string }
             report_json: { type: string }
             report_md: { type: string }
+            cancel: { type: string }
             figures: { type: object, additionalProperties: { type: string }, description: 'Figure name -> URL.' }

@@ -1,9 +1,12 @@
 //! `/v1/calibrations` handlers (issue 7): submit a measured campaign as a job of kind
-//! `calibration`, read its status and report (JSON or Markdown) and its SVG figures.
+//! `calibration`, read its status, stage and report (JSON or Markdown) and its SVG figures,
+//! cancel it.
 //!
 //! The campaign is validated here (`Campaign::from_json_str`, every field named) and stored
-//! in its wire form; the options a client may set are [`CalibrationSettings`]. Must not:
-//! calibrate (workers do).
+//! in its wire form; the options a client may set are [`CalibrationSettings`], engine refits
+//! (`options.engine`) included, refused with a 422 naming `options.engine` when the engine
+//! cannot run the campaign (`calibration::check_engine_campaign`: no scenario, or one the
+//! engine rejects). Must not: calibrate (workers do).
 
 use axum::Json;
 use axum::body::Bytes;
@@ -20,12 +23,15 @@ use super::params::{RawQuery, query_params};
 use super::runs::{
     accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
 };
-use crate::calibration::{CalibrationError, Campaign, CampaignError};
+use crate::calibration::{
+    CalibrationError, Campaign, CampaignError, ENGINE_PHASE_START, EngineCheck,
+    check_engine_campaign,
+};
 use crate::engine::scenario::FieldError;
 use crate::jobs::{
     CALIBRATION_STEPS, CalibrationJob, CalibrationSettings, REPORT_JSON, REPORT_MD, now_ms,
 };
-use crate::store::{JobKind, JobRow, JobStatus, NewJob};
+use crate::store::{CancelOutcome, JobKind, JobRow, JobStatus, NewJob};
 
 /// Body of `POST /v1/calibrations`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -95,6 +101,7 @@ fn links(id: &str, figures: &[String]) -> Value {
         "self": format!("/v1/calibrations/{id}"),
         "report_json": format!("/v1/calibrations/{id}/report?format=json"),
         "report_md": format!("/v1/calibrations/{id}/report?format=md"),
+        "cancel": format!("/v1/calibrations/{id}/cancel"),
         "figures": figs,
     })
 }
@@ -128,6 +135,24 @@ pub(crate) async fn report_value(
         .map_err(|_| ApiError::new(Code::Internal, "stored report is unreadable"))
 }
 
+/// The phase a running calibration is in, from its percent: `engine` from
+/// [`ENGINE_PHASE_START`] on when engine refits were requested, else `surrogate`; null unless
+/// running.
+fn stage(job: &JobRow, input: Option<&CalibrationJob>) -> Option<&'static str> {
+    if job.status != JobStatus::Running {
+        return None;
+    }
+    let engine = input
+        .and_then(|c| c.options.options().ok())
+        .is_some_and(|o| o.engine != EngineCheck::Off);
+    let start = (ENGINE_PHASE_START * f64::from(CALIBRATION_STEPS)).round() as u32;
+    Some(if engine && job.iterations_done >= start {
+        "engine"
+    } else {
+        "surrogate"
+    })
+}
+
 async fn calibration_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value, ApiError> {
     let (progress, timings) = progress_and_timings(job, now);
     let report = report_value(state, job).await?;
@@ -136,6 +161,8 @@ async fn calibration_json(state: &AppState, job: &JobRow, now: i64) -> Result<Va
     Ok(json!({
         "id": job.id,
         "status": job.status.as_str(),
+        "stage": stage(job, input.as_ref()),
+        "cancel_requested": job.cancel_requested,
         "progress": progress,
         "timings": timings,
         "attempt": job.attempt,
@@ -170,7 +197,7 @@ pub(super) async fn submit(
                 message,
                 allowed: Some(
                     "fields: campaign, options {seed, bootstrap_replicates, \
-                     stability_resamples, max_effects}"
+                     stability_resamples, max_effects, shortlist, engine {scope, evals}}"
                         .into(),
                 ),
             }],
@@ -178,11 +205,10 @@ pub(super) async fn submit(
     })?;
     let campaign =
         Campaign::from_json_str(&request.campaign.to_string()).map_err(campaign_error)?;
-    request
-        .options
-        .options()
-        .validate()
-        .map_err(options_error)?;
+    let options = request.options.options().map_err(options_error)?;
+    if options.engine != EngineCheck::Off {
+        check_engine_campaign(&campaign).map_err(options_error)?;
+    }
     let job = CalibrationJob {
         campaign: serde_json::to_value(campaign.to_wire())
             .map_err(|e| ApiError::new(Code::Internal, e.to_string()))?,
@@ -226,6 +252,47 @@ pub(super) async fn get_one(
 ) -> Result<Response, ApiError> {
     let job = load_kind(&state, &id, JobKind::Calibration).await?;
     Ok(Json(calibration_json(&state, &job, now_ms()).await?).into_response())
+}
+
+/// `POST /v1/calibrations/{id}/cancel`: a queued calibration is cancelled at once (200), a
+/// running one stops at its next progress point — in the engine phase the next progress point
+/// of the engine run in progress — and ends `cancelled` (202, `cancel_requested`); cancelling
+/// a cancelled one is a no-op (200), a finished one is 409 `run_finished`.
+pub(super) async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    load_kind(&state, &id, JobKind::Calibration).await?;
+    let outcome = state
+        .jobs
+        .store
+        .cancel(&id, now_ms())
+        .await?
+        .ok_or_else(|| ApiError::not_found(&format!("calibration {id}")))?;
+    let (status, job) = match outcome {
+        CancelOutcome::Cancelled(job) => {
+            tracing::info!(job_id = %job.id, "queued calibration cancelled");
+            state.jobs.cancel_requested(&job);
+            (StatusCode::OK, job)
+        }
+        CancelOutcome::Requested(job) => {
+            tracing::info!(job_id = %job.id, "cancellation of running calibration requested");
+            state.jobs.cancel_requested(&job);
+            (StatusCode::ACCEPTED, job)
+        }
+        CancelOutcome::AlreadyCancelled(job) => (StatusCode::OK, job),
+        CancelOutcome::Finished(job) => {
+            return Err(ApiError::new(
+                Code::RunFinished,
+                format!("calibration {} already {}", job.id, job.status.as_str()),
+            ));
+        }
+    };
+    Ok((
+        status,
+        Json(calibration_json(&state, &job, now_ms()).await?),
+    )
+        .into_response())
 }
 
 async fn require_succeeded(state: &AppState, id: &str) -> Result<JobRow, ApiError> {

@@ -63,6 +63,7 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/guidance/{id}/plot.svg", get(guidance::plot))
         .route("/v1/calibrations", post(calibrations::submit))
         .route("/v1/calibrations/{id}", get(calibrations::get_one))
+        .route("/v1/calibrations/{id}/cancel", post(calibrations::cancel))
         .route("/v1/calibrations/{id}/report", get(calibrations::report))
         .route(
             "/v1/calibrations/{id}/figures/{name}",

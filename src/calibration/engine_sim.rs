@@ -6,12 +6,18 @@
 //!
 //! Owns: [`EngineSimulator`] (with its run cache and the k·N remapping of histories that
 //! makes the wear coefficient cheap to recalibrate; [`campaign_simulator`] builds one per
-//! campaign, shared by an engine screening), [`engine_campaign`] /
+//! campaign, shared by an engine screening; [`EngineSimulator::observe`] installs the progress
+//! and cancellation hook every engine run reports to, [`planned_engine_runs`] the plan it
+//! counts against), [`engine_campaign`] /
 //! [`engine_campaign_with_truth`] (with the measurement floor [`MEASUREMENT_FLOOR_DB`] and
 //! the [`scale_free_step_plan`]), the issue-7 end-to-end campaign
 //! [`stockholm_saturation_campaign`] (truth k from the field facts, [`STOCKHOLM_TRUTH_LN_WEAR`]),
 //! the base recalibration [`engine_base_fit`], [`refit_on_engine`] / [`refit_on_engine_with`]
-//! (effect and k jointly), [`engine_screen`], [`engine_verdict`].
+//! (effect and k jointly), [`engine_screen`] / [`engine_screen_observed`], [`engine_verdict`].
+//! Cancellation: a hook that says stop ends the engine run in progress at its next progress
+//! point (`engine::observer::Control::Stop`) and every later call with
+//! [`CalibrationError::Cancelled`] (sticky: no cached result can complete a cancelled
+//! screening); the searches never swallow it.
 //! Must not: do IO, read clocks or the environment, or use a global RNG (noise comes from a
 //! ChaCha8 stream seeded by the caller). The surrogate keeps doing screening and statistics;
 //! this module only produces numbers that the report labels "engine".
@@ -26,8 +32,8 @@ use super::fit::Normals;
 use super::pipeline::CalibrationError;
 use super::surrogate::BASE_PRIORS;
 use crate::engine::effects;
-use crate::engine::growth::{self, IterationRecord, Rail};
-use crate::engine::observer::{Control, Observer};
+use crate::engine::growth::{self, IterationRecord, Rail, TerminationReason};
+use crate::engine::observer::{Control, Observer, Progress};
 use crate::engine::scenario::{self, ScenarioRequest, merge_patch};
 use crate::engine::spectrum::{self, SpectrumPlan};
 
@@ -66,17 +72,69 @@ fn eng_err(field: &str, message: String) -> CalibrationError {
     }
 }
 
-struct LowRailLevels {
-    days_levels: Vec<(f64, Vec<f64>)>,
+/// The progress hook of an engine phase ([`EngineSimulator::observe`]): receives the
+/// fraction of the phase done in [0, 1) and returns false to stop.
+struct Monitor<'h> {
+    hook: &'h mut dyn FnMut(f64) -> bool,
+    /// Runs the phase plans ([`planned_engine_runs`]) and `engine_runs` when installed.
+    runs_planned: usize,
+    runs_at_start: usize,
+    /// Largest fraction reported so far (the reported fraction never goes back).
+    last: f64,
 }
 
-impl Observer for LowRailLevels {
+impl Monitor<'_> {
+    /// Report (runs done + `run_fraction`) / runs planned; a plan that was too small grows to
+    /// one run beyond the runs done and a run counts at most 0.999 done while it runs, so the
+    /// fraction stays below 1 until the phase ends.
+    fn report(&mut self, runs_done: usize, run_fraction: f64) -> bool {
+        let done = runs_done.saturating_sub(self.runs_at_start);
+        let planned = self.runs_planned.max(done + 1);
+        let f = (done as f64 + run_fraction.clamp(0.0, 0.999)) / planned as f64;
+        self.last = self.last.max(f.min(1.0));
+        (self.hook)(self.last)
+    }
+}
+
+/// The observer of one engine run: keeps the low-rail band levels per iteration and forwards
+/// every progress point to the phase's [`Monitor`] (in-run fraction = days reached / days the
+/// run covers), stopping the run when it says so.
+struct LowRailLevels<'m, 'h> {
+    days_levels: Vec<(f64, Vec<f64>)>,
+    run_days: f64,
+    runs_done: usize,
+    monitor: Option<&'m mut Monitor<'h>>,
+    stopped: bool,
+}
+
+impl LowRailLevels<'_, '_> {
+    fn forward(&mut self) -> Control {
+        let reached = self.days_levels.last().map(|s| s.0).unwrap_or(0.0);
+        let fraction = reached / self.run_days.max(1e-12);
+        let go_on = match self.monitor.as_mut() {
+            Some(m) => m.report(self.runs_done, fraction),
+            None => true,
+        };
+        if go_on {
+            Control::Continue
+        } else {
+            self.stopped = true;
+            Control::Stop
+        }
+    }
+}
+
+impl Observer for LowRailLevels<'_, '_> {
+    fn on_progress(&mut self, _progress: &Progress) -> Control {
+        self.forward()
+    }
+
     fn on_iteration(&mut self, it: &IterationRecord) -> Control {
         if let Some(r) = it.rails.iter().find(|r| r.rail == Rail::Low) {
             self.days_levels
                 .push((it.days, r.roughness_level_db.clone()));
         }
-        Control::Continue
+        self.forward()
     }
 }
 
@@ -129,8 +187,10 @@ fn fx_key(fx: &[EngineEffect]) -> FxKey {
 /// the scenario's k0 over N·e^u passages therefore gives the levels at k0·e^u after N; this
 /// module checks the property (tests/calibration_engine.rs) and confirms every reported
 /// fit with a direct run at the fitted k ([`EngineSimulator::levels_direct`]).
-#[derive(Debug, Clone)]
-pub struct EngineSimulator {
+///
+/// `'h` is the lifetime of the progress hook ([`EngineSimulator::observe`]); a simulator
+/// without one takes any.
+pub struct EngineSimulator<'h> {
     request: Value,
     days: Vec<f64>,
     /// Engine band index of each campaign band.
@@ -148,6 +208,29 @@ pub struct EngineSimulator {
     pub engine_steps: usize,
     /// Runs that had to be repeated with a coarser change bound to cover the campaign.
     pub coarsened_runs: usize,
+    /// Progress and cancellation hook of the engine phase (None: never stops).
+    monitor: Option<Monitor<'h>>,
+    /// Set once the hook said stop: every later run is refused with `Cancelled`.
+    cancelled: bool,
+}
+
+impl std::fmt::Debug for EngineSimulator<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EngineSimulator")
+            .field("request", &self.request)
+            .field("days", &self.days)
+            .field("band_map", &self.band_map)
+            .field("archard_k", &self.archard_k)
+            .field("passages_per_day", &self.passages_per_day)
+            .field("cached_histories", &self.cache.len())
+            .field("direct_runs", &self.direct.len())
+            .field("engine_runs", &self.engine_runs)
+            .field("engine_steps", &self.engine_steps)
+            .field("coarsened_runs", &self.coarsened_runs)
+            .field("observed", &self.monitor.is_some())
+            .field("cancelled", &self.cancelled)
+            .finish()
+    }
 }
 
 /// Every history runs 25 % beyond the k·N it must cover, and is read by interpolation
@@ -163,7 +246,7 @@ pub const RUN_MARGIN: f64 = 1.25;
 /// e⁴ ≈ 55 campaigns): beyond it one run would take thousands of wear steps.
 pub const MAX_LN_WEAR_COVERAGE: f64 = 4.0;
 
-impl EngineSimulator {
+impl<'h> EngineSimulator<'h> {
     /// `scenario` is a campaign's scenario object in `ScenarioRequest` form (`preset`,
     /// `overrides`, `outputs`); `days` ascending ≥ 0; bands must be 1/3-octave centres the
     /// engine reports (250 mm … 3.15 mm).
@@ -171,7 +254,7 @@ impl EngineSimulator {
         scenario: &Value,
         days: &[f64],
         band_centres_m: &[f64],
-    ) -> Result<EngineSimulator, CalibrationError> {
+    ) -> Result<EngineSimulator<'h>, CalibrationError> {
         let engine_bands = spectrum::third_octave_centres_m();
         let mut band_map = Vec::with_capacity(band_centres_m.len());
         for (i, &c) in band_centres_m.iter().enumerate() {
@@ -203,6 +286,8 @@ impl EngineSimulator {
             engine_runs: 0,
             engine_steps: 0,
             coarsened_runs: 0,
+            monitor: None,
+            cancelled: false,
         };
         // Validate the scenario once up front (fails early with the engine's field errors).
         let sc = sim.resolve(&[], sim.last_day(), None, false)?;
@@ -214,6 +299,42 @@ impl EngineSimulator {
     /// The scenario's Archard wear coefficient k0 (ln_wear = ln(k/k0) is relative to it).
     pub fn archard_k(&self) -> f64 {
         self.archard_k
+    }
+
+    /// Report the progress of an engine phase to `hook` from here on: at every progress point
+    /// of every engine run (`engine::observer::Observer::on_progress` and after each
+    /// iteration) it receives (runs executed since this call + the fraction of the run in
+    /// progress, days reached / days it covers) / `runs_planned` ([`planned_engine_runs`]),
+    /// never decreasing, below 1; returning false stops the run at that point, and this and
+    /// every later engine call returns [`CalibrationError::Cancelled`]. Results are the same
+    /// with and without a hook (it only observes).
+    pub fn observe(&mut self, runs_planned: usize, hook: &'h mut dyn FnMut(f64) -> bool) {
+        self.monitor = Some(Monitor {
+            hook,
+            runs_planned,
+            runs_at_start: self.engine_runs,
+            last: 0.0,
+        });
+    }
+
+    /// Whether the hook has stopped this simulator.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancelled
+    }
+
+    /// Ask the hook at a point between runs (cancellation without a run in progress).
+    fn checkpoint(&mut self) -> Result<(), CalibrationError> {
+        if self.cancelled {
+            return Err(CalibrationError::Cancelled);
+        }
+        let runs = self.engine_runs;
+        if let Some(m) = self.monitor.as_mut()
+            && !m.report(runs, 0.0)
+        {
+            self.cancelled = true;
+            return Err(CalibrationError::Cancelled);
+        }
+        Ok(())
     }
 
     fn last_day(&self) -> f64 {
@@ -403,6 +524,9 @@ impl EngineSimulator {
         archard_k: Option<f64>,
         coarsen: bool,
     ) -> Result<Option<Series>, CalibrationError> {
+        if self.cancelled {
+            return Err(CalibrationError::Cancelled);
+        }
         let sc = self.resolve(fx, run_days, archard_k, coarsen)?;
         if !sc.rails().contains(&Rail::Low) {
             return Err(eng_err(
@@ -419,9 +543,17 @@ impl EngineSimulator {
         let plan = SpectrumPlan::new(z0.len(), init.dx_m);
         let mut obs = LowRailLevels {
             days_levels: vec![(0.0, plan.band_levels_db(z0))],
+            run_days,
+            runs_done: self.engine_runs,
+            monitor: self.monitor.as_mut(),
+            stopped: false,
         };
         let outcome = growth::run(&sc, None, &mut obs)
             .map_err(|e| eng_err("scenario", format!("engine run failed: {e}")))?;
+        if obs.stopped || outcome.termination == TerminationReason::Cancelled {
+            self.cancelled = true;
+            return Err(CalibrationError::Cancelled);
+        }
         self.engine_runs += 1;
         self.engine_steps += outcome.iterations as usize;
         let ppd = sc.spec().passages_per_day;
@@ -811,7 +943,7 @@ fn grid_golden(
 /// [lo, hi] — by remapping one history ([`EngineSimulator::levels_at`]), so at most one
 /// engine run. Returns (ln_wear, objective, pinned).
 fn profile_ln_wear(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     fx: &[EngineEffect],
     days: std::ops::Range<usize>,
@@ -825,7 +957,7 @@ fn profile_ln_wear(
 }
 
 /// The lower search bound of ln(k/k0): [`LN_WEAR_MIN`], and never below the scenario range.
-fn ln_wear_floor(sim: &EngineSimulator) -> f64 {
+fn ln_wear_floor(sim: &EngineSimulator<'_>) -> f64 {
     LN_WEAR_MIN.max((1e-7 / sim.archard_k()).ln())
 }
 
@@ -837,7 +969,7 @@ fn ln_wear_floor(sim: &EngineSimulator) -> f64 {
 /// a failing raised top ends the raising with the last result. Returns (ln_wear,
 /// objective, pinned).
 fn profile_ln_wear_raising(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     fx: &[EngineEffect],
     days: std::ops::Range<usize>,
@@ -846,7 +978,7 @@ fn profile_ln_wear_raising(
     let mut hi = top.clamp(lo + 0.5, LN_WEAR_MAX);
     let mut first = profile_ln_wear(sim, c, fx, days.clone(), (lo, hi));
     for _ in 0..8 {
-        if first.is_ok() || hi <= lo + 0.5 {
+        if first.is_ok() || hi <= lo + 0.5 || sim.is_cancelled() {
             break;
         }
         hi = (hi - 1.0).max(lo + 0.5);
@@ -857,6 +989,7 @@ fn profile_ln_wear_raising(
         hi = (hi + 1.0).min(LN_WEAR_MAX);
         match profile_ln_wear(sim, c, fx, days.clone(), (lo, hi)) {
             Ok(r) => best = r,
+            Err(CalibrationError::Cancelled) => return Err(CalibrationError::Cancelled),
             Err(_) => break,
         }
     }
@@ -867,7 +1000,7 @@ fn profile_ln_wear_raising(
 /// the top raised from 0 ([`profile_ln_wear_raising`]). Returns (ln_wear, pinned at a bound
 /// of the final range).
 fn base_ln_wear(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     days: std::ops::Range<usize>,
 ) -> Result<(f64, bool), CalibrationError> {
@@ -935,7 +1068,7 @@ fn max_abs_diff_observed(c: &Campaign, a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 /// [`EngineBaseFit`] of a campaign on its simulator (one history at k0 and one direct run at
 /// the fitted k; more only if the optimum lies above k0).
 pub fn engine_base_fit(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
 ) -> Result<EngineBaseFit, CalibrationError> {
     let nd = c.days.len();
@@ -965,7 +1098,7 @@ pub fn engine_base_fit(
 /// while the optimum sits at it ([`profile_ln_wear_raising`]; see [`refit_on_engine`]); returns
 /// (value, ln_wear, pinned at a bound of the parameter's range).
 fn golden_refit(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     effect: &str,
     p: &effects::EffectParam,
@@ -1016,7 +1149,7 @@ pub fn refit_on_engine(
 /// base fit, whose run cache is reused: an engine screening runs the baseline once for all
 /// candidates. The run counts in the result are the runs this refit executed.
 pub fn refit_on_engine_with(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     base: &EngineBaseFit,
     effect: &str,
@@ -1051,7 +1184,7 @@ pub fn refit_on_engine_with(
 
 /// The engine simulator of a campaign (its scenario at its traffic), shared by the refits of
 /// an engine screening so that the baseline run and any repeated setting run once.
-pub fn campaign_simulator(c: &Campaign) -> Result<EngineSimulator, CalibrationError> {
+pub fn campaign_simulator<'h>(c: &Campaign) -> Result<EngineSimulator<'h>, CalibrationError> {
     let scen = c
         .scenario
         .as_ref()
@@ -1068,7 +1201,7 @@ pub fn campaign_simulator(c: &Campaign) -> Result<EngineSimulator, CalibrationEr
 
 /// The refit itself (parameter and `evals` validated by the caller).
 fn refit_with(
-    sim: &mut EngineSimulator,
+    sim: &mut EngineSimulator<'_>,
     c: &Campaign,
     base: &EngineBaseFit,
     effect: &str,
@@ -1318,21 +1451,62 @@ pub fn engine_screen(
     candidates: &[&str],
     evals: usize,
 ) -> Result<EngineScreen, CalibrationError> {
+    engine_screen_observed(c, candidates, evals, &mut |_| true)
+}
+
+/// Engine runs an engine screening of `refittable` candidates with `evals` histories each is
+/// expected to execute (the plan [`engine_screen_observed`] reports progress against): the
+/// base fit 2 (the history at k0 and the direct run at the fitted k); per candidate `evals`
+/// histories of the refit on all days ([`refit_on_engine`]: 5 grid values, then golden
+/// section) and about as many of the forward-validation refit on the training days (its
+/// grid histories are reused only when they already cover its k range), the direct run at
+/// the refitted point in place of one of them: 2·evals. An estimate: raising the k range
+/// repeats a history over a longer k·N, a retry with a coarser change bound repeats a run,
+/// and a cached setting costs none. Measured on the ci-small campaign of
+/// tests/calibration_progress.rs (1 refit, evals 6): 14 runs executed, 14 planned; on a
+/// ci-small campaign with plastic flow hidden (3 refits, evals 6): 46 + the base fit, 38
+/// planned (the wear-regime refit raised its k range: 30 runs).
+pub fn planned_engine_runs(refittable: usize, evals: usize) -> usize {
+    2 + refittable * 2 * evals
+}
+
+/// [`engine_screen`] reporting its progress to `progress` (the fraction of the whole screening
+/// in [0, 1]: engine runs done / [`planned_engine_runs`] plus the fraction of the run in
+/// progress, see [`EngineSimulator::observe`]); `progress` returning false stops the engine at
+/// its next progress point and the screening with [`CalibrationError::Cancelled`] (never a
+/// partial screening). Same result as [`engine_screen`] otherwise.
+pub fn engine_screen_observed(
+    c: &Campaign,
+    candidates: &[&str],
+    evals: usize,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<EngineScreen, CalibrationError> {
     let mut refits = Vec::new();
     let mut skipped = Vec::new();
+    let refittable = candidates
+        .iter()
+        .filter(|e| effects::info(e).is_some_and(|i| !i.params.is_empty()))
+        .count();
     let mut sim = campaign_simulator(c)?;
+    sim.observe(planned_engine_runs(refittable, evals), progress);
+    sim.checkpoint()?;
     let base = engine_base_fit(&mut sim, c)?;
     for &e in candidates {
         match effects::info(e) {
             Some(i) if !i.params.is_empty() => {
                 match refit_on_engine_with(&mut sim, c, &base, e, evals) {
                     Ok(r) => refits.push(r),
+                    Err(CalibrationError::Cancelled) => return Err(CalibrationError::Cancelled),
                     Err(err) => skipped.push(format!("{e}: {err}")),
                 }
+                sim.checkpoint()?;
             }
             Some(_) => skipped.push(format!("{e}: no parameter in the engine registry")),
             None => skipped.push(format!("{e}: not in the engine registry")),
         }
+    }
+    if sim.is_cancelled() {
+        return Err(CalibrationError::Cancelled);
     }
     refits.sort_by(|a, b| a.chi2_red_after.total_cmp(&b.chi2_red_after));
     Ok(EngineScreen {

@@ -35,6 +35,9 @@ pub mod selftest;
 pub mod surrogate;
 
 pub use campaign::{Campaign, CampaignError, MeasuredSeriesSet};
-pub use pipeline::{CalibrationError, CalibrationOptions, EngineCheck, calibrate};
+pub use pipeline::{
+    CalibrationError, CalibrationOptions, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EngineCheck,
+    calibrate, check_engine_campaign,
+};
 pub use report::{CalibrationReport, Verdict};
 pub use surrogate::EffectId;

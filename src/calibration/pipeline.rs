@@ -24,7 +24,11 @@
 //! (`tests/calibration_t1.rs`, `corrugation calibrate --selftest`).
 //!
 //! With engine refits requested, [`super::engine_sim::engine_verdict`] gates them like the
-//! surrogate candidates (report field `engine_verdict`).
+//! surrogate candidates (report field `engine_verdict`). Progress then spans both phases: the
+//! surrogate pipeline reports [0, [`ENGINE_PHASE_START`]), the engine phase the rest (engine
+//! runs done / planned plus the fraction of the run in progress,
+//! [`super::engine_sim::engine_screen_observed`]), and a stop from the progress callback ends
+//! the engine run in progress at its next progress point with [`CalibrationError::Cancelled`].
 
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -129,6 +133,44 @@ pub struct CalibrationOptions {
     /// noise-free truths the rival's LRT falls short of the truth's by only g = 5–21, which
     /// caps top-1 at ≈ 90 % under the Δ(2 logL) ≥ 2 rule of §5.6 item 9.
     pub collinear_rival_test: bool,
+}
+
+/// Fraction of a calibration's progress at which the engine phase begins when engine refits
+/// are requested (the surrogate pipeline reports below it, the engine phase from it to 1).
+/// 0.05: the engine phase is nearly all of the time — on a ci-small engine campaign with
+/// plastic flow hidden (short list of 3, 6 evaluations, B = 99; dev profile) the surrogate
+/// pipeline takes 0.3 s of 20 s, on the full-size Stockholm case (library, 8 evaluations) the
+/// engine phase ≈ 10 min in release — so the percent moves through the long part.
+pub const ENGINE_PHASE_START: f64 = 0.05;
+
+/// Engine histories per refitted effect when a request names none (the CLI's
+/// `--engine shortlist` without `:EVALS`, and the API's `engine.evals` default): 12, within
+/// 6..=60 — 5 grid values and 7 golden-section steps, about 0.3 % of the log range.
+pub const DEFAULT_ENGINE_EVALS: usize = 12;
+
+/// Whether the engine can run a campaign, checked before any work when engine refits are
+/// requested: the campaign needs a scenario (a data-only campaign has none) that the growth
+/// engine resolves (its preset, overrides, bands and days). The error names `engine`.
+pub fn check_engine_campaign(campaign: &Campaign) -> Result<(), CalibrationError> {
+    let fail = |message: String| CalibrationError::InvalidOption {
+        field: "engine".into(),
+        message,
+        allowed: "off, or a campaign whose scenario the growth engine runs (preset, overrides)"
+            .into(),
+    };
+    if campaign.scenario.is_none() {
+        return Err(fail(
+            "the campaign has no scenario (data-only): engine refits need one the engine can run"
+                .into(),
+        ));
+    }
+    super::engine_sim::campaign_simulator(campaign)
+        .map(|_| ())
+        .map_err(|e| {
+            fail(format!(
+                "the engine cannot run the campaign's scenario: {e}"
+            ))
+        })
 }
 
 /// Which effects are refitted on the real engine (`engine::growth::run`) after the surrogate
@@ -1132,13 +1174,24 @@ fn check(progress: &mut dyn FnMut(f64) -> bool, f: f64) -> Result<(), Calibratio
 
 /// Calibrate the model against a measured campaign (the entry point; issue 7).
 ///
-/// `progress` receives the completed fraction in [0, 1] and returns false to cancel.
+/// `progress` receives the completed fraction in [0, 1] (never decreasing) and returns false
+/// to cancel; with engine refits the engine phase reports from [`ENGINE_PHASE_START`] on, at
+/// every progress point of every engine run. A cancelled calibration returns
+/// [`CalibrationError::Cancelled`], never a partial report.
 pub fn calibrate(
     campaign: &Campaign,
     opts: &CalibrationOptions,
-    progress: &mut dyn FnMut(f64) -> bool,
+    progress_all: &mut dyn FnMut(f64) -> bool,
 ) -> Result<CalibrationReport, CalibrationError> {
     opts.validate()?;
+    let share = if opts.engine == EngineCheck::Off {
+        1.0
+    } else {
+        check_engine_campaign(campaign)?;
+        ENGINE_PHASE_START
+    };
+    let mut surrogate_progress = |f: f64| progress_all(f * share);
+    let progress: &mut dyn FnMut(f64) -> bool = &mut surrogate_progress;
     check(progress, 0.0)?;
     let Some(scenario) = campaign.scenario.as_ref() else {
         let d = data_only::analyse(
@@ -1982,7 +2035,9 @@ pub fn calibrate(
         holdout_final_db: current_hold.as_ref().map(|h| h.pred_last.clone()),
     };
     let mut aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, spot);
-    let screen = engine_check(campaign, opts, &verdict, &screening)?;
+    let screen = engine_check(campaign, opts, &verdict, &screening, &mut |f| {
+        progress_all(share + (1.0 - share) * f)
+    })?;
     let (engine_base, engine_refits, engine_skipped) = match screen {
         Some(s) => {
             aud.simulator = format!(
@@ -2000,7 +2055,7 @@ pub fn calibrate(
         opts.max_delta_bic,
         opts.min_holdout_gain_db,
     );
-    check(progress, 1.0)?;
+    check(progress_all, 1.0)?;
     let _ = pack;
     Ok(CalibrationReport {
         campaign: campaign.name.clone(),
@@ -2034,6 +2089,7 @@ fn engine_check(
     opts: &CalibrationOptions,
     verdict: &Verdict,
     screening: &[ScreeningRow],
+    progress: &mut dyn FnMut(f64) -> bool,
 ) -> Result<Option<super::engine_sim::EngineScreen>, CalibrationError> {
     let (candidates, evals): (Vec<String>, usize) = match opts.engine {
         EngineCheck::Off => return Ok(None),
@@ -2060,7 +2116,7 @@ fn engine_check(
         }
     };
     let names: Vec<&str> = candidates.iter().map(|s| s.as_str()).collect();
-    super::engine_sim::engine_screen(campaign, &names, evals).map(Some)
+    super::engine_sim::engine_screen_observed(campaign, &names, evals, progress).map(Some)
 }
 
 #[cfg(test)]

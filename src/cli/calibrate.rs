@@ -11,7 +11,9 @@
 //!   [--noise-db S] [--out FILE]`: a Stockholm-like campaign (days 0…469) simulated by the real
 //!   growth engine with the hidden effects' first registry parameter at VALUE (SI).
 //! - `calibrate CAMPAIGN.json --engine shortlist:EVALS | library:EVALS`: after the surrogate
-//!   verdict, refit the named / short-listed / all library effects on the real engine.
+//!   verdict, refit the named / short-listed / all library effects on the real engine
+//!   (progress lines through the engine phase, which starts at
+//!   `calibration::ENGINE_PHASE_START`; the API's `options.engine` asks for the same).
 //! - `calibrate --engine-e2e [--seed N] [--noise-db S] [--engine library:EVALS] [--out DIR]`:
 //!   the issue-7 end-to-end case on the real engine (stockholm-r120-year with its amplitude
 //!   saturation and its wear coefficient hidden, Stockholm-like in time,
@@ -25,7 +27,8 @@ use std::{path::PathBuf, process::ExitCode, time::Instant};
 use anyhow::Context;
 
 use crate::calibration::{
-    CalibrationOptions, Campaign, EffectId, EngineCheck, MeasuredSeriesSet, calibrate,
+    CalibrationOptions, Campaign, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EffectId, EngineCheck,
+    MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
     engine_sim::{
         EngineEffect, FIELD_RISE_139_300_DB, combined_level_db, engine_campaign,
@@ -202,10 +205,18 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
         collinear_rival_test: args.collinear_rival_test,
         ..Default::default()
     };
+    let engine_on = opts.engine != EngineCheck::Off;
     let mut last = 0.0;
     let report = calibrate(&campaign, &opts, &mut |f| {
-        if f - last >= 0.2 || f >= 1.0 {
-            eprintln!("progress {:.0} %", 100.0 * f);
+        if f - last >= 0.1 || (f >= 1.0 && last < 1.0) {
+            let phase = if !engine_on {
+                ""
+            } else if f < ENGINE_PHASE_START {
+                " (surrogate)"
+            } else {
+                " (engine refits)"
+            };
+            eprintln!("progress {:.0} %{phase}", 100.0 * f);
             last = f;
         }
         true
@@ -480,10 +491,14 @@ fn parse_engine(v: Option<&str>) -> anyhow::Result<EngineCheck> {
     let Some(v) = v else {
         return Ok(EngineCheck::Off);
     };
-    let (mode, evals) = v.split_once(':').unwrap_or((v, "12"));
-    let evals: usize = evals
-        .parse()
-        .with_context(|| format!("--engine {v}: EVALS must be an integer 6..=60"))?;
+    let (mode, evals) = match v.split_once(':') {
+        Some((m, e)) => (
+            m,
+            e.parse()
+                .with_context(|| format!("--engine {v}: EVALS must be an integer 6..=60"))?,
+        ),
+        None => (v, DEFAULT_ENGINE_EVALS),
+    };
     match mode {
         "shortlist" => Ok(EngineCheck::Shortlist { evals }),
         "library" => Ok(EngineCheck::Library { evals }),

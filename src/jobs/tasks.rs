@@ -5,7 +5,9 @@
 //! Unlike runs these jobs keep no intermediate state: a job released on shutdown or
 //! re-queued after a lost lease starts again from scratch (same input, same seed -> the same
 //! result). Progress is `iterations_done / planned_iterations`: cases for a sweep, percent
-//! for a calibration.
+//! for a calibration (with engine refits the engine phase moves it from
+//! `calibration::ENGINE_PHASE_START` on, at every engine progress point, and a cancel or a
+//! shutdown stops the engine run at its next one).
 //!
 //! Must not: know HTTP or write SQL.
 
@@ -20,7 +22,9 @@ use tokio::runtime::Handle;
 
 use super::worker::{panic_message, spawn_heartbeat};
 use super::{Jobs, RunEvent, RunFlags, lease_until, now_ms};
-use crate::calibration::{self, CalibrationError, CalibrationOptions, Campaign};
+use crate::calibration::{
+    self, CalibrationError, CalibrationOptions, Campaign, DEFAULT_ENGINE_EVALS, EngineCheck,
+};
 use crate::guidance::{self, GuidanceError, SweepSpec};
 use crate::store::{Claim, Fence, JobKind, JobResult, JobStatus, StoreError};
 
@@ -61,11 +65,59 @@ pub struct CalibrationSettings {
     /// Cap of accepted effects, 0..=3 (default 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_effects: Option<usize>,
+    /// Short-list size K, 1..=10 (default 4): the surrogate's joint refits, and the effects
+    /// refitted on the engine with `engine.scope` `shortlist` when the surrogate names none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shortlist: Option<usize>,
+    /// Real-engine refits after the surrogate verdict (default off), as the CLI's
+    /// `--engine shortlist:EVALS | library:EVALS`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<EngineSettings>,
+}
+
+/// The engine request of a calibration (CALIBRATION.md §6.5: the real engine for the final
+/// refits): the wear coefficient recalibrated on `engine::growth::run`, then each effect of
+/// `scope` refitted jointly with it in `evals` engine histories, and the gated engine verdict.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineSettings {
+    /// `shortlist` (the effects the surrogate names, else its top `shortlist` screening
+    /// scores), `library` (every library effect the engine registry has) or `off`. Required.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scope: Option<String>,
+    /// Engine histories per refitted effect, 6..=60 (default
+    /// [`DEFAULT_ENGINE_EVALS`] = 12).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub evals: Option<usize>,
+}
+
+impl EngineSettings {
+    /// The engine check these settings ask for; a missing or unknown scope names
+    /// `engine.scope` (the range of `evals` is checked by `CalibrationOptions::validate`).
+    pub fn check(&self) -> Result<EngineCheck, CalibrationError> {
+        let evals = self.evals.unwrap_or(DEFAULT_ENGINE_EVALS);
+        let allowed = "one of: shortlist, library, off".to_owned();
+        match self.scope.as_deref() {
+            Some("shortlist") => Ok(EngineCheck::Shortlist { evals }),
+            Some("library") => Ok(EngineCheck::Library { evals }),
+            Some("off") => Ok(EngineCheck::Off),
+            Some(other) => Err(CalibrationError::InvalidOption {
+                field: "engine.scope".into(),
+                message: format!("`{other}` is not an engine scope"),
+                allowed,
+            }),
+            None => Err(CalibrationError::InvalidOption {
+                field: "engine.scope".into(),
+                message: "missing (say which effects the engine refits)".into(),
+                allowed,
+            }),
+        }
+    }
 }
 
 impl CalibrationSettings {
-    /// The full options (validated by `calibrate` itself, and at submission).
-    pub fn options(&self) -> CalibrationOptions {
+    /// The full options, validated (field names as in the request, without `options.`).
+    pub fn options(&self) -> Result<CalibrationOptions, CalibrationError> {
         let mut o = CalibrationOptions::default();
         if let Some(v) = self.seed {
             o.seed = v;
@@ -79,7 +131,14 @@ impl CalibrationSettings {
         if let Some(v) = self.max_effects {
             o.max_effects = v;
         }
-        o
+        if let Some(v) = self.shortlist {
+            o.shortlist = v;
+        }
+        if let Some(e) = &self.engine {
+            o.engine = e.check()?;
+        }
+        o.validate()?;
+        Ok(o)
     }
 }
 
@@ -186,7 +245,11 @@ fn run_calibration(
         .map_err(|e| TaskError::Failed(format!("stored calibration input is unreadable: {e}")))?;
     let campaign = Campaign::from_json_str(&job.campaign.to_string())
         .map_err(|e| TaskError::Failed(format!("stored campaign is no longer valid: {e}")))?;
-    let report = calibration::calibrate(&campaign, &job.options.options(), &mut |fraction| {
+    let options = job
+        .options
+        .options()
+        .map_err(|e| TaskError::Failed(format!("stored calibration options are invalid: {e}")))?;
+    let report = calibration::calibrate(&campaign, &options, &mut |fraction| {
         let pct = (fraction.clamp(0.0, 1.0) * f64::from(CALIBRATION_STEPS)).floor() as u32;
         progress.report(pct)
     })
