@@ -497,3 +497,105 @@ async fn a_cancel_in_the_engine_phase_ends_the_calibration_cancelled() {
     );
     app.shutdown().await;
 }
+
+/// Full-size (release, `--ignored`; ≈ 10–20 min on the 2-core machine): the issue-7
+/// end-to-end Stockholm-like campaign on the real engine (`stockholm_saturation_campaign`:
+/// stockholm-r120-year, plastic flow and the wear coefficient hidden, 1.5 dB noise, seed 11)
+/// calibrated through the API with engine refits of the whole library (8 histories each, as
+/// `corrugation calibrate --engine-e2e`), then a guidance sweep on it: the k the sweep takes
+/// (the engine's joint refit with plastic flow) vs the surrogate anchor of the same report's
+/// surrogate ln_wear (guidance::wear::surrogate_anchor, k = k0·g_s/g_e). Reference: the
+/// campaign's truth k = k0·e^-2.5 = 8.2e-6; tolerance ±0.25 in ln k (as
+/// tests/calibration_engine.rs, full size).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore]
+async fn full_size_stockholm_engine_calibration_through_the_api_gives_the_engine_k() {
+    use corrugation::calibration::engine_sim::{
+        STOCKHOLM_PASSAGES_PER_DAY, STOCKHOLM_TRUTH_LN_WEAR, stockholm_saturation_campaign,
+    };
+    let c = stockholm_saturation_campaign(1.5, 11).expect("engine campaign");
+    let scenario = c.scenario.clone().expect("scenario");
+    let campaign = serde_json::to_value(c.to_wire()).unwrap();
+    let app = spawn_app_with(|c| c.workers = 1, engine_runner()).await;
+    let body = json!({ "campaign": campaign,
+                       "options": { "bootstrap_replicates": 199, "stability_resamples": 40,
+                                    "engine": { "scope": "library", "evals": 8 } } });
+    let r = app.post("/v1/calibrations", &body).await;
+    assert_eq!(r.status, 202, "{}", r.text);
+    let id = r.json()["id"].as_str().unwrap().to_owned();
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(3 * 3600);
+    let done = loop {
+        let c = app.get(&format!("/v1/calibrations/{id}")).await.json();
+        match c["status"].as_str().unwrap_or("") {
+            "succeeded" => break c,
+            "failed" | "cancelled" => panic!("calibration ended: {c}"),
+            _ => {}
+        }
+        assert!(tokio::time::Instant::now() < deadline, "not done: {c}");
+        tokio::time::sleep(Duration::from_secs(1)).await;
+    };
+    let report = &done["report"];
+    println!(
+        "API engine calibration: {} s running; surrogate verdict {}; engine verdict {} {}; audit {}",
+        done["timings"]["running_seconds"],
+        report["verdict"]["kind"],
+        report["engine_verdict"]["label"],
+        report["engine_verdict"]["effect"],
+        report["audit"]["simulator"]
+    );
+    let k0 = report["engine_base"]["archard_k_scenario"]
+        .as_f64()
+        .unwrap();
+    let ln_wear = report["base_parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["name"] == "ln_wear")
+        .and_then(|r| r["final_value"].as_f64())
+        .expect("surrogate ln_wear row");
+    let anchored = corrugation::guidance::wear::surrogate_anchor(
+        &scenario,
+        STOCKHOLM_PASSAGES_PER_DAY,
+        ln_wear,
+        &Default::default(),
+    )
+    .map(|a| a.archard_k);
+    let r = app
+        .post(
+            "/v1/guidance",
+            &json!({ "preset": "stockholm-r120", "radii_m": [120.0], "calibration_id": id,
+                     "suspensions": [{ "name": "nominal", "description": "as preset",
+                                       "baseline": true, "overrides": {} }] }),
+        )
+        .await;
+    println!(
+        "guidance with calibration_id: {} {}",
+        r.status,
+        r.json()["wear"]
+    );
+    assert_eq!(r.status, 202, "{}", r.text);
+    let k = r.json()["wear"]["archard_k"].as_f64().unwrap();
+    println!(
+        "k: engine (guidance) {k:.3e} = k0 x {:.4}; engine base fit {:.3e}; surrogate anchor \
+         {:?} (x {:?}); truth {:.3e} (x {:.4})",
+        k / k0,
+        report["engine_base"]["archard_k"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        anchored,
+        anchored.as_ref().ok().map(|a| a / k0),
+        k0 * STOCKHOLM_TRUTH_LN_WEAR.exp(),
+        STOCKHOLM_TRUTH_LN_WEAR.exp()
+    );
+    assert_eq!(report["engine_verdict"]["label"], "EXPLAINED");
+    assert_eq!(
+        r.json()["wear"]["fit"],
+        "engine_refits[plastic_flow].archard_k_after"
+    );
+    assert!(
+        ((k / k0).ln() - STOCKHOLM_TRUTH_LN_WEAR).abs() < 0.25,
+        "engine k/k0 {:.4} vs truth e^{STOCKHOLM_TRUTH_LN_WEAR} (tol ±0.25 in ln)",
+        k / k0
+    );
+    app.shutdown().await;
+}
