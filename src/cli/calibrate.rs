@@ -637,7 +637,18 @@ fn engine_e2e(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         },
         ..Default::default()
     };
-    let rep = calibrate(&c, &opts, &mut |_| true)?;
+    let mut last = 0.0;
+    let rep = calibrate(&c, &opts, &mut |f| {
+        if f - last >= 0.05 || (f >= 1.0 && last < 1.0) {
+            eprintln!(
+                "progress {:.0} % ({:.0} s)",
+                100.0 * f,
+                started.elapsed().as_secs_f64()
+            );
+            last = f;
+        }
+        true
+    })?;
     let wall = started.elapsed().as_secs_f64();
     println!(
         "\nsurrogate verdict {}: {}",
