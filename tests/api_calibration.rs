@@ -507,6 +507,14 @@ async fn a_cancel_in_the_engine_phase_ends_the_calibration_cancelled() {
 /// surrogate ln_wear (guidance::wear::surrogate_anchor, k = k0·g_s/g_e). Reference: the
 /// campaign's truth k = k0·e^-2.5 = 8.2e-6; tolerance ±0.25 in ln k (as
 /// tests/calibration_engine.rs, full size).
+///
+/// Measured (s8-cal, release, 2-core machine at load 2–4.6, 13 Dec 2026): 647 s running, 88
+/// engine runs; surrogate verdict UNEXPLAINED, engine verdict EXPLAINED plastic_flow; the
+/// sweep takes k = 7.990e-6 = k0 × 0.0799 (`engine_refits[plastic_flow].archard_k_after`;
+/// truth 8.21e-6 = k0 × 0.0821); the engine base fit without the effect 2.48e-7 (pinned at the
+/// floor); the surrogate anchor of this report's own ln_wear would be 4.05e-7 = k0 × 0.0040
+/// (refused by guidance anyway: its verdict is UNEXPLAINED), and of the surrogate nominal
+/// k0 × 0.036 (guidance/wear.rs).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore]
 async fn full_size_stockholm_engine_calibration_through_the_api_gives_the_engine_k() {
