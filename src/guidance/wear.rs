@@ -15,8 +15,8 @@
 //!   `engine_base.archard_k` (the base recalibration, no effect); EXPLAINED /
 //!   PARTIALLY_EXPLAINED: the joint refit k of the accepted effect,
 //!   `engine_refits[effect].archard_k_after`.
-//! - surrogate-only report (what `POST /v1/calibrations` produces): the base recalibration's
-//!   wear scale `base_parameters[ln_wear]` (`final_value`), the same verdict rule. The
+//! - surrogate-only report (`POST /v1/calibrations` without `options.engine`): the base
+//!   recalibration's wear scale `base_parameters[ln_wear]` (`final_value`), the same verdict rule. The
 //!   surrogate's nominal (ln_wear = 0) is NOT the engine at k0: its peak growth is set to the
 //!   Stockholm field (0.13 dB/day at R 120 m, surrogate.rs `SurrogateConfig`), ≈ 1/15 of the
 //!   engine's at the preset k. So the scale is anchored by growth rate ([`surrogate_anchor`]):
