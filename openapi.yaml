@@ -291,8 +291,8 @@ paths:
         PARTIALLY_EXPLAINED (a calibration submitted with `options.engine`); a surrogate-only
         report (one without `options.engine`) has only the wear scale `ln_wear` of its
         `base_parameters`, relative to the surrogate's field-calibrated nominal, so it is
-        anchored by growth rate: k = k0·g_s/g_e, g_s the calibrated surrogate's and g_e the engine's (at k0, the campaign scenario's
-        `wear.archard_k`) largest growth in the intervention band at the campaign scenario and
+        anchored by growth rate: k = k0·g_s/g_e, g_s the calibrated surrogate's and g_e the
+        engine's (at k0, the campaign scenario's `wear.archard_k`) largest growth in the intervention band at the campaign scenario and
         traffic [dB/day] — the k at which the engine grows that band as fast as the calibration
         says (`wear.fit` shows the numbers; refused when the engine does not grow the band
         there). Only k is taken (an accepted effect is not switched on). 404 `not_found` (field
