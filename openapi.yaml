@@ -292,16 +292,16 @@ paths:
         report (one without `options.engine`) has only the wear scale `ln_wear` of its
         `base_parameters`, relative to the surrogate's field-calibrated nominal, so it is
         anchored by growth rate: k = k0·g_s/g_e, g_s the calibrated surrogate's and g_e the
-        engine's (at k0, the campaign scenario's `wear.archard_k`) largest growth in the intervention band at the campaign scenario and
-        traffic [dB/day] — the k at which the engine grows that band as fast as the calibration
-        says (`wear.fit` shows the numbers; refused when the engine does not grow the band
-        there). Only k is taken (an accepted effect is not switched on). 404 `not_found` (field
-        `calibration_id`) for an unknown id; 422 `validation_failed` naming `calibration_id`
-        when it is not finished, failed, has another verdict, no wear fit, or its campaign
-        scenario's vehicle/track differ from the sweep's preset plus overrides (then `preset`
-        is named too: vehicle and track must match); 422 naming `calibration_id` and
-        `overrides.wear.archard_k` when both are given. The source is stored with the sweep
-        (`spec.wear`, and `wear` in every view).
+        engine's (at k0, the campaign scenario's `wear.archard_k`) largest growth in the
+        intervention band at the campaign scenario and traffic [dB/day] — the k at which the
+        engine grows that band as fast as the calibration says (`wear.fit` shows the numbers;
+        refused when the engine does not grow the band there). Only k is taken (an accepted
+        effect is not switched on). 404 `not_found` (field `calibration_id`) for an unknown id;
+        422 `validation_failed` naming `calibration_id` when it is not finished, failed, has
+        another verdict, no wear fit, or its campaign scenario's vehicle/track differ from the
+        sweep's preset plus overrides (then `preset` is named too: vehicle and track must
+        match); 422 naming `calibration_id` and `overrides.wear.archard_k` when both are given.
+        The source is stored with the sweep (`spec.wear`, and `wear` in every view).
       parameters:
         - $ref: '#/components/parameters/IdempotencyKey'
       requestBody:
