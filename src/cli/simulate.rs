@@ -13,6 +13,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context;
+use rustfft::num_complex::Complex64;
 use serde_json::{Value, json};
 
 use crate::engine::growth::{self, IterationRecord, OutputAxes, Rail, RunOutcome};
@@ -41,6 +42,16 @@ pub struct ValidateArgs {
     /// 5 min 35 s – 5 min 52 s at load 3–4); its finding is then left out and stderr says so.
     #[arg(long)]
     pub skip_year_td: bool,
+    /// Passage model of the 6-day physics findings (R120 50/80 mm, |H| peaks, P2, mu 0.3,
+    /// high rail, radius contrast, soft primary): `linear_frequency` (default, the table as
+    /// it was), `time_domain` (Hertz + Polach online, post-processed non-Hertzian non-steady
+    /// contact) or `time_domain_online` (that contact inside the time loop). The time-domain
+    /// models run with the numerics of `stockholm-r120-year-td` (2 m of rail, 16 x 16
+    /// contact grid, dt 2e-5 s, dx 0.5 mm) and print, after the table, the band-by-band
+    /// comparison with the linear passage; the numerics, determinism and year findings are
+    /// the same whichever model is chosen.
+    #[arg(long, default_value = "linear_frequency")]
+    pub passage_model: String,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -637,11 +648,329 @@ fn mu_chain(
     ))
 }
 
+/// The preset whose numerics the time-domain physics findings use: the one time-domain
+/// preset, sized for the issue-5 speed target (2 m of rail, 16 x 16 grid; its levels are
+/// within 1 dB of a halved grid and time step, the numerics finding of `validate`).
+const TD_NUMERICS_PRESET: &str = "stockholm-r120-year-td";
+
+/// The bands of the TD-vs-linear comparison [m]: the corrugation band of the findings
+/// (4-14 cm: the 40 ... 125 mm bands).
+const COMPARE_BANDS_M: [f64; 6] = [0.04, 0.05, 0.063, 0.08, 0.1, 0.125];
+
+/// The passage model the physics findings of `validate` run on (`--passage-model`).
+struct PhysicsPassage {
+    model: String,
+    /// The numerics patch of the time-domain models (None: linear, the presets unchanged).
+    numerics: Option<Value>,
+}
+
+impl PhysicsPassage {
+    fn new(model: &str) -> anyhow::Result<Self> {
+        anyhow::ensure!(
+            scenario::PASSAGE_MODELS.contains(&model),
+            "--passage-model `{model}`: allowed {}",
+            scenario::PASSAGE_MODELS.join(", ")
+        );
+        let numerics = if model == "linear_frequency" {
+            None
+        } else {
+            let p = crate::engine::presets::resolve_preset(TD_NUMERICS_PRESET)
+                .with_context(|| format!("preset {TD_NUMERICS_PRESET}"))?;
+            let n = &p["numerics"];
+            Some(json!({
+                "passage_model": model,
+                "segment_length_m": n["segment_length_m"],
+                "dx_m": n["dx_m"],
+                "time_step_s": n["time_step_s"],
+                "contact_grid_nx": n["contact_grid_nx"],
+                "contact_grid_ny": n["contact_grid_ny"],
+            }))
+        };
+        Ok(Self {
+            model: model.into(),
+            numerics,
+        })
+    }
+
+    fn is_linear(&self) -> bool {
+        self.numerics.is_none()
+    }
+
+    /// Overrides of a physics run: `extra`, plus the time-domain numerics if chosen.
+    fn overrides(&self, extra: Value) -> Value {
+        let mut o = extra;
+        if let Some(n) = &self.numerics {
+            scenario::merge_patch(&mut o, &json!({ "numerics": n }));
+        }
+        o
+    }
+
+    /// The same run on the linear passage with the time-domain numerics (same segment and
+    /// roughness realisation): the like-for-like reference of the comparison.
+    fn linear_overrides(&self, extra: Value) -> Value {
+        let mut o = self.overrides(extra);
+        scenario::merge_patch(
+            &mut o,
+            &json!({ "numerics": { "passage_model": "linear_frequency" } }),
+        );
+        o
+    }
+
+    /// What the time-domain numerics are, for the table's footer.
+    fn describe(&self) -> String {
+        match &self.numerics {
+            None => String::new(),
+            Some(n) => format!(
+                "{} passage with the numerics of {TD_NUMERICS_PRESET}: segment {} m, dx {} m, \
+                 dt {} s, contact grid {} x {}",
+                self.model,
+                n["segment_length_m"],
+                n["dx_m"],
+                n["time_step_s"],
+                n["contact_grid_nx"],
+                n["contact_grid_ny"]
+            ),
+        }
+    }
+}
+
+/// Index of the 1/3-octave band with centre `c_m` on the output axis.
+fn band_index(axes: &OutputAxes, c_m: f64) -> anyhow::Result<usize> {
+    axes.band_centres_m
+        .iter()
+        .position(|c| (c - c_m).abs() < 1e-9)
+        .with_context(|| format!("{:.0} mm band", c_m * 1e3))
+}
+
+/// Growth rate of one passage's wear `w_hat` over the irregularity `r_hat` (both DFTs of
+/// an `n`-sample record of length `length_m`) in the 1/3-octave band of centre `c_m`,
+/// [dB per 1e5 passages]: −8.686e5 · Re(Σ ŵ r̂*) / Σ |r̂|² over the band's bins — the level
+/// change of r − N·w to first order in N (the linear chain's −8.686e5 · Re H of
+/// `mu_chain`), and the fastest bin of the band, max −8.686e5 · Re(ŵ/r̂) (the bin that
+/// takes over the band after enough passages, since each bin grows exponentially). Band
+/// edges: the base-10 IEC 61260-1 edges of spectrum.rs (±1/20 decade about 10^(n/10) /m).
+/// NaN where the band holds no bin.
+fn band_rate_db_per_1e5(
+    r_hat: &[Complex64],
+    w_hat: &[Complex64],
+    length_m: f64,
+    c_m: f64,
+) -> (f64, f64) {
+    let n = r_hat.len();
+    let e = (10.0 * (1.0 / c_m).log10()).round();
+    let exact = 10f64.powf(e / 10.0);
+    let (lo, hi) = (exact * 10f64.powf(-0.05), exact * 10f64.powf(0.05));
+    let (mut num, mut den, mut fastest) = (0.0, 0.0, f64::NEG_INFINITY);
+    for j in 1..=n / 2 {
+        let k = j as f64 / length_m;
+        if k >= lo && k < hi && r_hat[j].norm_sqr() > 0.0 {
+            num += (w_hat[j] * r_hat[j].conj()).re;
+            den += r_hat[j].norm_sqr();
+            fastest = fastest.max(-8.686e5 * (w_hat[j] / r_hat[j]).re);
+        }
+    }
+    if den > 0.0 {
+        (-8.686e5 * num / den, fastest)
+    } else {
+        (f64::NAN, f64::NAN)
+    }
+}
+
+/// One passage over the initial roughness of `s` (a time-domain scenario), the growth rate
+/// per band of [`COMPARE_BANDS_M`] on `rail` from four passages, each adding one piece of
+/// physics to the last: (0) the linear frequency-domain passage (linearised creep law and
+/// Hertz spring about the steady state, one contact); (1) the time-domain passage with the
+/// online law (Hertz + Polach) over the roughness scaled by 0.01 — the small-amplitude
+/// limit of the time-domain structure (FE track with discrete sleepers, both wheels in
+/// contact, longitudinal and torsional dynamics); (2) the same at full amplitude: (2) − (1)
+/// is the amplitude nonlinearity (creep saturation, Hertz nonlinearity, loss of contact);
+/// (3) the chosen time-domain model (non-Hertzian non-steady contact post-processed or
+/// online): (3) − (2) is that contact.
+fn passage_decomposition(s: &Scenario, rail: Rail) -> anyhow::Result<[Vec<(f64, f64)>; 4]> {
+    use crate::engine::passage::LinearPassage;
+    use crate::engine::passage_td::{CreepLaw, TimeDomainPassage};
+    let td = |e: crate::engine::passage_td::TimeDomainError| anyhow::anyhow!("{e}");
+    let init = growth::initial_state(s)?;
+    let (n, dx) = (init.rails[0].1.len(), init.dx_m);
+    let plan = crate::engine::spectrum::SpectrumPlan::new(n, dx);
+    let len = plan.length_m();
+    let ri = init
+        .rails
+        .iter()
+        .position(|(r, _)| *r == rail)
+        .context("rail not evaluated")?;
+    let r_hat = plan.forward(&init.rails[ri].1);
+    let rates = |w: &[f64], r_hat: &[Complex64]| -> Vec<(f64, f64)> {
+        let m = w.iter().sum::<f64>() / w.len().max(1) as f64;
+        let w_hat = plan.forward(&w.iter().map(|x| x - m).collect::<Vec<_>>());
+        COMPARE_BANDS_M
+            .iter()
+            .map(|&c| band_rate_db_per_1e5(r_hat, &w_hat, len, c))
+            .collect()
+    };
+    // (0) linear: ŵ = H r̂ bin by bin.
+    let lin = LinearPassage::new(s, rail)?;
+    let w_lin_hat: Vec<Complex64> = (0..n)
+        .map(|j| {
+            let jj = if j <= n / 2 { j } else { n - j };
+            let h = if jj == 0 {
+                Complex64::new(0.0, 0.0)
+            } else {
+                lin.transfer(plan.wavenumber_per_m(jj))
+            };
+            let h = if j <= n / 2 { h } else { h.conj() };
+            h * r_hat[j]
+        })
+        .collect();
+    let r0 = COMPARE_BANDS_M
+        .iter()
+        .map(|&c| band_rate_db_per_1e5(&r_hat, &w_lin_hat, len, c))
+        .collect();
+    // (1), (2): the online law, small and full amplitude.
+    let mut law = TimeDomainPassage::with_creep_law(s, CreepLaw::Polach).map_err(td)?;
+    let small: Vec<(Rail, Vec<f64>)> = init
+        .rails
+        .iter()
+        .map(|(r, z)| (*r, z.iter().map(|x| 0.01 * x).collect()))
+        .collect();
+    let zs: Vec<(Rail, &[f64])> = small.iter().map(|(r, z)| (*r, &z[..])).collect();
+    let out = law.run(&zs).map_err(td)?;
+    let r_hat_small = plan.forward(&small[ri].1);
+    let r1 = rates(&out.rails[ri].1, &r_hat_small);
+    let zf: Vec<(Rail, &[f64])> = init.rails.iter().map(|(r, z)| (*r, &z[..])).collect();
+    let out = law.run(&zf).map_err(td)?;
+    let r2 = rates(&out.rails[ri].1, &r_hat);
+    // (3): the chosen model.
+    let mut model = TimeDomainPassage::new(s).map_err(td)?;
+    let out = model.run(&zf).map_err(td)?;
+    let r3 = rates(&out.rails[ri].1, &r_hat);
+    Ok([r0, r1, r2, r3])
+}
+
+/// One scenario of the TD-vs-linear comparison block.
+struct Comparison {
+    label: String,
+    rail: Rail,
+    /// (what, days, 4-14 cm growth [dB], per 1e5 passages, per band growth [dB] at
+    /// [`COMPARE_BANDS_M`]) of the growth runs: linear with the preset numerics (the
+    /// default table), linear with the time-domain numerics, the time-domain model.
+    runs: Vec<(String, f64, f64, f64, Vec<f64>)>,
+    /// (band mean, fastest bin) per band of [`COMPARE_BANDS_M`], see [`passage_decomposition`].
+    decomposition: [Vec<(f64, f64)>; 4],
+}
+
+/// The rows of one growth run in a [`Comparison`].
+fn comparison_run(
+    what: &str,
+    s: &Scenario,
+    recs: &[IterationRecord],
+    rail: Rail,
+) -> anyhow::Result<(String, f64, f64, f64, Vec<f64>)> {
+    let axes = growth::output_axes(s);
+    let (g, rate, per_band) = growth_db(s, recs, rail)?;
+    let bands = COMPARE_BANDS_M
+        .iter()
+        .map(|&c| band_index(&axes, c).map(|i| per_band[i]))
+        .collect::<anyhow::Result<Vec<f64>>>()?;
+    let days = recs.last().map_or(0.0, |r| r.days);
+    Ok((what.to_string(), days, g, rate, bands))
+}
+
+/// Runs the comparison of one physics scenario (time-domain mode only): the linear runs with
+/// the preset numerics and with the time-domain numerics, and the passage decomposition; the
+/// time-domain run itself is passed in (it made the finding).
+fn compare_scenario(
+    pp: &PhysicsPassage,
+    preset: &str,
+    extra: Value,
+    rail: Rail,
+    td: (&Scenario, &[IterationRecord]),
+) -> anyhow::Result<Comparison> {
+    let (sl, rl) = run_preset(preset, extra.clone())?;
+    let (sl2, rl2) = run_preset(preset, pp.linear_overrides(extra.clone()))?;
+    // The linear passage over as many passages as the time-domain run reached (its explicit
+    // per-band step bound takes shorter steps than the linear path's exact update).
+    let td_days = td.1.last().map_or(0.0, |r| r.days);
+    let mut same = pp.linear_overrides(extra);
+    scenario::merge_patch(
+        &mut same,
+        &json!({ "iterations": { "days": td_days }, "max_wear_steps": 2000 }),
+    );
+    let (sl3, rl3) = run_preset(preset, same)?;
+    Ok(Comparison {
+        label: preset.to_string(),
+        rail,
+        runs: vec![
+            comparison_run("run: linear, preset numerics", &sl, &rl, rail)?,
+            comparison_run("run: linear, TD numerics", &sl2, &rl2, rail)?,
+            comparison_run("run: linear, TD numerics, TD's days", &sl3, &rl3, rail)?,
+            comparison_run(&format!("run: {}", pp.model), td.0, td.1, rail)?,
+        ],
+        decomposition: passage_decomposition(td.0, rail)?,
+    })
+}
+
+fn print_comparisons(pp: &PhysicsPassage, comps: &[Comparison]) {
+    let head: String = COMPARE_BANDS_M
+        .iter()
+        .map(|c| format!("{:>12}", format!("{:.0}mm", c * 1e3)))
+        .collect();
+    println!(
+        "\nTD vs linear, band by band. run rows: level change over the run [dB] (days, 4-14 cm \
+         dB, dB/1e5 passages); rate rows: one passage over the initial roughness, growth rate \
+         [dB/1e5 passages] as band mean -8.686e5 Re(W R*)/|R|^2 / fastest DFT bin of the \
+         band -8.686e5 Re(W/R): linear passage; TD online law (Hertz + \
+         Polach) at 0.01 x roughness (small-amplitude limit of the TD structure); the same at \
+         full amplitude (difference = creep saturation / Hertz nonlinearity); {} (difference \
+         = non-Hertzian non-steady contact)",
+        pp.model
+    );
+    println!(
+        "{:<22} {:<5} {:<38}{head}   days  4-14cm  /1e5",
+        "scenario", "rail", ""
+    );
+    let f = |v: &[f64]| -> String { v.iter().map(|x| format!("{x:>12.1}")).collect() };
+    let f2 = |v: &[(f64, f64)]| -> String {
+        v.iter()
+            .map(|(a, b)| format!("{:>12}", format!("{a:.1}/{b:.1}")))
+            .collect()
+    };
+    for c in comps {
+        let rail = rail_name(c.rail);
+        for (what, days, g, rate, bands) in &c.runs {
+            println!(
+                "{:<22} {:<5} {:<38}{}  {days:>5.1}  {g:>+6.1}  {rate:>+5.2}",
+                c.label,
+                rail,
+                what,
+                f(bands)
+            );
+        }
+        let names = [
+            "rate: linear".to_string(),
+            "rate: TD law x0.01".to_string(),
+            "rate: TD law".to_string(),
+            format!("rate: {}", pp.model),
+        ];
+        for (name, r) in names.iter().zip(&c.decomposition) {
+            println!("{:<22} {:<5} {:<38}{}", c.label, rail, name, f2(r));
+        }
+    }
+}
+
 pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
     let mut findings: Vec<Finding> = Vec::new();
+    let pp = PhysicsPassage::new(&args.passage_model)?;
+    // The TD-vs-linear comparison rows (time-domain models only).
+    let mut comps: Vec<Comparison> = Vec::new();
     let base = "stockholm-r120";
-    let (s, recs) = run_preset(base, json!({}))?;
+    let (s, recs) = run_preset(base, pp.overrides(json!({})))?;
+    if !pp.is_linear() {
+        for rail in [Rail::Low, Rail::High] {
+            comps.push(compare_scenario(&pp, base, json!({}), rail, (&s, &recs))?);
+        }
+    }
     let axes = growth::output_axes(&s);
     let v = s.speed_m_s();
 
@@ -678,7 +1007,25 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         .find(|m| m.rail() == Rail::Low)
         .context("low rail model")?;
     let last_low = rail_of(recs.last().context("iterations")?, Rail::Low);
-    let peaks = h_peaks(&axes, &last_low.transfer_magnitude);
+    let peaks = if pp.is_linear() {
+        h_peaks(&axes, &last_low.transfer_magnitude)
+    } else {
+        // The time-domain H is an H1 estimate over the record's DFT bins: on 2 m some
+        // 1/24-octave bands hold no bin (reported 0), which would make every filled band a
+        // local maximum; peaks are sought over the filled bands.
+        let (lam, mag): (Vec<f64>, Vec<f64>) = axes
+            .transfer_wavelengths_m
+            .iter()
+            .zip(&last_low.transfer_magnitude)
+            .filter(|(_, m)| **m > 0.0)
+            .map(|(l, m)| (*l, *m))
+            .unzip();
+        let filled = OutputAxes {
+            band_centres_m: axes.band_centres_m.clone(),
+            transfer_wavelengths_m: lam,
+        };
+        h_peaks(&filled, &mag)
+    };
     let near = |f: f64| {
         peaks
             .iter()
@@ -745,7 +1092,23 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
                 .collect::<Vec<_>>()
                 .join(", "),
             participation.trim_end_matches("; ")
-        ),
+        ) + &if pp.is_linear() {
+            String::new()
+        } else {
+            let at = |p: Option<(f64, f64)>| {
+                p.map_or("none".to_string(), |(l, m)| {
+                    format!("{:.0} Hz |H| {m:.2e}", v / l)
+                })
+            };
+            format!(
+                " (peaks: the time-domain H1 estimate of the last iteration, {} local maxima \
+                 over the filled 1/24-octave bands, within 15 % of 180 Hz: {}, of 110 Hz: {}; \
+                 chain, |H| and modes: the linear passage of the same scenario)",
+                peaks.len(),
+                at(p180),
+                at(p110)
+            )
+        },
         pass: p180.is_some() && p110.is_some(),
     });
 
@@ -781,7 +1144,12 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             p2.map_or("none below 120 Hz".to_string(), |f| format!("{f:.1} Hz")),
             v / 0.08,
             v / 0.05
-        ),
+        ) + if pp.is_linear() {
+            ""
+        } else {
+            " (the structure's |N/r| from the linear chain: the time-domain passage has the \
+             same FE track and wheelset and reports wear, not forces)"
+        },
         pass: p2.is_some_and(|f| (45.0..=55.0).contains(&f)),
     });
     // Why finding 1 fails, with the evidence of this link.
@@ -798,7 +1166,16 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     }
 
     // 3. mu = 0.3: roughness worn off.
-    let (s03, r03) = run_preset("stockholm-r120-mu03", json!({}))?;
+    let (s03, r03) = run_preset("stockholm-r120-mu03", pp.overrides(json!({})))?;
+    if !pp.is_linear() {
+        comps.push(compare_scenario(
+            &pp,
+            "stockholm-r120-mu03",
+            json!({}),
+            Rail::Low,
+            (&s03, &r03),
+        )?);
+    }
     let (g03, _, pb03) = growth_db(&s03, &r03, Rail::Low)?;
     let max03 = corrugation_bands(&axes)
         .iter()
@@ -869,8 +1246,18 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         ("stockholm-r200", 200.0),
         ("stockholm-r300", 300.0),
     ] {
-        let (sr, rr) = run_preset(preset, json!({ "evaluate": { "rails": ["low"] } }))?;
+        let low_only = json!({ "evaluate": { "rails": ["low"] } });
+        let (sr, rr) = run_preset(preset, pp.overrides(low_only.clone()))?;
         let (_, rate, _) = growth_db(&sr, &rr, Rail::Low)?;
+        if !pp.is_linear() {
+            comps.push(compare_scenario(
+                &pp,
+                preset,
+                low_only,
+                Rail::Low,
+                (&sr, &rr),
+            )?);
+        }
         rates.push((r, rate));
     }
     let small = rates[0].1.min(rates[1].1);
@@ -895,10 +1282,17 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     });
 
     // 6. Soft primary suspension: no growth.
-    let (ss, rs) = run_preset(
-        "stockholm-r120-soft",
-        json!({ "evaluate": { "rails": ["low"] } }),
-    )?;
+    let soft_ov = json!({ "evaluate": { "rails": ["low"] } });
+    let (ss, rs) = run_preset("stockholm-r120-soft", pp.overrides(soft_ov.clone()))?;
+    if !pp.is_linear() {
+        comps.push(compare_scenario(
+            &pp,
+            "stockholm-r120-soft",
+            soft_ov,
+            Rail::Low,
+            (&ss, &rs),
+        )?);
+    }
     let (gs, _, pbs) = growth_db(&ss, &rs, Rail::Low)?;
     let maxs = corrugation_bands(&axes)
         .iter()
@@ -1122,15 +1516,28 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let failed = findings.iter().filter(|f| !f.pass).count();
-    println!(
-        "\n{} of {} findings reproduced ({:.1} s). Passage model: linear frequency-domain \
-         about the curving equilibrium (kinematic estimate where it does not converge), both \
-         wheels of the wheelset coupled to their rails; see the growth report for why a finding \
-         fails.",
-        findings.len() - failed,
-        findings.len(),
-        t0.elapsed().as_secs_f64()
-    );
+    if pp.is_linear() {
+        println!(
+            "\n{} of {} findings reproduced ({:.1} s). Passage model: linear frequency-domain \
+             about the curving equilibrium (kinematic estimate where it does not converge), \
+             both wheels of the wheelset coupled to their rails; see the growth report for why \
+             a finding fails.",
+            findings.len() - failed,
+            findings.len(),
+            t0.elapsed().as_secs_f64()
+        );
+    } else {
+        print_comparisons(&pp, &comps);
+        println!(
+            "\n{} of {} findings reproduced ({:.1} s). Passage model of the physics findings \
+             (R120 bands, |H| peaks, mu 0.3, high rail, radius, soft primary): {}; the other \
+             findings as in the default table.",
+            findings.len() - failed,
+            findings.len(),
+            t0.elapsed().as_secs_f64(),
+            pp.describe()
+        );
+    }
     Ok(if failed == 0 {
         ExitCode::SUCCESS
     } else {
