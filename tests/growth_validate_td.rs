@@ -11,7 +11,7 @@
 
 use corrugation::engine::growth::{self, Rail};
 use corrugation::engine::passage::LinearPassage;
-use corrugation::engine::passage_td::{CreepLaw, NonHertzian, TimeDomainPassage};
+use corrugation::engine::passage_td::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
 use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
 use corrugation::engine::spectrum::SpectrumPlan;
 use rustfft::num_complex::Complex64;
@@ -21,14 +21,18 @@ use serde_json::json;
 /// `stockholm-r120-year-td` except the segment: 0.8 m holds whole periods of 40 and 50 mm;
 /// 30 sleeper bays are enough for run-in, wheelbase and margins).
 fn reduced(preset: &str) -> Scenario {
+    reduced_with(preset, "time_domain", 16)
+}
+
+fn reduced_with(preset: &str, model: &str, grid: u32) -> Scenario {
     scenario::resolve(&ScenarioRequest {
         preset: Some(preset.into()),
         overrides: Some(json!({
             "track": { "bays": 30 },
             "evaluate": { "rails": ["low"] },
-            "numerics": { "passage_model": "time_domain", "segment_length_m": 0.8,
+            "numerics": { "passage_model": model, "segment_length_m": 0.8,
                           "dx_m": 5.0e-4, "time_step_s": 2.0e-5,
-                          "contact_grid_nx": 16, "contact_grid_ny": 16 }
+                          "contact_grid_nx": grid, "contact_grid_ny": grid }
         })),
         outputs: None,
     })
@@ -151,4 +155,47 @@ fn mu03_growth_at_40mm_is_not_a_linearisation_artefact() {
         "40 mm rate ratio mu 0.3 / mu 0.6: linear {ratio_lin:.3}, time domain {ratio_td:.3} \
          (tol 0.2)"
     );
+}
+
+/// Diagnostic (`--ignored --nocapture`): on `time_domain_online` the growth rates at
+/// R ≥ 150 m and on the soft bogie rise well above the post-processed passage's (validate
+/// comparison block: R200 40 mm band mean +44 online vs +22 post-processed dB/1e5). The
+/// online feedback holds the non-Hertzian correction until the next evaluation (the patch
+/// rolls k = ⌊nx/7.8⌋ elements per evaluation, ≈ a0/3); this prints the 40 and 50 mm band
+/// rates of one passage, post-processed and online, at 16 x 16 (k = 2), at 24 x 24 (k = 3:
+/// the same evaluation spacing, finer elements) and at 16 x 16 with k = 1 (half the
+/// spacing, half the hold), for R 120 and R 200 m.
+#[test]
+#[ignore]
+fn online_feedback_against_contact_grid() {
+    for preset in ["stockholm-r120", "stockholm-r200"] {
+        for (grid, k) in [(16u32, None), (24, None), (16, Some(1))] {
+            for (model, mode) in [
+                ("time_domain", NonHertzian::PostProcessed),
+                ("time_domain_online", NonHertzian::Online),
+            ] {
+                let s = reduced_with(preset, model, grid);
+                let init = growth::initial_state(&s).expect("initial state");
+                let z = &init.rails[0].1;
+                let plan = SpectrumPlan::new(z.len(), init.dx_m);
+                let opts = PostOptions {
+                    step_elements: k,
+                    ..PostOptions::default()
+                };
+                let mut p = TimeDomainPassage::with_post_options(&s, CreepLaw::Polach, mode, opts)
+                    .expect("plans");
+                let out = p.run(&[(Rail::Low, z)]).expect("runs");
+                let w = wear_hat(&plan, &out.rails[0].1);
+                println!(
+                    "{preset} {model} {grid}x{grid} k {k:?}: 40 mm {:+.1}, 50 mm {:+.1} dB/1e5 \
+                     (contact steps {}, step {:.2} mm, max tangential residual {:.1e})",
+                    band_rate(&plan, z, &w, 0.04),
+                    band_rate(&plan, z, &w, 0.05),
+                    out.stats.contact_steps,
+                    out.stats.contact_step_m * 1e3,
+                    out.stats.max_tangential_residual
+                );
+            }
+        }
+    }
 }
