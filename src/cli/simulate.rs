@@ -1163,6 +1163,43 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
              brings N within 0.8 rad of r at 80 mm (tests/structures_track.rs \
              normal_force_phase_across_documented_tracks)"
         );
+        // The growth criterion itself. Per passage the update is r' = r − H·r, so over many
+        // passages a wavenumber grows iff Re H < 0, i.e. |arg H| > π/2 (what the exact
+        // per-wavenumber update integrates). thesis-facts.md gives the thesis's growth range
+        // as 3π/8 < |arg H| ≤ π: an explicit update r ← r − s·H·r with s passages per step
+        // grows iff cos(arg H) < s|H|/2, so a range opening at 3π/8 is that of a step with
+        // s|H| ≈ 2 cos(3π/8) ≈ 0.77. Where our |arg H| lies between the two bounds the band
+        // grows by the thesis's criterion and decays here.
+        let band = |centre_m: f64| {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut between = Vec::new();
+            for j in 0..=24 {
+                let lam = centre_m * 2f64.powf((f64::from(j) / 24.0 - 0.5) / 3.0);
+                let a = low.transfer(1.0 / lam).arg().abs() / std::f64::consts::PI;
+                lo = lo.min(a);
+                hi = hi.max(a);
+                if (0.375..0.5).contains(&a) {
+                    between.push(lam * 1e3);
+                }
+            }
+            let span = match (
+                between.iter().copied().reduce(f64::min),
+                between.iter().copied().reduce(f64::max),
+            ) {
+                (Some(a), Some(b)) => format!("{a:.0}-{b:.0} mm"),
+                _ => "none".into(),
+            };
+            (lo, hi, span)
+        };
+        let (l80, h80, s80) = band(0.08);
+        let (l50, h50, s50) = band(0.05);
+        let _ = write!(
+            findings[0].ours,
+            "; |arg H| over the 80 mm band {l80:.2}-{h80:.2} pi, over the 50 mm band \
+             {l50:.2}-{h50:.2} pi: growth here needs > 0.5 pi (exact per-passage update), the \
+             thesis's range starts at 3pi/8 (an explicit wear step with s|H| ~ 0.77); \
+             between the two: {s80} (80 mm band), {s50} (50 mm band)"
+        );
     }
 
     // 3. mu = 0.3: roughness worn off.
