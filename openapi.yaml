@@ -507,6 +507,32 @@ paths:
         '422': { $ref: '#/components/responses/Unprocessable' }
         '503': { $ref: '#/components/responses/Unavailable' }
         '500': { $ref: '#/components/responses/Internal' }
+    get:
+      tags: [calibration]
+      operationId: listCalibrations
+      summary: List calibrations, newest first (summaries, without the report)
+      description: |
+        Each item says where a calibration stands: status, `stage` (surrogate / engine while
+        running), `percent`, whether engine refits were requested, and once succeeded the
+        verdict (the engine verdict too with engine refits) and the report's summary; `links`
+        has the calibration, its report as JSON and Markdown, its figures and cancel. `status`
+        filters; pages of `limit` items continue with `cursor` = the `next_cursor` of the
+        previous page (null on the last). A bad `status`, `limit` or `cursor`, or an unknown
+        parameter, is 400 `invalid_parameter` naming it with its allowed values.
+      parameters:
+        - { name: status, in: query, schema: { $ref: '#/components/schemas/RunStatus' } }
+        - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 100, default: 20 } }
+        - { name: cursor, in: query, description: '`next_cursor` of the previous page.', schema: { type: string } }
+      responses:
+        '200':
+          description: One page.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/CalibrationList' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '500': { $ref: '#/components/responses/Internal' }
   /v1/calibrations/{id}:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -601,9 +627,12 @@ paths:
       operationId: dashboard
       summary: Dashboard (one self-contained HTML page)
       description: |
-        Recent runs with status and progress and links to their plots and CSV, guidance
-        sweeps with the growth plot, presets. No external assets; its requests carry the
-        bearer token entered on the page.
+        Recent runs with status and progress and links to their plots and CSV, calibrations
+        with status, stage, progress, verdict and summary, links to their reports and figures,
+        the residual heat map of the newest finished one and a Cancel button for queued or
+        running ones, guidance sweeps with the growth plot, presets. No external assets; its
+        requests (and the figures and reports it opens) carry the bearer token entered on the
+        page.
       security: []
       responses:
         '200':
@@ -1163,6 +1192,54 @@ components:
               properties:
                 scope: { type: string, enum: [shortlist, library, 'off'], description: 'Required. `shortlist`: the named effects, else the top `shortlist` screening scores; `library`: every library effect the engine registry has.' }
                 evals: { type: integer, minimum: 6, maximum: 60, description: 'Engine histories per refitted effect (default 12).' }
+    CalibrationLinks:
+      type: object
+      additionalProperties: false
+      required: [self, report_json, report_md, cancel, figures]
+      properties:
+        self: { type: string }
+        report_json: { type: string }
+        report_md: { type: string }
+        cancel: { type: string }
+        figures: { type: object, additionalProperties: { type: string }, description: 'Figure name (without .svg) -> URL; empty until the calibration succeeded.' }
+    CalibrationVerdict:
+      type: [object, 'null']
+      required: [kind]
+      properties:
+        kind: { type: string, enum: [NO_DISCREPANCY, EXPLAINED, PARTIALLY_EXPLAINED, AMBIGUOUS, UNEXPLAINED, INCONCLUSIVE, NUMERICAL_SENSITIVITY] }
+    CalibrationSummary:
+      type: object
+      additionalProperties: false
+      required: [id, status, stage, percent, cancel_requested, progress, timings, campaign_name, engine_refits, verdict, engine_verdict, summary, error, links]
+      properties:
+        id: { type: string, format: uuid }
+        status: { $ref: '#/components/schemas/RunStatus' }
+        stage: { type: [string, 'null'], enum: [surrogate, engine, null], description: 'As in Calibration.' }
+        percent: { type: integer, minimum: 0, maximum: 100, description: 'Progress in percent (`progress.iterations_done` of 100).' }
+        cancel_requested: { type: boolean }
+        progress: { $ref: '#/components/schemas/Progress' }
+        timings: { $ref: '#/components/schemas/Timings' }
+        campaign_name: { type: [string, 'null'] }
+        engine_refits: { type: boolean, description: 'Whether engine refits were requested (`options.engine` with a scope other than off).' }
+        verdict: { $ref: '#/components/schemas/CalibrationVerdict' }
+        engine_verdict:
+          type: [object, 'null']
+          additionalProperties: false
+          required: [label, effect]
+          description: 'The gated verdict of the engine refits (report field `engine_verdict`); null without engine refits or before success.'
+          properties:
+            label: { type: string, enum: [NO_DISCREPANCY, EXPLAINED, PARTIALLY_EXPLAINED, AMBIGUOUS, UNEXPLAINED] }
+            effect: { type: [string, 'null'] }
+        summary: { type: [string, 'null'], description: "The report's plain-language summary once succeeded." }
+        error: { type: [string, 'null'] }
+        links: { $ref: '#/components/schemas/CalibrationLinks' }
+    CalibrationList:
+      type: object
+      additionalProperties: false
+      required: [items, next_cursor]
+      properties:
+        items: { type: array, items: { $ref: '#/components/schemas/CalibrationSummary' } }
+        next_cursor: { type: [string, 'null'] }
     Calibration:
       type: object
       additionalProperties: false
@@ -1179,19 +1256,7 @@ components:
         idempotency_key: { type: [string, 'null'] }
         campaign_name: { type: [string, 'null'] }
         options: { type: [object, 'null'] }
-        verdict:
-          type: [object, 'null']
-          required: [kind]
-          properties:
-            kind: { type: string, enum: [NO_DISCREPANCY, EXPLAINED, PARTIALLY_EXPLAINED, AMBIGUOUS, UNEXPLAINED, INCONCLUSIVE, NUMERICAL_SENSITIVITY] }
+        verdict: { $ref: '#/components/schemas/CalibrationVerdict' }
         summary: { type: [string, 'null'] }
         report: { type: [object, 'null'], description: 'The full report (as GET .../report?format=json).' }
-        links:
-          type: object
-          required: [self, report_json, report_md, cancel, figures]
-          properties:
-            self: { type: string }
-            report_json: { type: string }
-            report_md: { type: string }
-            cancel: { type: string }
-            figures: { type: object, additionalProperties: { type: string }, description: 'Figure name -> URL.' }
+        links: { $ref: '#/components/schemas/CalibrationLinks' }

@@ -148,6 +148,19 @@ async fn a_campaign_is_calibrated_as_a_job_with_report_and_figures() {
         .get(&format!("/v1/calibrations/{twin}/report?format=json"))
         .await;
     assert_eq!(twin_report.text, json_report.text, "byte-identical reports");
+    // Both are listed, newest first, with the report's verdict and summary
+    // (tests/api_calibration_list.rs covers the list contract).
+    let r = app.get("/v1/calibrations?status=succeeded").await;
+    api.check("get", "/v1/calibrations", &r);
+    let listed = r.json();
+    let items = listed["items"].as_array().unwrap();
+    assert_eq!(items.len(), 2, "{listed}");
+    assert_eq!(items[0]["id"], twin.as_str(), "newest first");
+    assert_eq!(items[1]["id"], id.as_str());
+    for item in items {
+        assert_eq!(item["verdict"], done["verdict"], "{item}");
+        assert_eq!(item["summary"], done["summary"], "{item}");
+    }
 
     // Input errors name their field.
     let mut bad_day = campaign();

@@ -1,6 +1,7 @@
 //! `/v1/calibrations` handlers (issue 7): submit a measured campaign as a job of kind
-//! `calibration`, read its status, stage and report (JSON or Markdown) and its SVG figures,
-//! cancel it.
+//! `calibration`, list calibrations (newest first, status filter, cursor pages of summaries:
+//! status, stage, percent, verdict), read one's status, stage and report (JSON or Markdown)
+//! and its SVG figures, cancel it.
 //!
 //! The campaign is validated here (`Campaign::from_json_str`, every field named) and stored
 //! in its wire form; the options a client may set are [`CalibrationSettings`], engine refits
@@ -19,7 +20,7 @@ use serde_json::{Value, json};
 
 use super::AppState;
 use super::error::{ApiError, Code};
-use super::params::{RawQuery, query_params};
+use super::params::{RawQuery, int_param, query_params, status_param};
 use super::runs::{
     accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
 };
@@ -252,6 +253,145 @@ pub(super) async fn get_one(
 ) -> Result<Response, ApiError> {
     let job = load_kind(&state, &id, JobKind::Calibration).await?;
     Ok(Json(calibration_json(&state, &job, now_ms()).await?).into_response())
+}
+
+/// Default and largest page of `GET /v1/calibrations` (as the run list).
+const LIST_DEFAULT: u32 = 20;
+const LIST_MAX: u32 = 100;
+
+/// Prefix of a calibration-list cursor (`c<seq>`: the list goes on below that job).
+const CURSOR_PREFIX: char = 'c';
+
+/// The fields of a stored report a list summary shows; the rest of the report is skipped
+/// while parsing (it holds the figure data and every evidence row).
+#[derive(Deserialize)]
+struct ReportHead {
+    verdict: Value,
+    summary: Option<String>,
+    #[serde(default)]
+    engine_verdict: Option<EngineVerdictHead>,
+}
+
+#[derive(Deserialize)]
+struct EngineVerdictHead {
+    label: String,
+    effect: Option<String>,
+}
+
+/// Verdict and summary of a succeeded calibration (None otherwise).
+async fn report_head(state: &AppState, job: &JobRow) -> Result<Option<ReportHead>, ApiError> {
+    if job.status != JobStatus::Succeeded {
+        return Ok(None);
+    }
+    let doc = state
+        .jobs
+        .store
+        .result(&job.id, REPORT_JSON)
+        .await?
+        .ok_or_else(|| ApiError::new(Code::Internal, "calibration has no stored report"))?;
+    serde_json::from_slice(&doc.data)
+        .map(Some)
+        .map_err(|_| ApiError::new(Code::Internal, "stored report is unreadable"))
+}
+
+/// Progress in whole percent, 0..=100 (a calibration plans [`CALIBRATION_STEPS`] = 100).
+fn percent(job: &JobRow) -> u32 {
+    if job.planned_iterations == 0 {
+        return 0;
+    }
+    let p = f64::from(job.iterations_done) / f64::from(job.planned_iterations) * 100.0;
+    p.round().clamp(0.0, 100.0) as u32
+}
+
+/// One item of `GET /v1/calibrations`: what a client needs to find a calibration again and
+/// see where it stands, without its report (`links.self` has it).
+async fn summary_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value, ApiError> {
+    let (progress, timings) = progress_and_timings(job, now);
+    let input: Option<CalibrationJob> = serde_json::from_value(job.resolved.clone()).ok();
+    let engine_refits = input
+        .as_ref()
+        .and_then(|c| c.options.options().ok())
+        .is_some_and(|o| o.engine != EngineCheck::Off);
+    let head = report_head(state, job).await?;
+    // Figures are stored with the report, so only a succeeded calibration has any.
+    let figures = if head.is_some() {
+        figure_names(state, job).await?
+    } else {
+        vec![]
+    };
+    let (verdict, summary, engine_verdict) = match head {
+        Some(h) => (
+            Some(h.verdict),
+            h.summary,
+            h.engine_verdict
+                .map(|v| json!({ "label": v.label, "effect": v.effect })),
+        ),
+        None => (None, None, None),
+    };
+    Ok(json!({
+        "id": job.id,
+        "status": job.status.as_str(),
+        "stage": stage(job, input.as_ref()),
+        "percent": percent(job),
+        "cancel_requested": job.cancel_requested,
+        "progress": progress,
+        "timings": timings,
+        "campaign_name": input.as_ref().and_then(|c| c.campaign.get("name").cloned()),
+        "engine_refits": engine_refits,
+        "verdict": verdict,
+        "engine_verdict": engine_verdict,
+        "summary": summary,
+        "error": job.error,
+        "links": links(&job.id, &figures),
+    }))
+}
+
+/// The `cursor` parameter: the `next_cursor` of an earlier page (`c<seq>`, seq > 0).
+fn cursor_param(
+    params: &std::collections::HashMap<String, String>,
+) -> Result<Option<i64>, ApiError> {
+    let Some(c) = params.get("cursor") else {
+        return Ok(None);
+    };
+    c.strip_prefix(CURSOR_PREFIX)
+        .and_then(|n| n.parse::<i64>().ok())
+        .filter(|n| *n > 0)
+        .map(Some)
+        .ok_or_else(|| {
+            ApiError::parameter(
+                "cursor",
+                format!("`{c}` is not a cursor returned by this API"),
+                Some("the `next_cursor` of a previous page of GET /v1/calibrations".into()),
+            )
+        })
+}
+
+/// `GET /v1/calibrations?status=&limit=&cursor=`: summaries, newest first; `status` filters,
+/// `limit` 1..=100 (default 20), `next_cursor` continues the list (null on the last page).
+/// A bad or unknown parameter is 400 `invalid_parameter` naming it and its allowed values.
+pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
+    let params = query_params(q, &["status", "limit", "cursor"])?;
+    let limit = int_param(&params, "limit", LIST_DEFAULT, 1, LIST_MAX)?;
+    let status = status_param(&params)?;
+    let before = cursor_param(&params)?;
+    let mut rows = state
+        .jobs
+        .store
+        .list_jobs(JobKind::Calibration, status, before, limit + 1)
+        .await?;
+    let more = rows.len() > limit as usize;
+    rows.truncate(limit as usize);
+    let next_cursor = if more {
+        rows.last().map(|r| format!("{CURSOR_PREFIX}{}", r.seq))
+    } else {
+        None
+    };
+    let now = now_ms();
+    let mut items = Vec::with_capacity(rows.len());
+    for job in &rows {
+        items.push(summary_json(&state, job, now).await?);
+    }
+    Ok(Json(json!({ "items": items, "next_cursor": next_cursor })).into_response())
 }
 
 /// `POST /v1/calibrations/{id}/cancel`: a queued calibration is cancelled at once (200), a

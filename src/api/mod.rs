@@ -61,7 +61,10 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/guidance/{id}", get(guidance::get_one))
         .route("/v1/guidance/{id}/table", get(guidance::table))
         .route("/v1/guidance/{id}/plot.svg", get(guidance::plot))
-        .route("/v1/calibrations", post(calibrations::submit))
+        .route(
+            "/v1/calibrations",
+            post(calibrations::submit).get(calibrations::list),
+        )
         .route("/v1/calibrations/{id}", get(calibrations::get_one))
         .route("/v1/calibrations/{id}/cancel", post(calibrations::cancel))
         .route("/v1/calibrations/{id}/report", get(calibrations::report))
