@@ -1,5 +1,6 @@
 //! `GET /`: the dashboard, one self-contained HTML page (no external assets, no framework;
-//! a little vanilla JS reads `/v1/runs`, `/v1/guidance` and `/v1/presets`). The page itself
+//! a little vanilla JS reads `/v1/runs`, `/v1/guidance`, `/v1/calibrations`
+//! and `/v1/presets`, and posts a calibration cancel). The page itself
 //! holds no data, so it is served without a token; its requests carry the token the user
 //! enters (kept in the browser's localStorage).
 
