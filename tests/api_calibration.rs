@@ -206,33 +206,12 @@ async fn a_campaign_is_calibrated_as_a_job_with_report_and_figures() {
     app.shutdown().await;
 }
 
-/// The reduced engine campaign: ci-small with the scale-free step plan at 3,500 passages a
-/// day on the Stockholm days, the truth at k0·e^-0.8 with no effect hidden, 1.5 dB noise
-/// (as tests/calibration_engine.rs `engine_misset_wear_coefficient_is_absorbed_not_blamed`).
+/// The reduced engine campaign (tests/common `ci_small_misset_campaign`) in its wire form.
 fn engine_campaign() -> Value {
-    use corrugation::calibration::engine_sim::{
-        EngineSimulator, STOCKHOLM_DAYS, STOCKHOLM_PASSAGES_PER_DAY, engine_campaign_with_truth,
-        scale_free_step_plan,
-    };
-    use corrugation::calibration::generate::default_bands;
-    let scen =
-        json!({ "preset": "ci-small", "overrides": { "iterations": scale_free_step_plan() } });
-    let k0 = EngineSimulator::new(&scen, &STOCKHOLM_DAYS, &default_bands())
-        .expect("simulator")
-        .archard_k();
-    let c = engine_campaign_with_truth(
-        "ci-small, k mis-set (service engine test)",
-        &scen,
-        Some(&json!({ "wear": { "archard_k": k0 * (-0.8f64).exp() } })),
-        STOCKHOLM_PASSAGES_PER_DAY,
-        &STOCKHOLM_DAYS,
-        &default_bands(),
-        &[],
-        1.5,
-        11,
+    serde_json::to_value(
+        common::ci_small_misset_campaign("ci-small, k mis-set (service engine test)").to_wire(),
     )
-    .expect("engine campaign");
-    serde_json::to_value(c.to_wire()).unwrap()
+    .unwrap()
 }
 
 /// Engine refits of a short list of 2 at 6 histories each (the smallest the API allows).

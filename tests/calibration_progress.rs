@@ -10,36 +10,15 @@
 //!   partial report;
 //! - observing changes nothing: the engine part of the report equals an unobserved
 //!   `engine_screen` of the same candidates.
-use corrugation::calibration::engine_sim::{
-    EngineSimulator, STOCKHOLM_DAYS, STOCKHOLM_PASSAGES_PER_DAY, engine_campaign_with_truth,
-    engine_screen, planned_engine_runs, scale_free_step_plan,
-};
+mod common;
+
+use corrugation::calibration::engine_sim::{engine_screen, planned_engine_runs};
 use corrugation::calibration::{
     CalibrationError, CalibrationOptions, Campaign, ENGINE_PHASE_START, EngineCheck, calibrate,
-    generate::default_bands,
 };
-use serde_json::json;
 
-/// ci-small with the scale-free step plan; the truth at k0·e^-0.8 (no effect hidden), as
-/// tests/calibration_engine.rs `engine_misset_wear_coefficient_is_absorbed_not_blamed`.
 fn campaign() -> Campaign {
-    let scen =
-        json!({ "preset": "ci-small", "overrides": { "iterations": scale_free_step_plan() } });
-    let k0 = EngineSimulator::new(&scen, &STOCKHOLM_DAYS, &default_bands())
-        .expect("simulator")
-        .archard_k();
-    engine_campaign_with_truth(
-        "ci-small, k mis-set (progress test)",
-        &scen,
-        Some(&json!({ "wear": { "archard_k": k0 * (-0.8f64).exp() } })),
-        STOCKHOLM_PASSAGES_PER_DAY,
-        &STOCKHOLM_DAYS,
-        &default_bands(),
-        &[],
-        1.5,
-        11,
-    )
-    .expect("engine campaign")
+    common::ci_small_misset_campaign("ci-small, k mis-set (progress test)")
 }
 
 const EVALS: usize = 6;

@@ -280,17 +280,10 @@ struct EngineVerdictHead {
 
 /// Verdict and summary of a succeeded calibration (None otherwise).
 async fn report_head(state: &AppState, job: &JobRow) -> Result<Option<ReportHead>, ApiError> {
-    if job.status != JobStatus::Succeeded {
-        return Ok(None);
-    }
-    let doc = state
-        .jobs
-        .store
-        .result(&job.id, REPORT_JSON)
+    report_value(state, job)
         .await?
-        .ok_or_else(|| ApiError::new(Code::Internal, "calibration has no stored report"))?;
-    serde_json::from_slice(&doc.data)
-        .map(Some)
+        .map(serde_json::from_value)
+        .transpose()
         .map_err(|_| ApiError::new(Code::Internal, "stored report is unreadable"))
 }
 

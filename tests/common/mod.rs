@@ -304,3 +304,32 @@ pub fn reduced_stockholm(
         outputs: None,
     })
 }
+
+/// The reduced engine campaign of the calibration tests: ci-small with the scale-free step
+/// plan at 3,500 passages a day on the Stockholm days, the truth at k0·e^-0.8 with no effect
+/// hidden, 1.5 dB noise, noise seed 11 (as tests/calibration_engine.rs
+/// `engine_misset_wear_coefficient_is_absorbed_not_blamed`). `name` names the campaign.
+pub fn ci_small_misset_campaign(name: &str) -> corrugation::calibration::Campaign {
+    use corrugation::calibration::engine_sim::{
+        EngineSimulator, STOCKHOLM_DAYS, STOCKHOLM_PASSAGES_PER_DAY, engine_campaign_with_truth,
+        scale_free_step_plan,
+    };
+    use corrugation::calibration::generate::default_bands;
+    let scen =
+        json!({ "preset": "ci-small", "overrides": { "iterations": scale_free_step_plan() } });
+    let k0 = EngineSimulator::new(&scen, &STOCKHOLM_DAYS, &default_bands())
+        .expect("simulator")
+        .archard_k();
+    engine_campaign_with_truth(
+        name,
+        &scen,
+        Some(&json!({ "wear": { "archard_k": k0 * (-0.8f64).exp() } })),
+        STOCKHOLM_PASSAGES_PER_DAY,
+        &STOCKHOLM_DAYS,
+        &default_bands(),
+        &[],
+        1.5,
+        11,
+    )
+    .expect("engine campaign")
+}
