@@ -264,7 +264,16 @@ fn first_field(r: &Value) -> String {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn engine_refits_run_through_the_service_and_survive_a_restart() {
     let api = OpenApi::load();
-    let app = spawn_app_with(|c| c.workers = 1, engine_runner()).await;
+    // No drain grace: the restart must land inside the engine phase on any machine (with the
+    // test default of 5 s, a fast machine finishes the job during the drain, attempt 1).
+    let app = spawn_app_with(
+        |c| {
+            c.workers = 1;
+            c.shutdown_grace = Duration::ZERO;
+        },
+        engine_runner(),
+    )
+    .await;
     let campaign = engine_campaign();
 
     // Invalid engine options: 422 naming the field; a data-only campaign cannot be refitted
