@@ -15,6 +15,10 @@
 //! `p(x − dx) = p(x) − w(x − dx/2)·dx/L` with rigid slip `w = (ξ/L1 − φy/L3, η/L2 + φx/L3)`
 //! (flexibilities folded in), then clipped to the bound `µ·p_n(x,y)`.
 //!
+//! Friction: Coulomb, or Polach's exponential µ(w) in the local slip speed w = V|s|, falling
+//! or rising ([`Friction`]): an element slides once its traction exceeds µ(0)·p_n, and then
+//! carries µ(w)·p_n with w its own slip (`local_mu`).
+//!
 //! Traction bound: `Elliptic` (Hertz pressure, `p_n = 3N/(2πab)·sqrt(1−x²/a²−y²/b²)`) or
 //! `Parabolic` (`p_n = 2N/(πab)·(1−x²/a²−y²/b²)`, Kalker's original choice, 4/3 higher peak).
 
@@ -161,7 +165,13 @@ pub fn solve(
             if t_abs > bound_static {
                 let mu = if friction.is_constant() {
                     friction.mu_static()
+                } else if friction.is_rising() {
+                    // The slip this element reports (below) is over `step` (half an element
+                    // at the leading edge); the rising law is solved on that same slip.
+                    local_mu(friction, t_abs, pn, l1, step.max(1e-300), speed_m_s)
                 } else {
+                    // Falling laws keep the former element length (bit for bit; at a sliding
+                    // leading element it differs from the reported slip's `step`).
                     local_mu(friction, t_abs, pn, l1, dx.max(1e-300), speed_m_s)
                 };
                 let scale = mu * pn / t_abs;
@@ -203,10 +213,16 @@ pub fn solve(
     Ok(sol)
 }
 
-/// Local µ for a sliding element with falling friction: solves `µ = µ(V·|s|)` with
-/// `|s| = L1 (|t| − µ p_n)/dx` by bisection on µ ∈ [µ_min, µ_static] (60 halvings).
+/// Local µ for a sliding element with slip-dependent friction: solves `µ = µ(V·|s|)` with
+/// `|s| = L1 (|t| − µ p_n)/dx` by bisection on µ ∈ [µ_min, µ_max] (60 halvings).
+///
+/// The bracket holds for either sign of µ′: with `F(µ) = µ(V|s(µ)|) − µ`, F(µ_min) ≥ 0 and
+/// F(µ_max) ≤ 0 because the law stays within [µ_min, µ_max]. A falling law has µ_max = µ0
+/// (the former bracket [Aµ0, µ0], bit for bit); a rising law µ_min = µ0 and µ_max = Aµ0, and
+/// its F is strictly decreasing (|s| falls as µ rises, the law rises with |s|), so the root is
+/// unique: the element slides with µ0 p_n < |p| < Aµ0 p_n at the slip that law gives.
 fn local_mu(friction: &Friction, t_abs: f64, pn: f64, l1: f64, dx: f64, speed: f64) -> f64 {
-    let (mut lo, mut hi) = (friction.mu_min(), friction.mu_static());
+    let (mut lo, mut hi) = (friction.mu_min(), friction.mu_max());
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
         let slip = (l1 * (t_abs - mid * pn) / dx).max(0.0);

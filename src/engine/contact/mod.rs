@@ -186,24 +186,38 @@ pub(crate) fn check_range(
     Ok(())
 }
 
-/// Coefficient of friction: constant, or falling with the slip speed in Polach's exponential
+/// Coefficient of friction: constant, or depending on the slip speed in Polach's exponential
 /// form `µ(w) = µ0·[(1−A)·exp(−B·w) + A]` (Polach 2005, *Wear* 258, eq. 19), where `w` is the
 /// magnitude of the local (or global) slip velocity [m/s]. CONTACT's equivalent form is
 /// `µ = µ_kin + µ_exp·exp(−w/s_h)` with `µ_kin = Aµ0`, `µ_exp = (1−A)µ0`, `s_h = 1/B`.
+///
+/// A < 1 is Polach's falling (dry-rail) law; A > 1 the same function rising from µ0 to Aµ0,
+/// the friction modifier's positive characteristic (`bogie::curving::FrictionLaw::
+/// contact_friction` gives µ0 = rµ∞, A = 1/r, B = 1/s_c, so that one variant and one formula
+/// carry both signs of µ′ and the curving law's Polach form is this function to 1e-14,
+/// tests/curving_friction_law.rs). The grid solvers bracket the local µ between
+/// [`Friction::mu_min`] and [`Friction::mu_max`], whichever end µ0 is, and the exact
+/// tangential solver iterates a rising law with its own update (`tangential.rs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Friction {
     /// Coulomb friction, µ in (0, 2].
     Constant(f64),
-    /// Polach's falling friction.
+    /// Polach's exponential friction, falling (A < 1) or rising (A > 1).
     PolachExponential {
-        /// Static coefficient µ0 at zero slip, (0, 2].
+        /// Coefficient µ0 at zero slip (static), (0, 2].
         mu_static: f64,
-        /// Ratio A = µ∞/µ0 of kinetic to static friction, (0, 1].
+        /// Ratio A = µ∞/µ0 of the coefficient at developed sliding to the static one,
+        /// [1e-6, 20] with µ∞ = Aµ0 ≤ 2: A ≤ 1 Polach's falling law, A > 1 rising; 20 is the
+        /// curving law's smallest r = µ0/µ∞ = 0.05 (`FrictionLaw`, the modifier's range in
+        /// effects.rs `friction_modifier`).
         a_ratio: f64,
-        /// Decay rate B [s/m], [0, 1e3].
+        /// Rate B [s/m], [0, 1e3] (1/B the slip speed over which µ passes from µ0 to µ∞).
         b_s_per_m: f64,
     },
 }
+
+/// Largest A = µ∞/µ0 accepted (see [`Friction::PolachExponential`]).
+pub const MAX_FRICTION_RATIO: f64 = 20.0;
 
 impl Friction {
     /// Checks ranges (see the variant docs).
@@ -216,7 +230,12 @@ impl Friction {
                 b_s_per_m,
             } => {
                 check_range("friction.mu_static", mu_static, 1e-6, 2.0)?;
-                check_range("friction.a_ratio", a_ratio, 1e-6, 1.0)?;
+                check_range(
+                    "friction.a_ratio",
+                    a_ratio,
+                    1e-6,
+                    MAX_FRICTION_RATIO.min(2.0 / mu_static),
+                )?;
                 check_range("friction.b_s_per_m", b_s_per_m, 0.0, 1e3)
             }
         }
@@ -246,13 +265,27 @@ impl Friction {
         }
     }
 
+    /// dµ/dw at a slip speed w ≥ 0 [s/m]: µ0 (A − 1) B e^(−Bw) (0 for Coulomb).
+    pub fn slope_s_per_m(&self, slip_speed_m_s: f64) -> f64 {
+        match *self {
+            Friction::Constant(_) => 0.0,
+            Friction::PolachExponential {
+                mu_static,
+                a_ratio,
+                b_s_per_m,
+            } => {
+                mu_static * (a_ratio - 1.0) * b_s_per_m * (-b_s_per_m * slip_speed_m_s.abs()).exp()
+            }
+        }
+    }
+
     /// Static (zero-slip) coefficient.
     pub fn mu_static(&self) -> f64 {
         self.mu_at(0.0)
     }
 
-    /// Lowest coefficient reached at infinite slip speed.
-    pub fn mu_min(&self) -> f64 {
+    /// Coefficient at developed sliding (infinite slip speed), Aµ0.
+    pub fn mu_kinetic(&self) -> f64 {
         match *self {
             Friction::Constant(mu) => mu,
             Friction::PolachExponential {
@@ -261,9 +294,30 @@ impl Friction {
         }
     }
 
+    /// Lowest coefficient over all slip speeds: min(µ0, Aµ0) (the kinetic one for a falling
+    /// law, the static one for a rising law).
+    pub fn mu_min(&self) -> f64 {
+        self.mu_static().min(self.mu_kinetic())
+    }
+
+    /// Highest coefficient over all slip speeds: max(µ0, Aµ0).
+    pub fn mu_max(&self) -> f64 {
+        self.mu_static().max(self.mu_kinetic())
+    }
+
     /// True when µ does not depend on slip speed.
     pub fn is_constant(&self) -> bool {
-        self.mu_min() == self.mu_static()
+        self.mu_min() == self.mu_max()
+    }
+
+    /// True when µ rises with the slip speed (A > 1 and B > 0: a positive characteristic).
+    pub fn is_rising(&self) -> bool {
+        match *self {
+            Friction::Constant(_) => false,
+            Friction::PolachExponential {
+                a_ratio, b_s_per_m, ..
+            } => a_ratio > 1.0 && b_s_per_m > 0.0,
+        }
     }
 }
 

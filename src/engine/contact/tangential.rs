@@ -24,7 +24,9 @@
 //! O'Donoghue & Candès 2015 gradient restart; step 1/L with L the largest eigenvalue of C from
 //! its FFT symbol; also selectable as the reference, [`TangentialMethod::Fista`]). Both stop
 //! on the same KKT residual relative to µN ([`TangentialOptions`]). Slip-velocity dependent
-//! friction: an outer fixed point on µ_i. Measured (tests/contact_solver.rs, 32×32 rolling
+//! friction: an outer iteration on µ_i — damped fixed point for a falling law; for a rising
+//! law (the friction modifier) a per-element secant–Newton step with the traction put on its
+//! new circle (`rising_update`: the damped map diverges there). Measured (tests/contact_solver.rs, 32×32 rolling
 //! steps, default tolerance 1e-4): 36 FFT products per step against FISTA's 269 for
 //! longitudinal creepage, 55 against 260 with spin, forces within 1.3e-5 µN of FISTA at
 //! tolerance 1e-9. Release, one core (`corrugation bench contact`): 24×16 step 0.50 ms,
@@ -75,7 +77,8 @@ pub enum TangentialMethod {
 /// | 1e-3 | 25 | 3.3e-4 | 38 | 2.2e-4 |
 /// | 3e-3 | 18 | 9.1e-4 | 31 | 7.9e-4 |
 /// | 1e-2 | 13 | 8.5e-3 | 24 | 9.0e-3 | Caps: 20 000 inner iterations (FFT
-/// products), 50 outer (friction) iterations.
+/// products), 100 outer (friction) iterations (a rising law at partial slip needed up to ~60,
+/// tests/contact_friction_rising.rs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TangentialOptions {
     pub tolerance: f64,
@@ -99,7 +102,7 @@ impl Default for TangentialOptions {
         TangentialOptions {
             tolerance: 1e-4,
             max_iterations: 20_000,
-            max_friction_iterations: 50,
+            max_friction_iterations: 100,
             steady_passes: 3,
             method: TangentialMethod::ActiveSetCg,
             jacobi: false,
@@ -161,6 +164,8 @@ pub struct TangentialSolution {
     pub residual: f64,
     /// Inner solves in which the active-set method cycled and FISTA finished the job.
     pub fallbacks: usize,
+    /// Outer (friction) iterations: inner solves with updated local µ (1 for Coulomb).
+    pub friction_iterations: usize,
 }
 
 /// Planned tangential solver: influence spectra and FFT built once per grid and material.
@@ -188,6 +193,10 @@ pub struct TangentialSolver {
     kind: Vec<u8>,
     /// Disc curvature term λ/g of slip elements [m/Pa].
     curv: Vec<f64>,
+    /// Rising friction: µ and slip speed of each element at the previous outer iteration
+    /// (NaN where unknown), for the secant estimate of the slip's response to µ.
+    mu_prev: Vec<f64>,
+    v_prev: Vec<f64>,
 }
 
 impl TangentialSolver {
@@ -214,6 +223,8 @@ impl TangentialSolver {
             cg_minv: vec![1.0; n],
             kind: vec![0; n],
             curv: vec![0.0; n],
+            mu_prev: vec![f64::NAN; n],
+            v_prev: vec![f64::NAN; n],
         })
     }
 
@@ -499,6 +510,22 @@ impl TangentialSolver {
         for k in 0..n {
             out.mu[k] = mu_static;
         }
+        let rising = friction.is_rising();
+        if rising {
+            // First µ of a rising law: the warm start's own traction ratio |p|/p_n within
+            // [µ0, µ∞] (a rolled contact's sliding elements keep nearly their µ).
+            let (lo, hi) = (friction.mu_min(), friction.mu_max());
+            for k in 0..n {
+                let pn = pressure_pa[k];
+                if pn > 0.0 {
+                    let t = out.traction_pa[k];
+                    out.mu[k] = (norm2(t[0], t[1]) / pn).clamp(lo, hi);
+                }
+            }
+            self.mu_prev.fill(f64::NAN);
+            self.v_prev.fill(f64::NAN);
+        }
+        let mut last_worst = f64::INFINITY;
         let mut iterations = 0;
         let mut fallbacks = 0;
         let mut residual;
@@ -540,7 +567,7 @@ impl TangentialSolver {
                         [0.0; 2]
                     };
                     out.slip_velocity_m_s[k] = [dir[0] * mag, dir[1] * mag];
-                    if !friction.is_constant() {
+                    if !friction.is_constant() && !rising {
                         let target = friction.mu_at(mag);
                         let new = 0.5 * (out.mu[k] + target);
                         mu_change = mu_change.max((new - out.mu[k]).abs());
@@ -549,13 +576,30 @@ impl TangentialSolver {
                 } else {
                     out.state[k] = ElementState::Stick;
                     out.slip_velocity_m_s[k] = [0.0; 2];
-                    if !friction.is_constant() && out.mu[k] != mu_static {
+                    if !friction.is_constant() && !rising && out.mu[k] != mu_static {
                         mu_change = mu_change.max((mu_static - out.mu[k]).abs());
                         out.mu[k] = mu_static;
                     }
                 }
             }
             outer += 1;
+            if rising {
+                let mu_tol = self.rising_tolerance(friction);
+                let worst =
+                    self.rising_update(pressure_pa, friction, speed_m_s, dq, out, last_worst);
+                if worst <= mu_tol {
+                    break;
+                }
+                if outer >= self.options.max_friction_iterations {
+                    return Err(ContactError::NotConverged {
+                        solver: "tangential (rising slip-velocity dependent friction)",
+                        iterations: outer,
+                        residual: worst,
+                    });
+                }
+                last_worst = worst;
+                continue;
+            }
             if friction.is_constant() || mu_change < 1e-6 * mu_static {
                 break;
             }
@@ -600,7 +644,123 @@ impl TangentialSolver {
         out.iterations = iterations;
         out.residual = residual;
         out.fallbacks = fallbacks;
+        out.friction_iterations = outer;
         Ok(())
+    }
+
+    /// Outer tolerance of a rising law on |µ_i − µ(w_i)|: [`RISING_MU_TOLERANCE`] or 1e-3 of
+    /// the inner tolerance, whichever is larger, times µ∞ (default 1e-7 µ∞; the time-domain
+    /// passage's 3e-3 gives 3e-6 µ∞, far inside its grid's force error).
+    fn rising_tolerance(&self, friction: &Friction) -> f64 {
+        (1e-3 * self.options.tolerance).max(RISING_MU_TOLERANCE) * friction.mu_max()
+    }
+
+    /// One outer update of a rising law's local µ (see [`RISING_MU_TOLERANCE`]); returns the
+    /// largest |µ_i − µ(w_i)| over the contact before the update (stick: w = 0).
+    ///
+    /// The damped fixed point µ ← ½(µ + µ(w)) of the falling law diverges for a rising one on
+    /// the grid: a sliding element's slip speed answers its own bound with
+    /// `∂w/∂µ = −κ = −c·p_n·V/Δq` (c the influence of the traction on the slip displacement),
+    /// and `µ′κ` reaches 10²–10³ (µ′(0) ≈ 2 s/m for the modifier, c_ii p_n V/Δq ≈ 10² m/s), so
+    /// the plain map has slope −µ′κ. Instead each sliding element solves the scalar equation
+    /// `µ = µ(max(0, w − κ (µ − µ_i)))` (strictly increasing residual for µ′ > 0: one root in
+    /// [µ0, µ∞], bisection), a Newton step on its own equation with the response κ taken as
+    /// the secant of its last two iterates, clamped to [½ c_ii, L]·p_n V/Δq (c_ii the
+    /// self-influence, L the largest eigenvalue of C: no traction pattern answers more
+    /// strongly). With κ ≥ the true response the error contracts monotonically by
+    /// µ′(κ − κ_true)/(1 + µ′κ) < 1, so when an iteration does not cut the residual by 0.9 all
+    /// elements take κ = L (the safe step). The sliding traction is put on its new circle
+    /// (|p| = µ p_n) so that the next slip is that of the updated bound even when the inner
+    /// solve, already within its tolerance, does not move; a stick element takes µ0 where its
+    /// traction is within µ0 p_n, and is let down towards it otherwise (see the code).
+    fn rising_update(
+        &mut self,
+        pressure_pa: &[f64],
+        friction: &Friction,
+        speed_m_s: f64,
+        dq: f64,
+        out: &mut TangentialSolution,
+        last_worst: f64,
+    ) -> f64 {
+        let n = self.grid.len();
+        let mu0 = friction.mu_static();
+        let mut worst: f64 = 0.0;
+        for k in 0..n {
+            match out.state[k] {
+                ElementState::Slip => {
+                    let w = out.slip_velocity_m_s[k];
+                    worst = worst.max((out.mu[k] - friction.mu_at(norm2(w[0], w[1]))).abs());
+                }
+                ElementState::Stick => {
+                    // Stick needs |p| ≤ µ0 p_n (no slip, so µ = µ(0)); within it the bound
+                    // is inactive and µ0 replaces it as is. Beyond it the element must slide.
+                    let t = out.traction_pa[k];
+                    let mu_a = norm2(t[0], t[1]) / pressure_pa[k];
+                    if mu_a <= mu0 {
+                        out.mu[k] = mu0;
+                    } else {
+                        worst = worst.max(mu_a - mu0);
+                    }
+                }
+                ElementState::Exterior => {}
+            }
+        }
+        if worst <= self.rising_tolerance(friction) {
+            return worst;
+        }
+        let safe = worst > last_worst;
+        let gain = speed_m_s / dq;
+        let diag =
+            0.5 * (self.influence.diagonal_m_per_pa[0] + self.influence.diagonal_m_per_pa[1]);
+        let lip = self.influence.lipschitz_m_per_pa;
+        for k in 0..n {
+            let pn = pressure_pa[k];
+            match out.state[k] {
+                ElementState::Slip => {
+                    let w = out.slip_velocity_m_s[k];
+                    let v = norm2(w[0], w[1]);
+                    let mu_k = out.mu[k];
+                    let (k_lo, k_hi) = (0.5 * diag * pn * gain, lip * pn * gain);
+                    let mut kappa = k_hi;
+                    if !safe && self.v_prev[k].is_finite() {
+                        let dm = mu_k - self.mu_prev[k];
+                        // A secant over a round-off sized step is noise: keep the safe κ.
+                        if dm.abs() > 1e-9 * friction.mu_max() {
+                            let secant = -(v - self.v_prev[k]) / dm;
+                            if secant.is_finite() {
+                                kappa = secant.clamp(k_lo, k_hi);
+                            }
+                        }
+                    }
+                    let new = rising_root(friction, v, mu_k, kappa);
+                    self.mu_prev[k] = mu_k;
+                    self.v_prev[k] = v;
+                    let t = out.traction_pa[k];
+                    let a = norm2(t[0], t[1]);
+                    if a > 0.0 {
+                        let f = new * pn / a;
+                        out.traction_pa[k] = [t[0] * f, t[1] * f];
+                    }
+                    out.mu[k] = new;
+                }
+                ElementState::Stick => {
+                    // An element sticking above µ0 p_n slides once its bound falls below
+                    // |p| = µ_a p_n, at w ≈ κ (µ_a − µ): the same scalar equation with w = 0
+                    // at µ_a with the element's own response (κ = c_ii p_n V/Δq: the safe L
+                    // let it down by ~4 % per iteration, dropping it to µ0 made boundary
+                    // elements flip between stick and slip).
+                    let t = out.traction_pa[k];
+                    let mu_a = norm2(t[0], t[1]) / pn;
+                    if mu_a > mu0 {
+                        out.mu[k] = rising_root(friction, 0.0, mu_a, diag * pn * gain);
+                    }
+                    self.mu_prev[k] = f64::NAN;
+                    self.v_prev[k] = f64::NAN;
+                }
+                ElementState::Exterior => {}
+            }
+        }
+        worst
     }
 
     /// The inner solve of `min ½pᵀCp + pᵀb, |p_i| ≤ bound_i` from the warm start `p`:
@@ -877,6 +1037,30 @@ impl TangentialSolver {
             residual,
         })
     }
+}
+
+/// Smallest outer tolerance of a rising friction law, as a fraction of µ∞: every sliding
+/// element's µ equals the law at its own slip speed, and every stick element's the static µ0,
+/// within max(this, 1e-3 × the inner tolerance) of µ∞ (tests/contact_friction_rising.rs checks
+/// 1e-9 at inner tolerance 1e-7). The slip is evaluated from the exact product C·p of the
+/// traction the bounds were applied to, so this is reachable even where the inner solve,
+/// already within its own tolerance, does not move.
+pub const RISING_MU_TOLERANCE: f64 = 1e-10;
+
+/// Root of `µ = µ(max(0, w − κ (µ − µ_k)))` on [µ_min, µ_max] for a rising law (the residual
+/// is strictly increasing in µ; 60 halvings: below 1e-17 of the bracket).
+fn rising_root(friction: &Friction, w: f64, mu_k: f64, kappa: f64) -> f64 {
+    let (mut lo, mut hi) = (friction.mu_min(), friction.mu_max());
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let slip = (w - kappa * (mid - mu_k)).max(0.0);
+        if friction.mu_at(slip) > mid {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 #[derive(Debug, Clone, Copy)]
