@@ -29,8 +29,8 @@
 //!   ellipse at load N, a, b ∝ N^(1/3), spin neglected (as in the linear model), friction µ0
 //!   or the slip-velocity law of the effect `slip_velocity_friction`, or at the contacts the
 //!   effect `friction_modifier` treats its rising µ(Vγ) (`passage::FrictionModifier`, γ the
-//!   lagged creepage of the step; the non-Hertzian contact gets µ(Vγ) at each evaluation's
-//!   simulated creepage as Coulomb friction, `contact_friction`). FASTSIM on the
+//!   lagged creepage of the step; the non-Hertzian contact gets the rising law itself and
+//!   evaluates it on each element's local slip, `contact_friction`). FASTSIM on the
 //!   `numerics.contact_grid_nx × ny` grid is selectable ([`CreepLaw::Fastsim`]).
 //! - Flange contact (leading wheelset on the high rail in the steady state): a lateral spring
 //!   1e9 N/m between wheel and rail, as in the linear model.
@@ -365,7 +365,7 @@ pub struct TimeDomainPassage {
     correction: Vec<[f64; 3]>,
     friction_law: Vec<Friction>,
     /// Per site: the friction modifier where it treats the site. The non-Hertzian contact
-    /// then gets µ(V γ) at the simulated creepage of each evaluation ([`contact_friction`]).
+    /// then gets the modifier's rising law, evaluated on the local slip ([`contact_friction`]).
     friction_modifier: Vec<Option<FrictionModifier>>,
     /// Chord steps in the implicit contact update (default on; see
     /// [`Self::set_jacobian_reuse`]).
@@ -1303,7 +1303,7 @@ impl TimeDomainPassage {
                     ];
                     let zr = z.iter().find(|(r, _)| *r == site.rail).map(|(_, x)| *x);
                     let friction =
-                        contact_friction(&self.friction_law[i], self.friction_modifier[i], v, m3);
+                        contact_friction(&self.friction_law[i], self.friction_modifier[i]);
                     let b0 = site.steady.b_m;
                     let rail_on = self.rails.contains(&site.rail);
                     let law_out = outs[i];
@@ -2231,7 +2231,7 @@ fn post_chunk(
                 step_m,
                 inp.z.as_deref(),
                 inp.dx,
-                &contact_friction(&inp.friction, inp.modifier, inp.v, m),
+                &contact_friction(&inp.friction, inp.modifier),
                 inp.v,
                 &inp.law,
                 measured,
@@ -2381,22 +2381,15 @@ fn interp_periodic(z: &[f64], u: f64) -> f64 {
     z[i0] * (1.0 - fr) + z[(i0 + 1) % n as usize] * fr
 }
 
-/// Friction of the non-Hertzian contact at one evaluation with the simulated motion `m` =
-/// (approach change, ξ, η): the site's law, or, where the friction modifier treats the site,
-/// Coulomb friction µ(V γ) at the rigid sliding velocity of this instant (the tangential
-/// solver's `Friction` has only the falling Polach form; in the full sliding where the
-/// characteristic matters, the local slip equals the rigid slip V γ up to the elastic
-/// and spin terms, which the online law neglects too).
-fn contact_friction(
-    base: &Friction,
-    modifier: Option<FrictionModifier>,
-    v: f64,
-    m: [f64; 3],
-) -> Friction {
+/// Friction of the non-Hertzian contact: the site's law, or, where the friction modifier
+/// treats the site, the modifier's rising µ(w) itself (`FrictionLaw::contact_friction` of
+/// µ∞: Polach's form with A = 1/r > 1), which the tangential solver evaluates at every
+/// sliding element's own slip speed w (issue 6/5; before, one Coulomb µ(Vγ) at the rigid
+/// slip of the evaluation: the stick zone and the slowly sliding leading part of the slip
+/// zone then carried µ∞'s value at Vγ, not the lower µ of their own slip).
+fn contact_friction(base: &Friction, modifier: Option<FrictionModifier>) -> Friction {
     match modifier {
-        Some(fm) => {
-            Friction::Constant(fm.mu(v * m[1].clamp(-1.0, 1.0).hypot(m[2].clamp(-1.0, 1.0))))
-        }
+        Some(fm) => fm.curving_law().contact_friction(fm.design_friction),
         None => *base,
     }
 }

@@ -1047,20 +1047,39 @@ impl TangentialSolver {
 /// already within its own tolerance, does not move.
 pub const RISING_MU_TOLERANCE: f64 = 1e-10;
 
-/// Root of `µ = µ(max(0, w − κ (µ − µ_k)))` on [µ_min, µ_max] for a rising law (the residual
-/// is strictly increasing in µ; 60 halvings: below 1e-17 of the bracket).
+/// Root of `h(µ) = µ − µ(max(0, w − κ (µ − µ_k))) = 0` on [µ_min, µ_max] for a rising law: h
+/// is strictly increasing (h′ = 1 + κ µ′ ≥ 1), h(µ_min) ≤ 0 ≤ h(µ_max). Newton from µ_k kept
+/// inside a shrinking bracket (bisection when a step leaves it), to 1e-15 µ_max; at most 100
+/// steps (bisection alone halves the bracket to 1e-30 within them).
 fn rising_root(friction: &Friction, w: f64, mu_k: f64, kappa: f64) -> f64 {
     let (mut lo, mut hi) = (friction.mu_min(), friction.mu_max());
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        let slip = (w - kappa * (mid - mu_k)).max(0.0);
-        if friction.mu_at(slip) > mid {
-            lo = mid;
+    let tol = 1e-15 * hi;
+    let mut mu = mu_k.clamp(lo, hi);
+    for _ in 0..100 {
+        let slip = w - kappa * (mu - mu_k);
+        let (law, slope) = if slip > 0.0 {
+            (friction.mu_at(slip), friction.slope_s_per_m(slip))
         } else {
-            hi = mid;
+            (friction.mu_static(), 0.0)
+        };
+        let h = mu - law;
+        if h > 0.0 {
+            hi = mu;
+        } else if h < 0.0 {
+            lo = mu;
+        } else {
+            return mu;
         }
+        let mut next = mu - h / (1.0 + kappa * slope);
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - mu).abs() <= tol || hi - lo <= tol {
+            return next;
+        }
+        mu = next;
     }
-    0.5 * (lo + hi)
+    mu
 }
 
 #[derive(Debug, Clone, Copy)]
