@@ -491,12 +491,13 @@ fn time_domain(ov: &Value, model: &str) -> Scenario {
 }
 
 /// The time-domain passage with the modifier (online Polach law with µ(Vγ) per step; the
-/// post-processed non-Hertzian contact with µ(Vγ) per evaluation), one growth step on the
-/// reduced time-domain scenario of tests/growth_time_domain.rs (0.8 m, dt 2e-5 s, 16 × 16,
-/// curving solver, FE wheelset). Checks: µ' = 0 (ratio 1, friction 0.3) gives the
-/// constant-µ 0.3 band rates bit for bit; the modifier lowers the worst 4–14 cm band by more
-/// than 10 dB/1e5 (measured: 40 mm +21.8 → −1.7 dB/1e5; the linear passage on the same
-/// scenario +26.9 → +3.5).
+/// post-processed non-Hertzian contact with the rising law itself, evaluated on each
+/// element's local slip, issue 6/5), one growth step on the reduced time-domain scenario of
+/// tests/growth_time_domain.rs (0.8 m, dt 2e-5 s, 16 × 16, curving solver, FE wheelset).
+/// Checks: µ' = 0 (ratio 1, friction 0.3) gives the constant-µ 0.3 band rates bit for bit;
+/// the modifier lowers the worst 4–14 cm band by more than 10 dB/1e5 (measured: 40 mm +21.8
+/// → −1.6 dB/1e5, −1.7 with one Coulomb µ(Vγ) per evaluation before; the linear passage on
+/// the same scenario +26.9 → +3.5).
 #[test]
 fn time_domain_step_with_the_modifier() {
     let flat = json!({ "effects": { "friction_modifier": {

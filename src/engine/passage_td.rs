@@ -2511,6 +2511,30 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Result<(), ()> {
 mod tests {
     use super::*;
 
+    /// Issue 6/5: where the modifier treats a site the non-Hertzian contact gets the rising
+    /// law itself (µ0 = rµ∞, A = 1/r > 1, B = 1/s_c; the same function as the modifier's µ(s)
+    /// to 1e-14 relative at the slip speeds of the curving contacts), elsewhere the site's own
+    /// law unchanged (bit for bit).
+    #[test]
+    fn the_modifier_hands_the_contact_its_rising_law() {
+        let fm = FrictionModifier {
+            design_friction: 0.35,
+            ratio_at_zero_slip: 0.45,
+            slip_velocity_scale_m_s: 0.1,
+        };
+        let base = Friction::Constant(0.6);
+        let f = contact_friction(&base, Some(fm));
+        assert!(f.is_rising(), "{f:?} is not a rising law");
+        for s in [0.0, 0.05, 0.137, 0.3, 2.0] {
+            let (a, b) = (f.mu_at(s), fm.mu(s));
+            assert!(
+                (a - b).abs() <= 1e-14 * b,
+                "s {s}: contact {a} vs modifier {b}"
+            );
+        }
+        assert_eq!(contact_friction(&base, None), base);
+    }
+
     /// The effective time step has an integer number of steps per sample and never exceeds
     /// the requested one (exact arithmetic, tolerance 1e-12 relative).
     #[test]
