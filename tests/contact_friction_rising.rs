@@ -66,15 +66,15 @@ fn law_mismatch(sol: &TangentialSolution, f: &Friction) -> (f64, usize) {
 /// Steady rolling and a transient sequence at the R 120 m operating point (V 8.33 m/s,
 /// η 1.64 %, Vγ = 0.137 m/s: thesis-facts.md via tests/growth_friction_modifier.rs) and
 /// around it: every sliding element's µ equals the law at its own slip speed to 1e-9
-/// (the solver's outer tolerance at inner tolerance 1e-7 is 1e-10 of µ∞), stick elements carry µ0 = rµ∞, and the
+/// (the solver's outer tolerance at inner tolerance 1e-7 is 1e-9 of µ∞), stick elements carry µ0 = rµ∞, and the
 /// traction of each sliding element lies on its own bound µ_i p_n,i (1e-9 relative).
 #[test]
 fn local_mu_is_the_law_at_the_local_slip() {
     let (_, grid, p) = case();
     let f = modifier(0.1);
     let v = 8.33;
-    // Inner tolerance 1e-7: the outer µ test is then 1e-10 µ∞ (tangential.rs
-    // RISING_MU_TOLERANCE; 1e-3 of the inner tolerance otherwise).
+    // Inner tolerance 1e-7: the outer µ test is then 1e-9 µ∞ (tangential.rs
+    // `rising_tolerance`: 1e-2 of the inner tolerance, at least RISING_MU_TOLERANCE).
     let mut ts = TangentialSolver::plan(&grid, &Material::STEEL)
         .expect("plan")
         .with_options(TangentialOptions {
@@ -176,8 +176,8 @@ fn full_sliding_tends_to_the_law_at_the_rigid_slip() {
 /// η = −5e-4, V = 30 m/s, rigid slip 34 mm/s): the force difference to Coulomb µ∞ = 0.35,
 /// over µ∞N, falls about in proportion to s_c (measured 8.7e-2, 5.3e-2, 2.2e-2 at s_c = 0.1,
 /// 0.05, 0.02 m/s). Tolerances: monotone; at least 3× smaller from 0.1 to 0.02; below 3e-2 at
-/// 0.02. Smaller s_c at this partial slip do not converge in the outer cap yet (s_c 0.01:
-/// residual 6e-4 µ∞ after 100 iterations; see the report of issue 6/5).
+/// 0.02. Smaller s_c at this partial slip do not converge in the outer cap yet (s_c 0.01 and
+/// 0.001: residual ~4e-7 against the 3.5e-7 test after 100 iterations at some steps).
 #[test]
 fn vanishing_slip_scale_tends_to_coulomb_at_the_kinetic_mu() {
     let (h, grid, p) = case();
@@ -212,7 +212,7 @@ fn vanishing_slip_scale_tends_to_coulomb_at_the_kinetic_mu() {
 }
 
 /// The outer iteration's cap is an error carrying the residual, never a silent result:
-/// one friction iteration cannot reach the 1e-10 test on the operating point.
+/// one friction iteration cannot reach the outer test (1e-6 µ∞) on the operating point.
 #[test]
 fn rising_friction_cap_is_a_typed_error() {
     let (_, grid, p) = case();
@@ -236,7 +236,7 @@ fn rising_friction_cap_is_a_typed_error() {
             iterations,
             residual,
             ..
-        }) => assert!(iterations == 1 && residual > 1e-10 && residual.is_finite()),
+        }) => assert!(iterations == 1 && residual > 1e-6 * 0.35 && residual.is_finite()),
         other => panic!("expected NotConverged, got {other:?}"),
     }
 }

@@ -648,11 +648,13 @@ impl TangentialSolver {
         Ok(())
     }
 
-    /// Outer tolerance of a rising law on |µ_i − µ(w_i)|: [`RISING_MU_TOLERANCE`] or 1e-3 of
-    /// the inner tolerance, whichever is larger, times µ∞ (default 1e-7 µ∞; the time-domain
-    /// passage's 3e-3 gives 3e-6 µ∞, far inside its grid's force error).
+    /// Outer tolerance of a rising law on |µ_i − µ(w_i)|: [`RISING_MU_TOLERANCE`] or 1e-2 of
+    /// the inner tolerance, whichever is larger, times µ∞ (default 1e-6 µ∞; the time-domain
+    /// passage's 3e-3 gives 3e-5 µ∞, far inside its grid's force error). Tighter than 1e-2
+    /// stalls at partial slip: the inner solve moves the stick elements by its own tolerance
+    /// whenever it re-solves, and µ′ (up to (µ∞ − µ0)/s_c) amplifies that slip noise.
     fn rising_tolerance(&self, friction: &Friction) -> f64 {
-        (1e-3 * self.options.tolerance).max(RISING_MU_TOLERANCE) * friction.mu_max()
+        (1e-2 * self.options.tolerance).max(RISING_MU_TOLERANCE) * friction.mu_max()
     }
 
     /// One outer update of a rising law's local µ (see [`RISING_MU_TOLERANCE`]); returns the
@@ -668,8 +670,8 @@ impl TangentialSolver {
     /// the secant of its last two iterates, clamped to [½ c_ii, L]·p_n V/Δq (c_ii the
     /// self-influence, L the largest eigenvalue of C: no traction pattern answers more
     /// strongly). With κ ≥ the true response the error contracts monotonically by
-    /// µ′(κ − κ_true)/(1 + µ′κ) < 1, so when an iteration does not cut the residual by 0.9 all
-    /// elements take κ = L (the safe step). The sliding traction is put on its new circle
+    /// µ′(κ − κ_true)/(1 + µ′κ) < 1, so when an iteration raises the largest residual all
+    /// elements take κ = L (the safe step), and so does an element whose own residual rose. The sliding traction is put on its new circle
     /// (|p| = µ p_n) so that the next slip is that of the updated bound even when the inner
     /// solve, already within its tolerance, does not move; a stick element takes µ0 where its
     /// traction is within µ0 p_n, and is let down towards it otherwise (see the code).
@@ -722,7 +724,11 @@ impl TangentialSolver {
                     let mu_k = out.mu[k];
                     let (k_lo, k_hi) = (0.5 * diag * pn * gain, lip * pn * gain);
                     let mut kappa = k_hi;
-                    if !safe && self.v_prev[k].is_finite() {
+                    // The element's own residual did not fall: its secant is not trusted.
+                    let own_safe = self.v_prev[k].is_finite()
+                        && (mu_k - friction.mu_at(v)).abs()
+                            > (self.mu_prev[k] - friction.mu_at(self.v_prev[k])).abs();
+                    if !safe && !own_safe && self.v_prev[k].is_finite() {
                         let dm = mu_k - self.mu_prev[k];
                         // A secant over a round-off sized step is noise: keep the safe κ.
                         if dm.abs() > 1e-9 * friction.mu_max() {
@@ -1041,8 +1047,8 @@ impl TangentialSolver {
 
 /// Smallest outer tolerance of a rising friction law, as a fraction of µ∞: every sliding
 /// element's µ equals the law at its own slip speed, and every stick element's the static µ0,
-/// within max(this, 1e-3 × the inner tolerance) of µ∞ (tests/contact_friction_rising.rs checks
-/// 1e-9 at inner tolerance 1e-7). The slip is evaluated from the exact product C·p of the
+/// within max(this, 1e-2 × the inner tolerance) of µ∞ (tests/contact_friction_rising.rs checks
+/// 1e-9 at inner tolerance 1e-7: 1e-9 µ∞). The slip is evaluated from the exact product C·p of the
 /// traction the bounds were applied to, so this is reachable even where the inner solve,
 /// already within its own tolerance, does not move.
 pub const RISING_MU_TOLERANCE: f64 = 1e-10;
