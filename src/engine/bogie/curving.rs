@@ -408,8 +408,8 @@ impl FrictionLaw {
 
     /// The same law in the contact module's form ([`Friction`]: Polach's µ0 [(1 − A)
     /// e^(−Bw) + A], µ0 = r µ_z, A = 1/r, B = 1/s_c), for callers that evaluate it on local
-    /// slip velocities. A rising law (r < 1) has A > 1, which `Friction::validate` does not
-    /// accept yet (the grid solvers' local-µ iteration assumes a falling law).
+    /// slip velocities. A rising law (r < 1) has A = 1/r > 1 (FASTSIM and the non-Hertzian
+    /// solver take it: tests/contact_friction_rising.rs).
     pub fn contact_friction(&self, mu_zone: f64) -> Friction {
         match *self {
             FrictionLaw::Constant => Friction::Constant(mu_zone),
