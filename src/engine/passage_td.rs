@@ -370,6 +370,42 @@ pub struct TimeDomainPassage {
     /// Chord steps in the implicit contact update (default on; see
     /// [`Self::set_jacobian_reuse`]).
     reuse_jacobian: bool,
+    /// Diagnostic switches of the model gap against the linear passage (default: the model).
+    gap: GapSwitches,
+}
+
+/// Diagnostic switches that take one difference between this passage and the linear
+/// frequency-domain one ([`super::passage::LinearPassage`]) out of the time-domain model
+/// (issue 5, tests/growth_td_linear_gap.rs). [`GapSwitches::MODEL`] (the default) is the
+/// model as documented above; the switches act on the online law only (not on the
+/// non-Hertzian contact).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GapSwitches {
+    /// At a contact whose steady state is in full sliding (`SteadyContact::full_sliding`),
+    /// replace the online creep law by Coulomb's T = µ(γ)N along the slip direction: the
+    /// full-sliding tangents the linear passage linearises (passage.rs `linearise`:
+    /// ∂T/∂N = µ, ∂T/∂η from µ(γ) only, the direction rotating with the slip) instead of
+    /// Polach's residual slope of the leading-edge stick zone.
+    pub full_sliding_coulomb: bool,
+    /// The wheel's longitudinal motion at the contact changes the longitudinal creepage and
+    /// the longitudinal creep force acts on the wheelset (the model). Off: ξ = ξ0 and no
+    /// dynamic longitudinal force on the structure, as in the linear passage (its 4×4
+    /// system has no longitudinal or torsional DOF).
+    pub longitudinal_dynamics: bool,
+}
+
+impl GapSwitches {
+    /// The model as documented.
+    pub const MODEL: GapSwitches = GapSwitches {
+        full_sliding_coulomb: false,
+        longitudinal_dynamics: true,
+    };
+}
+
+impl Default for GapSwitches {
+    fn default() -> Self {
+        Self::MODEL
+    }
 }
 
 /// Where the non-Hertzian non-steady contact enters the passage.
@@ -842,6 +878,7 @@ impl TimeDomainPassage {
             friction_law,
             friction_modifier,
             reuse_jacobian: true,
+            gap: GapSwitches::MODEL,
         })
     }
 
@@ -853,6 +890,12 @@ impl TimeDomainPassage {
     /// compared in tests/growth_time_domain.rs (`chord_newton_matches_full_newton`).
     pub fn set_jacobian_reuse(&mut self, on: bool) {
         self.reuse_jacobian = on;
+    }
+
+    /// Diagnostic switches of the gap against the linear passage ([`GapSwitches`]; default
+    /// [`GapSwitches::MODEL`]).
+    pub fn set_gap_switches(&mut self, gap: GapSwitches) {
+        self.gap = gap;
     }
 
     /// The evaluated rails (order of the results).
@@ -1237,7 +1280,11 @@ impl TimeDomainPassage {
                 wheel_loads.push(WheelLoad {
                     wheelset: site.ws,
                     wheel: site.rail_index,
-                    longitudinal_n: fi[0],
+                    longitudinal_n: if self.gap.longitudinal_dynamics {
+                        fi[0]
+                    } else {
+                        0.0
+                    },
                     lateral_n: fi[1],
                     vertical_n: fi[2],
                 });
@@ -1714,7 +1761,11 @@ impl TimeDomainPassage {
         } else {
             0.0
         };
-        let xi = st.creepage_longitudinal + (d[0] - d0[3 * i]) / vdt;
+        let xi = if self.gap.longitudinal_dynamics {
+            st.creepage_longitudinal + (d[0] - d0[3 * i]) / vdt
+        } else {
+            st.creepage_longitudinal
+        };
         let eta = st.creepage_lateral + (d[1] - d0[3 * i + 1]) / vdt;
         let lagged = match self.lag_alpha[i] {
             Some(al) => [
@@ -1730,11 +1781,25 @@ impl TimeDomainPassage {
             b: st.b_m * (n / st.normal_force_n).max(0.0).cbrt(),
             ..LawOut::default()
         };
-        let (fx, fy, mu) = if n > 0.0 {
+        let (mut fx, mut fy, mu) = if n > 0.0 {
             creep_force(&self.law, st, n, lagged)?
         } else {
             (0.0, 0.0, st.friction)
         };
+        if self.gap.full_sliding_coulomb && st.full_sliding && n > 0.0 {
+            // Coulomb along the slip, with the law's sign convention (the force opposes the
+            // creepage).
+            let g = lagged[0].hypot(lagged[1]);
+            if g > 0.0 {
+                let sgn = if fx * lagged[0] + fy * lagged[1] <= 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
+                fx = sgn * mu * n * lagged[0] / g;
+                fy = sgn * mu * n * lagged[1] / g;
+            }
+        }
         out.mu = mu;
         out.t = fx.hypot(fy);
         out.creep = [fx, fy];
