@@ -1520,6 +1520,46 @@ impl LinearPassage {
         self.cases.iter().map(|c| c.weight * c.lin.w0).sum()
     }
 
+    /// Diagnostic (issue 5, tests/growth_td_linear_gap.rs): the receptances the first case
+    /// (leading wheelset, nominal speed) couples at `freq_hz`, without the `rail_roll` and
+    /// `flexible_sleepers` effects: the wheelset's 4×4 matrix over [z_e, y_e, z_o, y_o]
+    /// (passage frame, z up; FE model or modal list) and the rail's vertical and lateral point
+    /// receptance (Euler–Bernoulli beam on the smeared two-layer support) [m/N].
+    pub fn receptances(&self, freq_hz: f64) -> Option<([[Complex64; 4]; 4], Complex64, Complex64)> {
+        let c = self.cases.first()?;
+        let w = std::f64::consts::TAU * freq_hz;
+        let pad = Complex64::new(c.pad_k, w * c.pad_c);
+        let ballast = below_sleeper(
+            w,
+            Complex64::new(c.ballast_k, w * c.ballast_c),
+            c.ballast_mass,
+            Complex64::new(c.subgrade_k, w * c.subgrade_c),
+        );
+        let a_rz = beam_receptance(
+            w,
+            c.rail_ei_z,
+            c.rail_mass,
+            pad,
+            c.sleeper_mass,
+            ballast,
+            c.spacing,
+        );
+        let a_ry = beam_receptance(
+            w,
+            c.rail_ei_y,
+            c.rail_mass,
+            Complex64::new(c.pad_lat_k, w * c.pad_c),
+            c.sleeper_mass,
+            Complex64::new(c.ballast_lat_k, w * c.ballast_lat_c),
+            c.spacing,
+        );
+        let m = match &c.fe {
+            Some(fe) => fe.matrix(freq_hz),
+            None => c.modal_matrix(w, None),
+        };
+        Some((m, a_rz, a_ry))
+    }
+
     /// H(1/λ) = wear / irregularity of one passage at wavenumber `k_per_m` = 1/λ [1/m].
     pub fn transfer(&self, k_per_m: f64) -> Complex64 {
         self.cases

@@ -898,6 +898,18 @@ impl TimeDomainPassage {
         self.gap = gap;
     }
 
+    /// The structure the passage steps (track + FE wheelsets; diagnostics of the contact
+    /// receptances, tests/growth_td_linear_gap.rs).
+    pub fn structure(&self) -> &StructureSystem {
+        &self.system
+    }
+
+    /// Position of the leading contact on the track [m] when it passes the start of the
+    /// measured segment (diagnostics: the measured pass covers x_ref .. x_ref + L).
+    pub fn measured_start_m(&self) -> f64 {
+        self.x_ref_m
+    }
+
     /// The evaluated rails (order of the results).
     pub fn rails(&self) -> &[Rail] {
         &self.rails
