@@ -299,7 +299,15 @@ fn rail_receptance_comparison() {
 /// fastest DFT bin per band [dB/1e5 passages], −8.686e5·Re(ŵ/r̂) as simulate.rs
 /// `band_rate_db_per_1e5`, for the linear passage (as built, and with the rigid sleeper
 /// coupling the rails) and the TD online law at 0.01 × roughness (as built, and with the
-/// Coulomb law at full sliding). Diagnostic (`--ignored --nocapture`, ≈ 1 min dev).
+/// Coulomb law at full sliding); then the same over a 1 µm multi-sine on one bin per band.
+/// Measured (13 Dec 2026), fastest bin 40/50/80 mm, 63 mm band mean: linear 79.4/58.3/−7.2,
+/// −16.4 (the validate split's numbers); linear rigid sleeper 80.9/64.9/−3.3, −37.4; TD law
+/// ×0.01 65.4/43.7/−0.4, −34.6; TD Coulomb 86.1/73.2/+7.4, −35.1. Multi-sine 40/50/62.5/80
+/// mm: linear 60.8/−25.0/−14.7/−17.9, rigid sleeper 59.7/−21.9/−37.1/−8.2, TD 45.9/−17.2/
+/// −33.1/−7.0, TD Coulomb 51.7/−8.9/−36.2/−5.2. The rate −8.686e5 |H| cos(arg H) moves by
+/// 8.686e5 |H| |sin(arg H)| per radian of phase: ≈ 126 dB/1e5 per rad at 50 mm (arg H near
+/// −π/2), 18–29 at 40/63/80 mm, so the 0.10 rad left at 50 mm is 13 dB/1e5. Diagnostic
+/// (`--ignored --nocapture`, ≈ 15 s dev).
 #[test]
 #[ignore]
 fn validate_split_fastest_bins() {
@@ -405,5 +413,39 @@ fn validate_split_fastest_bins() {
         let w_hat = plan.forward(&w.iter().map(|x| x - m).collect::<Vec<_>>());
         let r = fastest(&|j| w_hat[j] / (0.01 * r_hat[j]));
         println!("{name:32} 40/50/63/80 mm (fastest bin, band mean) {r:?}");
+    }
+    // The same scenario over a 1 µm multi-sine on one bin per band (no broadband mixing,
+    // no high-rail roughness): rate −8.686e5 Re H per bin.
+    let bins: Vec<usize> = [0.04, 0.05, 0.0625, 0.08]
+        .iter()
+        .map(|l| (len / l).round() as usize)
+        .collect();
+    let z = multisine(n, &bins, 1e-6);
+    let rate = |h: Complex64| (-8.686e5 * h.re * 10.0).round() / 10.0;
+    for (name, eff) in [
+        ("linear", json!({})),
+        (
+            "linear, rigid sleeper lat.",
+            json!({ "flexible_sleepers": { "enabled": true, "bending_stiffness_factor": 1.0e6, "lateral_coupling": 1.0 } }),
+        ),
+    ] {
+        let lin = LinearPassage::new(&scen(eff), Rail::Low).expect("linear");
+        let r: Vec<f64> = bins
+            .iter()
+            .map(|&j| rate(lin.transfer(j as f64 / len)))
+            .collect();
+        println!("multi-sine {name:32} 40/50/62.5/80 mm {r:?}");
+    }
+    for (name, gap) in [("TD law", GapSwitches::MODEL), ("TD law, Coulomb", coulomb)] {
+        let mut td = TimeDomainPassage::with_creep_law(&s, CreepLaw::Polach).expect("td");
+        td.set_gap_switches(gap);
+        let zs: Vec<(Rail, &[f64])> = vec![(Rail::Low, &z[..])];
+        let out = td.run(&zs).expect("td runs");
+        let w = &out.rails[ri].1;
+        let r: Vec<f64> = bins
+            .iter()
+            .map(|&j| rate(dft_bin(w, j) / dft_bin(&z, j)))
+            .collect();
+        println!("multi-sine {name:32} 40/50/62.5/80 mm {r:?}");
     }
 }
