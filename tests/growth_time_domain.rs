@@ -122,7 +122,10 @@ fn small_amplitude_agrees_with_linear_model() {
     // leading-edge stick zone to Kalker's exact theory (tests/growth_effects.rs
     // full_sliding_tangent_follows_the_exact_theory), which raised the linear |H| near
     // 104-110 Hz by about 1 dB. So its tolerance is 6 dB: the 4 dB gap at 80 mm between the
-    // time-domain passages and the linear one is open (issue 5 note), not absorbed here.
+    // time-domain passages and the linear one is not absorbed here: tests/growth_td_linear_gap.rs
+    // traces it to the lateral sleeper coupling (one rigid sleeper under both rails in the
+    // time-domain track, independent lateral half sleepers in the linear default) and to the
+    // Polach law's leftover slope at full sliding (−36 kN against the exact −0.54 kN).
     let s = reduced(json!({ "numerics": { "contact_grid_nx": 16, "contact_grid_ny": 16 } }));
     let lin = LinearPassage::new(&s, Rail::Low).expect("linear passage");
     let bins = [10usize, 16]; // 80 mm, 50 mm
