@@ -5,6 +5,9 @@
 //! transfer per DFT bin compared with `LinearPassage::transfer`. Reduced size (0.8 m
 //! segment, 30-bay track, low rail, as tests/growth_time_domain.rs).
 
+mod common;
+
+use common::{dft_bin, multisine};
 use corrugation::engine::growth::Rail;
 use corrugation::engine::passage::LinearPassage;
 use corrugation::engine::passage_td::{CreepLaw, GapSwitches, NonHertzian, TimeDomainPassage};
@@ -38,28 +41,6 @@ fn reduced_with(effects: serde_json::Value) -> Scenario {
 
 /// DFT bins of the 0.8 m record: 80, 61.5, 50, 40 mm.
 const BINS: [usize; 4] = [10, 13, 16, 20];
-
-fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
-    (0..n)
-        .map(|i| {
-            bins.iter()
-                .map(|&j| {
-                    let ph = 0.7 * j as f64 * j as f64;
-                    amplitude_m
-                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
-                })
-                .sum()
-        })
-        .collect()
-}
-
-fn dft_bin(z: &[f64], j: usize) -> Complex64 {
-    let n = z.len() as f64;
-    z.iter()
-        .enumerate()
-        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
-        .sum()
-}
 
 /// H per bin of one time-domain passage (online Polach law, wear from it) over a 1 µm
 /// multi-sine, with the given switches.

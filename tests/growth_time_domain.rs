@@ -4,6 +4,9 @@
 //! errors for bad numerics. Reduced sizes (0.8 m segment, 30-bay track, leading wheelset on
 //! the low rail) so the file stays well under a minute in the dev profile.
 
+mod common;
+
+use common::{dft_bin, multisine};
 use corrugation::engine::growth::{self, GrowthState, IterationRecord, Rail};
 use corrugation::engine::observer::CollectingObserver;
 use corrugation::engine::passage::LinearPassage;
@@ -46,30 +49,6 @@ fn merge(a: &mut Value, b: &Value) {
         }
         (a, b) => *a = b.clone(),
     }
-}
-
-/// A multi-sine of 1 µm per component on DFT bins `bins` of an `n`-sample record, with
-/// deterministic phases.
-fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
-    (0..n)
-        .map(|i| {
-            bins.iter()
-                .map(|&j| {
-                    let ph = 0.7 * j as f64 * j as f64;
-                    amplitude_m
-                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
-                })
-                .sum()
-        })
-        .collect()
-}
-
-fn dft_bin(z: &[f64], j: usize) -> Complex64 {
-    let n = z.len() as f64;
-    z.iter()
-        .enumerate()
-        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
-        .sum()
 }
 
 /// H = W/R per bin from one time-domain passage over the multi-sine.
