@@ -12,7 +12,7 @@ mod common;
 use corrugation::engine::effects;
 use corrugation::engine::growth::{self, Rail};
 use corrugation::engine::observer::CollectingObserver;
-use corrugation::engine::passage::{FrictionModifier, LinearPassage};
+use corrugation::engine::passage::{FrictionModifier, LinearPassage, Linearised, SteadyContact};
 use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
 use rustfft::num_complex::Complex64;
 use serde_json::{Value, json};
@@ -87,15 +87,15 @@ fn the_characteristic_rises_to_the_design_friction() {
 /// leading low-rail contact (full sliding with the modifier, thesis-facts.md: "friction 0.3:
 /// full sliding in all contacts"). Tolerance 1e-6 relative (truncation O(step²) ≈ 1e-12 and
 /// round-off ε T/(step η) ≈ 1e-8 relative). The creep damper c_y ∂T/∂η is positive.
-#[test]
-fn full_sliding_tangent_matches_the_derivation() {
-    let s = reduced(modifier_on());
-    let p = LinearPassage::new(&s, Rail::Low).expect("passage");
-    let st = &p.steady()[0];
-    let lin = &p.linearisations()[0];
-    assert!(st.full_sliding && st.friction_modified, "{st:?}");
-    let m = FrictionModifier::of(&s).expect("effect on");
-    let v = s.speed_m_s();
+/// The passage's full-sliding tangents of one steady contact equal the derivation
+/// (`FrictionModifier::full_sliding_tangents` at that contact's own µ'(s); tolerance 1e-6
+/// relative).
+fn assert_tangents_are_the_derivation(
+    m: &FrictionModifier,
+    st: &SteadyContact,
+    lin: &Linearised,
+    v: f64,
+) {
     let (t_n, t_eta, cy_eta) = m.full_sliding_tangents(
         st.normal_force_n,
         st.creepage_longitudinal,
@@ -109,9 +109,22 @@ fn full_sliding_tangent_matches_the_derivation() {
     ] {
         assert!(
             (fd - an).abs() <= 1e-6 * an.abs(),
-            "{name}: passage {fd:.9e} vs derivation {an:.9e} (tol 1e-6 relative)"
+            "{:?} {name}: passage {fd:.9e} vs derivation {an:.9e} (tol 1e-6 relative)",
+            st.wheelset
         );
     }
+}
+
+#[test]
+fn full_sliding_tangent_matches_the_derivation() {
+    let s = reduced(modifier_on());
+    let p = LinearPassage::new(&s, Rail::Low).expect("passage");
+    let st = &p.steady()[0];
+    let lin = &p.linearisations()[0];
+    assert!(st.full_sliding && st.friction_modified, "{st:?}");
+    let m = FrictionModifier::of(&s).expect("effect on");
+    let v = s.speed_m_s();
+    assert_tangents_are_the_derivation(&m, st, lin, v);
     assert!(
         lin.cy0 * lin.t_eta > 0.0,
         "creep damper c_y dT/deta = {:.3e} N is not positive",
@@ -168,23 +181,7 @@ fn full_model_each_wheelset_has_its_own_friction_and_tangent() {
             st.traction_ratio
         );
         if st.traction_ratio >= 0.99 {
-            let (t_n, t_eta, cy_eta) = m.full_sliding_tangents(
-                st.normal_force_n,
-                st.creepage_longitudinal,
-                st.creepage_lateral,
-                v,
-            );
-            for (name, fd, an) in [
-                ("dT/dN", lin.t_n, t_n),
-                ("dT/deta", lin.t_eta, t_eta),
-                ("dc_y/deta", lin.cy_eta, cy_eta),
-            ] {
-                assert!(
-                    (fd - an).abs() <= 1e-6 * an.abs(),
-                    "{:?} {name}: passage {fd:.9e} vs derivation {an:.9e} (tol 1e-6 relative)",
-                    st.wheelset
-                );
-            }
+            assert_tangents_are_the_derivation(&m, st, &lin, v);
             checked_tangent += 1;
         }
     }
