@@ -20,9 +20,10 @@ use serde_json::{Value, json};
 
 use super::AppState;
 use super::error::{ApiError, Code};
-use super::params::{RawQuery, int_param, query_params, status_param};
+use super::params::{RawQuery, query_params};
 use super::runs::{
-    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
+    accept_body, idempotency_key, job_page, load_kind, progress_and_timings, request_sha256,
+    serde_field,
 };
 use crate::calibration::{
     CalibrationError, Campaign, CampaignError, ENGINE_PHASE_START, EngineCheck,
@@ -255,13 +256,6 @@ pub(super) async fn get_one(
     Ok(Json(calibration_json(&state, &job, now_ms()).await?).into_response())
 }
 
-/// Default and largest page of `GET /v1/calibrations` (as the run list).
-const LIST_DEFAULT: u32 = 20;
-const LIST_MAX: u32 = 100;
-
-/// Prefix of a calibration-list cursor (`c<seq>`: the list goes on below that job).
-const CURSOR_PREFIX: char = 'c';
-
 /// The fields of a stored report a list summary shows; the rest of the report is skipped
 /// while parsing (it holds the figure data and every evidence row).
 #[derive(Deserialize)]
@@ -339,46 +333,11 @@ async fn summary_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value,
     }))
 }
 
-/// The `cursor` parameter: the `next_cursor` of an earlier page (`c<seq>`, seq > 0).
-fn cursor_param(
-    params: &std::collections::HashMap<String, String>,
-) -> Result<Option<i64>, ApiError> {
-    let Some(c) = params.get("cursor") else {
-        return Ok(None);
-    };
-    c.strip_prefix(CURSOR_PREFIX)
-        .and_then(|n| n.parse::<i64>().ok())
-        .filter(|n| *n > 0)
-        .map(Some)
-        .ok_or_else(|| {
-            ApiError::parameter(
-                "cursor",
-                format!("`{c}` is not a cursor returned by this API"),
-                Some("the `next_cursor` of a previous page of GET /v1/calibrations".into()),
-            )
-        })
-}
-
 /// `GET /v1/calibrations?status=&limit=&cursor=`: summaries, newest first; `status` filters,
 /// `limit` 1..=100 (default 20), `next_cursor` continues the list (null on the last page).
 /// A bad or unknown parameter is 400 `invalid_parameter` naming it and its allowed values.
 pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
-    let params = query_params(q, &["status", "limit", "cursor"])?;
-    let limit = int_param(&params, "limit", LIST_DEFAULT, 1, LIST_MAX)?;
-    let status = status_param(&params)?;
-    let before = cursor_param(&params)?;
-    let mut rows = state
-        .jobs
-        .store
-        .list_jobs(JobKind::Calibration, status, before, limit + 1)
-        .await?;
-    let more = rows.len() > limit as usize;
-    rows.truncate(limit as usize);
-    let next_cursor = if more {
-        rows.last().map(|r| format!("{CURSOR_PREFIX}{}", r.seq))
-    } else {
-        None
-    };
+    let (rows, next_cursor) = job_page(&state, q, JobKind::Calibration, 'c').await?;
     let now = now_ms();
     let mut items = Vec::with_capacity(rows.len());
     for job in &rows {

@@ -309,21 +309,30 @@ pub(super) async fn get_one(
     Ok(Json(run_json(&job, now_ms())).into_response())
 }
 
-pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
+/// One page of a job list (`GET /v1/runs`, `GET /v1/calibrations`), newest first, from the
+/// query's `status`, `limit` 1..=100 (default 20) and `cursor` (`<prefix><seq>`: the
+/// `next_cursor` of the previous page); returns the rows and the next cursor (None on the
+/// last page). A bad or unknown parameter is 400 `invalid_parameter` naming it.
+pub(super) async fn job_page(
+    state: &AppState,
+    q: RawQuery,
+    kind: JobKind,
+    cursor_prefix: char,
+) -> Result<(Vec<JobRow>, Option<String>), ApiError> {
     let params = query_params(q, &["status", "limit", "cursor"])?;
     let limit = int_param(&params, "limit", 20, 1, 100)?;
     let status = status_param(&params)?;
     let before = match params.get("cursor") {
         None => None,
         Some(c) => Some(
-            c.strip_prefix('r')
+            c.strip_prefix(cursor_prefix)
                 .and_then(|n| n.parse::<i64>().ok())
                 .filter(|n| *n > 0)
                 .ok_or_else(|| {
                     ApiError::parameter(
                         "cursor",
-                        "not a cursor returned by this API",
-                        Some("the `next_cursor` of a previous page".into()),
+                        format!("`{c}` is not a cursor returned by this API"),
+                        Some("the `next_cursor` of a previous page of this list".into()),
                     )
                 })?,
         ),
@@ -331,15 +340,20 @@ pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<R
     let mut rows = state
         .jobs
         .store
-        .list_jobs(JobKind::Run, status, before, limit + 1)
+        .list_jobs(kind, status, before, limit + 1)
         .await?;
     let more = rows.len() > limit as usize;
     rows.truncate(limit as usize);
     let next_cursor = if more {
-        rows.last().map(|r| format!("r{}", r.seq))
+        rows.last().map(|r| format!("{cursor_prefix}{}", r.seq))
     } else {
         None
     };
+    Ok((rows, next_cursor))
+}
+
+pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
+    let (rows, next_cursor) = job_page(&state, q, JobKind::Run, 'r').await?;
     let now = now_ms();
     let items: Vec<Value> = rows.iter().map(|j| run_json(j, now)).collect();
     Ok(Json(json!({ "items": items, "next_cursor": next_cursor })).into_response())
