@@ -26,9 +26,9 @@
 //! on the same KKT residual relative to µN ([`TangentialOptions`]). Slip-velocity dependent
 //! friction: an outer iteration on µ_i — damped fixed point for a falling law; for a rising
 //! law (the friction modifier) a per-element secant–Newton step with the traction put on its
-//! new circle (`rising_update`: the damped map diverges there). Measured (tests/contact_solver.rs, 32×32 rolling
-//! steps, default tolerance 1e-4): 36 FFT products per step against FISTA's 269 for
-//! longitudinal creepage, 55 against 260 with spin, forces within 1.3e-5 µN of FISTA at
+//! new circle (`rising_update`: the damped map diverges there). Measured
+//! (tests/contact_solver.rs, 32×32 rolling steps, default tolerance 1e-4): 36 FFT products
+//! per step against FISTA's 269 for longitudinal creepage, 55 against 260 with spin, forces within 1.3e-5 µN of FISTA at
 //! tolerance 1e-9. Release, one core (`corrugation bench contact`): 24×16 step 0.50 ms,
 //! 32×32 1.5 ms, 64×64 7.9 ms (FISTA at 1e-5 before: 32×32 5.1 ms, 64×64 30 ms).
 //! Optional Jacobi preconditioning of that CG ([`TangentialOptions::jacobi`]; the
@@ -661,20 +661,21 @@ impl TangentialSolver {
     /// largest |µ_i − µ(w_i)| over the contact before the update (stick: w = 0).
     ///
     /// The damped fixed point µ ← ½(µ + µ(w)) of the falling law diverges for a rising one on
-    /// the grid: a sliding element's slip speed answers its own bound with
-    /// `∂w/∂µ = −κ = −c·p_n·V/Δq` (c the influence of the traction on the slip displacement),
-    /// and `µ′κ` reaches 10²–10³ (µ′(0) ≈ 2 s/m for the modifier, c_ii p_n V/Δq ≈ 10² m/s), so
-    /// the plain map has slope −µ′κ. Instead each sliding element solves the scalar equation
-    /// `µ = µ(max(0, w − κ (µ − µ_i)))` (strictly increasing residual for µ′ > 0: one root in
-    /// [µ0, µ∞], bisection), a Newton step on its own equation with the response κ taken as
-    /// the secant of its last two iterates, clamped to [½ c_ii, L]·p_n V/Δq (c_ii the
+    /// the grid: a sliding element's slip speed answers its own bound with `∂w/∂µ = −κ =
+    /// −c·p_n·V/Δq` (c the influence of the traction on the slip displacement), and `µ′κ`
+    /// reaches 10²–10³ (µ′(0) ≈ 2 s/m for the modifier, c_ii p_n V/Δq ≈ 10² m/s), so the plain
+    /// map has slope −µ′κ. Instead each sliding element solves the scalar equation `µ =
+    /// µ(max(0, w − κ (µ − µ_i)))` (strictly increasing residual for µ′ > 0: one root in [µ0,
+    /// µ∞], found by [`rising_root`]), a Newton step on its own equation with the response κ
+    /// taken as the secant of its last two iterates, clamped to [½ c_ii, L]·p_n V/Δq (c_ii the
     /// self-influence, L the largest eigenvalue of C: no traction pattern answers more
-    /// strongly). With κ ≥ the true response the error contracts monotonically by
-    /// µ′(κ − κ_true)/(1 + µ′κ) < 1, so when an iteration raises the largest residual all
-    /// elements take κ = L (the safe step), and so does an element whose own residual rose. The sliding traction is put on its new circle
-    /// (|p| = µ p_n) so that the next slip is that of the updated bound even when the inner
-    /// solve, already within its tolerance, does not move; a stick element takes µ0 where its
-    /// traction is within µ0 p_n, and is let down towards it otherwise (see the code).
+    /// strongly). With κ ≥ the true response the error contracts monotonically by µ′(κ −
+    /// κ_true)/(1 + µ′κ) < 1, so when an iteration raises the largest residual all elements
+    /// take κ = L (the safe step), and so does an element whose own residual rose. The sliding
+    /// traction is put on its new circle (|p| = µ p_n) so that the next slip is that of the
+    /// updated bound even when the inner solve, already within its tolerance, does not move; a
+    /// stick element takes µ0 where its traction is within µ0 p_n, and is let down towards it
+    /// otherwise (see the code).
     fn rising_update(
         &mut self,
         pressure_pa: &[f64],
