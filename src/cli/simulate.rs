@@ -879,6 +879,31 @@ fn comparison_run(
 /// Runs the comparison of one physics scenario (time-domain mode only): the linear runs with
 /// the preset numerics and with the time-domain numerics, and the passage decomposition; the
 /// time-domain run itself is passed in (it made the finding).
+/// A physics finding's run on the chosen passage (`extra` merged over the preset with the
+/// passage's numerics); on a time-domain passage also its comparison with the linear one for
+/// each of `rails` (printed after the table).
+fn run_compared(
+    pp: &PhysicsPassage,
+    comps: &mut Vec<Comparison>,
+    preset: &str,
+    extra: Value,
+    rails: &[Rail],
+) -> anyhow::Result<(Scenario, Vec<IterationRecord>)> {
+    let (s, recs) = run_preset(preset, pp.overrides(extra.clone()))?;
+    if !pp.is_linear() {
+        for &rail in rails {
+            comps.push(compare_scenario(
+                pp,
+                preset,
+                extra.clone(),
+                rail,
+                (&s, &recs),
+            )?);
+        }
+    }
+    Ok((s, recs))
+}
+
 fn compare_scenario(
     pp: &PhysicsPassage,
     preset: &str,
@@ -965,12 +990,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     // The TD-vs-linear comparison rows (time-domain models only).
     let mut comps: Vec<Comparison> = Vec::new();
     let base = "stockholm-r120";
-    let (s, recs) = run_preset(base, pp.overrides(json!({})))?;
-    if !pp.is_linear() {
-        for rail in [Rail::Low, Rail::High] {
-            comps.push(compare_scenario(&pp, base, json!({}), rail, (&s, &recs))?);
-        }
-    }
+    let (s, recs) = run_compared(&pp, &mut comps, base, json!({}), &[Rail::Low, Rail::High])?;
     let axes = growth::output_axes(&s);
     let v = s.speed_m_s();
 
@@ -1203,16 +1223,13 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     }
 
     // 3. mu = 0.3: roughness worn off.
-    let (s03, r03) = run_preset("stockholm-r120-mu03", pp.overrides(json!({})))?;
-    if !pp.is_linear() {
-        comps.push(compare_scenario(
-            &pp,
-            "stockholm-r120-mu03",
-            json!({}),
-            Rail::Low,
-            (&s03, &r03),
-        )?);
-    }
+    let (s03, r03) = run_compared(
+        &pp,
+        &mut comps,
+        "stockholm-r120-mu03",
+        json!({}),
+        &[Rail::Low],
+    )?;
     let (g03, _, pb03) = growth_db(&s03, &r03, Rail::Low)?;
     let max03 = corrugation_bands(&axes)
         .iter()
@@ -1284,17 +1301,8 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         ("stockholm-r300", 300.0),
     ] {
         let low_only = json!({ "evaluate": { "rails": ["low"] } });
-        let (sr, rr) = run_preset(preset, pp.overrides(low_only.clone()))?;
+        let (sr, rr) = run_compared(&pp, &mut comps, preset, low_only, &[Rail::Low])?;
         let (_, rate, _) = growth_db(&sr, &rr, Rail::Low)?;
-        if !pp.is_linear() {
-            comps.push(compare_scenario(
-                &pp,
-                preset,
-                low_only,
-                Rail::Low,
-                (&sr, &rr),
-            )?);
-        }
         rates.push((r, rate));
     }
     let small = rates[0].1.min(rates[1].1);
@@ -1320,16 +1328,13 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
 
     // 6. Soft primary suspension: no growth.
     let soft_ov = json!({ "evaluate": { "rails": ["low"] } });
-    let (ss, rs) = run_preset("stockholm-r120-soft", pp.overrides(soft_ov.clone()))?;
-    if !pp.is_linear() {
-        comps.push(compare_scenario(
-            &pp,
-            "stockholm-r120-soft",
-            soft_ov,
-            Rail::Low,
-            (&ss, &rs),
-        )?);
-    }
+    let (ss, rs) = run_compared(
+        &pp,
+        &mut comps,
+        "stockholm-r120-soft",
+        soft_ov,
+        &[Rail::Low],
+    )?;
     let (gs, _, pbs) = growth_db(&ss, &rs, Rail::Low)?;
     let maxs = corrugation_bands(&axes)
         .iter()
