@@ -465,21 +465,11 @@ fn report_renders_markdown_and_svg() {
 }
 
 fn niederwangen() -> MeasuredSeriesSet {
-    // CI clones shared/ beside the repository; a worktree may sit one level deeper.
-    let paths = [
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../shared/reference/measured/niederwangen-sbb.json"
-        ),
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../shared/reference/measured/niederwangen-sbb.json"
-        ),
-    ];
-    let text = paths
-        .iter()
-        .find_map(|p| std::fs::read_to_string(p).ok())
-        .expect("reference data at ../shared or ../../shared");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/reference/measured/niederwangen-sbb.json"
+    );
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     MeasuredSeriesSet::from_json_str(&text).expect("valid series set")
 }
 

@@ -250,23 +250,8 @@ fn bad_input_is_typed_error() {
 /// return the printed value at each node (1e-12 relative).
 #[test]
 fn kalker_all_table_nodes_from_reference_file() {
-    // CI clones shared/ beside the repo; a git worktree one level deeper finds it one up more.
-    let candidates = [
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../shared/reference/published-tables.md"
-        ),
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../shared/reference/published-tables.md"
-        ),
-    ];
-    let Some(text) = candidates
-        .iter()
-        .find_map(|p| std::fs::read_to_string(p).ok())
-    else {
-        panic!("reference file not found at {candidates:?} (CI clones shared/ beside the repo)");
-    };
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/reference/published-tables.md");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let start = text
         .find("**Case a ≤ b (g = a/b):**")
         .expect("case a<=b table");

@@ -1,23 +1,16 @@
 //! Issue 3, "S1002 and 60E1 reproduce the check values and the benchmark profile files to
 //! 1e-3 mm": the analytic profiles against the Manchester contact-benchmark files
-//! ../shared/reference/contact-bank/MBench_S1002_v3.prw and MBench_UIC60_v3.prr.
+//! reference/contact-bank/MBench_S1002_v3.prw and MBench_UIC60_v3.prr.
 
 use corrugation::engine::profile::{RailProfile, WheelProfile, file};
 
 const PRW: &str = "contact-bank/MBench_S1002_v3.prw";
 const PRR: &str = "contact-bank/MBench_UIC60_v3.prr";
 
-/// Read a reference file from `../shared/reference/` (CI layout); a git worktree one level
-/// deeper (`/work/wt/NAME`) finds it at `../../shared/reference/`.
+/// Read a reference file the repository carries under `reference/`.
 fn read(rel: &str) -> String {
-    let root = env!("CARGO_MANIFEST_DIR");
-    for up in ["/../shared/reference/", "/../../shared/reference/"] {
-        let path = format!("{root}{up}{rel}");
-        if let Ok(text) = std::fs::read_to_string(&path) {
-            return text;
-        }
-    }
-    panic!("reference file {rel} not found beside the repository (../shared/reference)")
+    let path = format!("{}/reference/{rel}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
 /// Every point of MBench_S1002_v3.prw lies on the closed-form S1002 with y_prw = −s
