@@ -10,7 +10,7 @@ use common::{dft_bin, multisine};
 use corrugation::engine::growth::{self, GrowthState, IterationRecord, Rail};
 use corrugation::engine::observer::CollectingObserver;
 use corrugation::engine::passage::LinearPassage;
-use corrugation::engine::passage_td::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
+use corrugation::engine::passage::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
 use corrugation::engine::scenario::{self, Scenario, ScenarioError, ScenarioRequest};
 use corrugation::engine::spectrum::SpectrumPlan;
 use rustfft::num_complex::Complex64;
@@ -327,7 +327,7 @@ fn cancel_stops_a_running_passage() {
 fn wear_levels_with(
     s: &Scenario,
     opts: PostOptions,
-) -> (Vec<f64>, corrugation::engine::passage_td::PassageWear) {
+) -> (Vec<f64>, corrugation::engine::passage::PassageWear) {
     let init = growth::initial_state(s).expect("initial state");
     let z: Vec<(Rail, &[f64])> = init.rails.iter().map(|(r, z)| (*r, &z[..])).collect();
     let mut p =
@@ -573,7 +573,7 @@ fn jacobi_preconditioner_costs_below_stated_error() {
             dmax = dmax.max((lj[i] - lp[i]).abs());
         }
     }
-    let per = |o: &corrugation::engine::passage_td::PassageWear| {
+    let per = |o: &corrugation::engine::passage::PassageWear| {
         o.stats.tangential_iterations as f64 / o.stats.contact_steps.max(1) as f64
     };
     println!(

@@ -11,7 +11,7 @@
 
 use corrugation::engine::growth::{self, Rail};
 use corrugation::engine::passage::LinearPassage;
-use corrugation::engine::passage_td::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
+use corrugation::engine::passage::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
 use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
 use corrugation::engine::spectrum::SpectrumPlan;
 use rustfft::num_complex::Complex64;

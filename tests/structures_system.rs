@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use corrugation::engine::fem::system::{RailLoad, StructureSystem, WheelLoad};
+use corrugation::engine::structure::{RailLoad, StructureSystem, WheelLoad};
 use corrugation::engine::track::{TrackDirection, TrackModel};
 use corrugation::engine::wheelset::{WheelDirection, WheelsetModel};
 

@@ -83,8 +83,8 @@ pub struct PassageBenchArgs {
 }
 
 impl PassageBenchArgs {
-    fn post_options(&self) -> crate::engine::passage_td::PostOptions {
-        use crate::engine::passage_td::PostOptions;
+    fn post_options(&self) -> crate::engine::passage::PostOptions {
+        use crate::engine::passage::PostOptions;
         let mut o = if self.reference {
             PostOptions::reference()
         } else {
@@ -217,7 +217,7 @@ fn bench_year(args: &YearBenchArgs) -> anyhow::Result<ExitCode> {
 /// reads no clock; its progress passes 0.5 when the time loop ends).
 fn bench_passage(args: &PassageBenchArgs) -> anyhow::Result<ExitCode> {
     use crate::engine::growth;
-    use crate::engine::passage_td::{CreepLaw, NonHertzian, TimeDomainPassage};
+    use crate::engine::passage::{CreepLaw, NonHertzian, TimeDomainPassage};
     use std::time::Instant;
     let grids = if args.grids.is_empty() {
         vec![16u32, 40]

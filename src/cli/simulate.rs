@@ -788,8 +788,8 @@ fn band_rate_db_per_1e5(
 /// online): (3) − (2) is that contact.
 fn passage_decomposition(s: &Scenario, rail: Rail) -> anyhow::Result<[Vec<(f64, f64)>; 4]> {
     use crate::engine::passage::LinearPassage;
-    use crate::engine::passage_td::{CreepLaw, TimeDomainPassage};
-    let td = |e: crate::engine::passage_td::TimeDomainError| anyhow::anyhow!("{e}");
+    use crate::engine::passage::{CreepLaw, TimeDomainPassage};
+    let td = |e: crate::engine::passage::TimeDomainError| anyhow::anyhow!("{e}");
     let init = growth::initial_state(s)?;
     let (n, dx) = (init.rails[0].1.len(), init.dx_m);
     let plan = crate::engine::spectrum::SpectrumPlan::new(n, dx);
@@ -1595,7 +1595,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
 /// levels of the irregular wear in the 4–14 cm bands (the roughness levels after any number
 /// of wear steps follow from them).
 fn time_step_and_grid_finding(base: &str) -> anyhow::Result<Finding> {
-    use crate::engine::passage_td::TimeDomainPassage;
+    use crate::engine::passage::TimeDomainPassage;
     let levels = |dt: f64, grid: u32| -> anyhow::Result<(Vec<f64>, OutputAxes)> {
         let s = resolve_or_explain(&ScenarioRequest {
             preset: Some(base.into()),

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::engine::fem::system::{RailLoad, StructureSystem, WheelLoad};
+use crate::engine::structure::{RailLoad, StructureSystem, WheelLoad};
 use crate::engine::track::{TRACK_PRESETS, TrackDirection, TrackModel};
 use crate::engine::wheelset::{WHEELSET_PRESETS, WheelDirection, WheelsetModel};
 

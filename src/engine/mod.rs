@@ -13,16 +13,23 @@ pub mod effects;
 pub mod fem;
 pub mod geometry;
 pub mod growth;
+pub mod json_patch;
 pub mod observer;
 pub mod passage;
-pub mod passage_td;
 pub mod presets;
 pub mod profile;
+pub mod rail;
+pub mod record;
 pub mod roughness;
+pub mod run_length;
 pub mod scenario;
 pub mod spectrum;
+pub mod structure;
 pub mod track;
 pub mod wheelset;
+
+/// Standard gravity [m/s²]: the one value every model of the crate uses.
+pub const GRAVITY_M_S2: f64 = 9.81;
 
 /// Engine version stored with every run so results can be reproduced exactly.
 pub const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");

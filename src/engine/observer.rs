@@ -4,7 +4,7 @@
 //! implement [`Observer`] and return [`Control::Stop`] to cancel. Cancellation is honoured at
 //! the next progress point; an iteration that was already reported stays valid.
 
-use super::growth::IterationRecord;
+use super::record::IterationRecord;
 
 /// What the observer wants the computation to do next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

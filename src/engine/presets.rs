@@ -8,7 +8,7 @@
 use serde::Serialize;
 use serde_json::{Value, json};
 
-use super::scenario::merge_patch;
+use super::json_patch::merge_patch;
 
 /// A preset as listed by `GET /v1/presets`.
 #[derive(Debug, Clone, Serialize)]

@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 use super::effects::EffectSetting;
+pub use super::json_patch::merge_patch;
 
 /// A run request as a client sends it: a named preset, overrides merged into it (RFC 7396
 /// JSON merge patch), and output options.
@@ -444,8 +445,8 @@ impl Scenario {
         self.spec.speed_km_h / 3.6
     }
     /// The rails to evaluate, low first.
-    pub fn rails(&self) -> Vec<super::growth::Rail> {
-        use super::growth::Rail;
+    pub fn rails(&self) -> Vec<super::rail::Rail> {
+        use super::rail::Rail;
         let mut out = Vec::new();
         for (name, rail) in [("low", Rail::Low), ("high", Rail::High)] {
             if self.spec.evaluate.rails.iter().any(|r| r == name) {
@@ -584,25 +585,6 @@ pub fn resolve(request: &ScenarioRequest) -> Result<Scenario, ScenarioError> {
     Scenario::from_resolved_json(&base)
 }
 
-/// RFC 7396 JSON merge patch.
-pub fn merge_patch(target: &mut Value, patch: &Value) {
-    if let Value::Object(p) = patch {
-        if !target.is_object() {
-            *target = Value::Object(Default::default());
-        }
-        let t = target.as_object_mut().expect("object");
-        for (k, v) in p {
-            if v.is_null() {
-                t.remove(k);
-            } else {
-                merge_patch(t.entry(k.clone()).or_insert(Value::Null), v);
-            }
-        }
-    } else {
-        *target = patch.clone();
-    }
-}
-
 fn push(errors: &mut Vec<FieldError>, field: &str, message: String, allowed: &str) {
     errors.push(FieldError {
         field: field.into(),
@@ -651,7 +633,7 @@ fn subset(errors: &mut Vec<FieldError>, field: &str, v: &[String], allowed: &[&s
 }
 
 /// Passage models this build can run: the linear frequency-domain passage
-/// (`passage::LinearPassage`) and the time-domain passage (`passage_td`) with the
+/// (`passage::LinearPassage`) and the time-domain passage (`passage::time_domain`) with the
 /// non-Hertzian non-steady contact post-processed or online.
 /// The allowed values of `numerics.steady_state`.
 pub const STEADY_STATES: &[&str] = &[
@@ -1182,7 +1164,7 @@ fn validate(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
     }
 }
 
-/// Checks of the time-domain passage (`passage_td`): the FE wheelset it steps, a track long
+/// Checks of the time-domain passage (`passage::time_domain`): the FE wheelset it steps, a track long
 /// enough for run-in, segment, wheelbase and margins, and at least one time step per sample
 /// (the passage shortens the step to an integer number per sample, never lengthens it).
 fn validate_time_domain(e: &mut Vec<FieldError>, s: &ScenarioSpec) {
@@ -1200,7 +1182,7 @@ fn validate_time_domain(e: &mut Vec<FieldError>, s: &ScenarioSpec) {
     }
     let v = s.speed_km_h / 3.6;
     let t = &s.track;
-    let need = super::passage_td::required_track_length_m(
+    let need = super::run_length::required_track_length_m(
         v,
         n.segment_length_m,
         s.vehicle.wheelbase_m,

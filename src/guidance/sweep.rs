@@ -4,8 +4,7 @@
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-/// Standard gravity [m/s²].
-const G_M_S2: f64 = 9.81;
+use crate::engine::GRAVITY_M_S2 as G_M_S2;
 
 /// Lateral distance between the two rails' running circles for 1435 mm gauge [m]
 /// (gauge + rail head width ≈ 1.5 m; the usual value in cant formulas, EN 13803).

@@ -89,8 +89,7 @@ use crate::engine::geometry::{
     ContactGeometry, ContactPoint, GeometryError, Side, WheelsetPose, curve_gauge_m,
 };
 
-/// Standard gravity (m/s²).
-const G_M_S2: f64 = 9.81;
+use crate::engine::GRAVITY_M_S2 as G_M_S2;
 /// Smallest transverse gap curvature B passed to Hertz (1/m): B → 0 is a conformal contact
 /// outside Hertz theory; 0.5 /m (a 1 m effective radius) keeps the ellipse finite there.
 const MIN_B_PER_M: f64 = 0.5;

@@ -93,7 +93,7 @@ pub struct TangentialOptions {
     /// tangent plus the disc curvature λ/g, which is large where the traction bound g is
     /// small (the patch edges) and otherwise stalls the CG. Same KKT stopping test; off by
     /// default (the steady and linear-model callers keep the former path); the time-domain
-    /// passage turns it on (passage_td `PostOptions`).
+    /// passage turns it on (`passage::PostOptions`).
     pub jacobi: bool,
 }
 

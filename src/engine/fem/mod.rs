@@ -1,4 +1,4 @@
-//! Finite elements for the structural models (issue 4): Rayleigh–Timoshenko beam and bar
+//! Finite elements for the structural models: Rayleigh–Timoshenko beam and bar
 //! elements, dense assembly, the generalized symmetric eigenproblem, modal reduction to
 //! complex (state-space) modes, exact modal time stepping and a banded complex solver for
 //! frequency responses of the full model.
@@ -16,7 +16,6 @@ pub mod beam;
 pub mod eigen;
 pub mod kernels;
 pub mod modal;
-pub mod system;
 
 use thiserror::Error;
 

@@ -10,7 +10,7 @@
 //! Model. Beam: EI w'''' (Timoshenko: with shear κGA and rotary inertia ρI) + ρA ẅ +
 //! k_f w = load, ends free; EI carries a hysteretic loss factor η (EI(1 + iη)). Ballast: the
 //! per-rail-seat dynamic stiffness under the sleeper `below` (ballast spring–damper, or the
-//! ballast mass layer of `passage::below_sleeper`) spread uniformly over the sleeper length,
+//! ballast mass layer of `passage::track_setup::below_sleeper`) spread uniformly over the sleeper length,
 //! k_f = 2·below/L per metre (the rigid sleeper then has the per-seat heave stiffness
 //! `below`, as the two-layer model; rolland's rotational ballast stiffness L²/12·k,
 //! `alex-nehls/rolland` `components.py` `calc_rotational_stiffn` [V], is the same uniform-bed

@@ -1,19 +1,43 @@
-//! Issue 5, the "structure term": why the time-domain passage (online Hertz + Polach law,
-//! small amplitude) and the linear frequency-domain passage give different H(1/λ) on the
-//! same scenario. Each difference between the two models is taken out of the time-domain
-//! passage by a diagnostic switch (`passage_td::GapSwitches`, default = the model) and the
-//! transfer per DFT bin compared with `LinearPassage::transfer`. Reduced size (0.8 m
-//! segment, 30-bay track, low rail, as tests/growth_time_domain.rs).
+//! Why the time-domain passage (online Hertz + Polach law, small amplitude) and the linear
+//! frequency-domain passage give different H(1/λ) on the same scenario. Each difference
+//! between the two models is taken out of the time-domain passage by a test-only switch
+//! ([`GapSwitches`], default = the model) and the transfer per DFT bin compared with
+//! `LinearPassage::transfer`. Reduced size (0.8 m segment, 30-bay track, low rail, as
+//! tests/growth_time_domain.rs). A unit test inside the crate, so the switches never reach
+//! a production build.
 
-mod common;
-
-use common::{dft_bin, multisine};
-use corrugation::engine::growth::Rail;
-use corrugation::engine::passage::LinearPassage;
-use corrugation::engine::passage_td::{CreepLaw, GapSwitches, NonHertzian, TimeDomainPassage};
-use corrugation::engine::scenario::{self, Scenario, ScenarioRequest};
 use rustfft::num_complex::Complex64;
 use serde_json::json;
+
+use super::{CreepLaw, GapSwitches, NonHertzian, TimeDomainPassage};
+use crate::engine::passage::LinearPassage;
+use crate::engine::rail::Rail;
+use crate::engine::scenario::{self, Scenario, ScenarioRequest};
+
+/// A multi-sine record of `n` samples: the DFT bins `bins`, amplitude `amplitude_m` each,
+/// phases 0.7 j² (the helper of tests/common).
+fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            bins.iter()
+                .map(|&j| {
+                    let ph = 0.7 * j as f64 * j as f64;
+                    amplitude_m
+                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// DFT bin `j` of a real record (no normalisation).
+fn dft_bin(z: &[f64], j: usize) -> Complex64 {
+    let n = z.len() as f64;
+    z.iter()
+        .enumerate()
+        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
+        .sum()
+}
 
 /// The reduced time-domain scenario of tests/growth_time_domain.rs (0.8 m of rail holds
 /// whole periods of 40, 50, 61.5 and 80 mm; 30 sleeper bays), 16 × 16 grid.
@@ -90,12 +114,12 @@ fn compare(name: &str, s: &Scenario, lin: &LinearPassage, h: &[Complex64]) -> Ve
         .collect()
 }
 
-/// Issue 5 "structure term": what carries the gap between the time-domain passage (online
+/// The "structure term": what carries the gap between the time-domain passage (online
 /// Hertz + Polach law, 1 µm multi-sine on DFT bins) and `LinearPassage::transfer`.
 /// References: the linear passage on the same scenario, as built and with the effect
 /// `flexible_sleepers` (bending × 1e6, i.e. the rigid sleeper of the FE track, lateral
 /// coupling on: one sleeper body under both rails, as `track::TrackModel` has it).
-/// Measured (this file, 13 Dec 2026), TD vs linear as built, 80/61.5/50/40 mm:
+/// Measured (this file), TD vs linear as built, 80/61.5/50/40 mm:
 /// −3.15/+1.77/−0.08/−1.99 dB, −0.23/+0.54/−0.08/+0.15 rad. Taking out the TD's
 /// longitudinal/torsional dynamics moves H by ≤ 0.15 dB, 0.03 rad (not the cause). With the
 /// rigid sleeper in the linear passage: −1.75/−0.89/−1.85/−1.96 dB, +0.02/−0.06/−0.01/+0.10
@@ -209,7 +233,7 @@ fn lateral_sleeper_coupling_and_sliding_tangent_carry_the_gap() {
 /// discretely supported FE Timoshenko track, modal model as stepped, one rigid sleeper under
 /// both rails) averaged over one sleeper bay at the measured segment, against the linear
 /// passage's Euler–Bernoulli beam on the smeared support (independent half sleepers).
-/// Measured (13 Dec 2026), 104–208 Hz: vertical point +0.6..+1.0 dB, phase within 0.07 rad,
+/// Measured: 104–208 Hz: vertical point +0.6..+1.0 dB, phase within 0.07 rad,
 /// cross-rail 4 % of the point receptance; lateral point −2.2..+3.2 dB, phase +0.1..+0.6
 /// rad, cross-rail 23–71 % of the point receptance (the linear passage has none without
 /// `flexible_sleepers`). Pinned: vertical point within 1.5 dB / 0.15 rad; the TD lateral
@@ -217,7 +241,7 @@ fn lateral_sleeper_coupling_and_sliding_tangent_carry_the_gap() {
 /// difference that carries the phase gap, see the test above).
 #[test]
 fn rail_receptance_comparison() {
-    use corrugation::engine::track::TrackDirection;
+    use crate::engine::track::TrackDirection;
     let s = reduced();
     let lin = LinearPassage::new(&s, Rail::Low).expect("linear passage");
     let p = TimeDomainPassage::with_options(&s, CreepLaw::Polach, NonHertzian::Off)
@@ -281,7 +305,7 @@ fn rail_receptance_comparison() {
 /// `band_rate_db_per_1e5`, for the linear passage (as built, and with the rigid sleeper
 /// coupling the rails) and the TD online law at 0.01 × roughness (as built, and with the
 /// Coulomb law at full sliding); then the same over a 1 µm multi-sine on one bin per band.
-/// Measured (13 Dec 2026), fastest bin 40/50/80 mm, 63 mm band mean: linear 79.4/58.3/−7.2,
+/// Measured: fastest bin 40/50/80 mm, 63 mm band mean: linear 79.4/58.3/−7.2,
 /// −16.4 (the validate split's numbers); linear rigid sleeper 80.9/64.9/−3.3, −37.4; TD law
 /// ×0.01 65.4/43.7/−0.4, −34.6; TD Coulomb 86.1/73.2/+7.4, −35.1. Multi-sine 40/50/62.5/80
 /// mm: linear 60.8/−25.0/−14.7/−17.9, rigid sleeper 59.7/−21.9/−37.1/−8.2, TD 45.9/−17.2/
@@ -292,9 +316,9 @@ fn rail_receptance_comparison() {
 #[test]
 #[ignore]
 fn validate_split_fastest_bins() {
-    use corrugation::engine::growth;
-    use corrugation::engine::spectrum::SpectrumPlan;
-    let p = corrugation::engine::presets::resolve_preset("stockholm-r120-year-td").expect("preset");
+    use crate::engine::growth;
+    use crate::engine::spectrum::SpectrumPlan;
+    let p = crate::engine::presets::resolve_preset("stockholm-r120-year-td").expect("preset");
     let nm = &p["numerics"];
     let numerics = json!({
         "passage_model": "time_domain",

@@ -1,6 +1,6 @@
 //! The combined structure stepped in time: the reduced two-rail track (vertical and lateral
 //! planes) and any number of flexible wheelsets, all advanced together with one fixed step
-//! by exact complex-modal propagation (see [`super::modal`]).
+//! by exact complex-modal propagation (see [`super::fem::modal`]).
 //!
 //! Use (growth loop / passage): build [`StructureSystem::new`] once per passage; each time
 //! step, compute contact forces from the current motions, call [`StructureSystem::step`]
@@ -18,14 +18,14 @@
 //! forces (total minus static wheel load), or it will sink under the static load.
 //! Displacements include the static residual of the truncated track modes (responding to
 //! the force held over the last step); velocities are the modal part only.
-//! Cost (bench structures, release): see the issue 4 note; every call is allocation-free.
+//! Every call is allocation-free (cost: `corrugation bench structures`).
 //!
 //! Owns: the stepping of the assembled structure. Must not: compute contact forces.
 
 use std::sync::Arc;
 
-use super::FemError;
-use super::modal::{ModalStepper, PointMap};
+use super::fem::FemError;
+use super::fem::modal::{ModalStepper, PointMap};
 use crate::engine::track::{
     RailPhase, RailPoint, TrackDirection, TrackError, TrackModel, dir_index, phase_index,
 };
