@@ -505,7 +505,7 @@ async fn a_cancel_in_the_engine_phase_ends_the_calibration_cancelled() {
 /// calibrated through the API with engine refits of the whole library (8 histories each, as
 /// `corrugation calibrate --engine-e2e`), then a guidance sweep on it: the k the sweep takes
 /// (the engine's joint refit with plastic flow) vs the surrogate anchor of the same report's
-/// surrogate ln_wear (guidance::wear::surrogate_anchor, k = k0·g_s/g_e). Reference: the
+/// surrogate ln_wear (guidance::anchor::surrogate_anchor, k = k0·g_s/g_e). Reference: the
 /// campaign's truth k = k0·e^-2.5 = 8.2e-6; tolerance ±0.25 in ln k (as
 /// tests/calibration_engine.rs, full size).
 ///
@@ -562,7 +562,7 @@ async fn full_size_stockholm_engine_calibration_through_the_api_gives_the_engine
         .find(|r| r["name"] == "ln_wear")
         .and_then(|r| r["final_value"].as_f64())
         .expect("surrogate ln_wear row");
-    let anchored = corrugation::guidance::wear::surrogate_anchor(
+    let anchored = corrugation::guidance::anchor::surrogate_anchor(
         &scenario,
         STOCKHOLM_PASSAGES_PER_DAY,
         ln_wear,

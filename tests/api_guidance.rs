@@ -462,7 +462,7 @@ async fn a_calibrated_sweep_runs_on_the_fitted_wear_coefficient() {
         .find(|r| r["name"] == "ln_wear")
         .and_then(|r| r["final_value"].as_f64())
         .expect("ln_wear row");
-    let k_cal = corrugation::guidance::wear::surrogate_anchor(
+    let k_cal = corrugation::guidance::anchor::surrogate_anchor(
         &campaign_scenario,
         3500.0,
         ln_wear,
@@ -682,7 +682,7 @@ async fn a_calibrated_sweep_runs_on_the_fitted_wear_coefficient() {
 /// nominal suspension, full engine, one radius ~0.6 s) with the preset's k = 1e-4 ([U]) and with k/k0 = 0.08,
 /// the ratio issue 7's real-engine Stockholm campaign fitted (thesis-facts.md: +10.1 dB from
 /// day 139 to day 300), and with the k the surrogate's field-calibrated nominal anchors to
-/// (guidance::wear::surrogate_anchor at ln_wear = 0). Days ∝ 1/k (Archard: wear linear in
+/// (guidance::anchor::surrogate_anchor at ln_wear = 0). Days ∝ 1/k (Archard: wear linear in
 /// k): ratio 12.5 within 1 %. Measured (dev profile, 5 s): preset 5.2 / 7.6 / 37.8 days at
 /// R 120 / 150 / 300 m; k/k0 0.08: 64.7 / 96.0 / 472.5; anchored k/k0 0.036: 143 / 212 / 1044.
 #[test]
@@ -691,7 +691,7 @@ fn days_to_intervention_preset_versus_calibrated_k() {
     let spec = engine::default_sweep("stockholm-r120").unwrap();
     // The surrogate's nominal (ln_wear = 0) is set to the Stockholm field; anchored to the
     // engine it gives the k at which the engine grows the band as the field did.
-    let a = corrugation::guidance::wear::surrogate_anchor(
+    let a = corrugation::guidance::anchor::surrogate_anchor(
         &json!({ "preset": "stockholm-r120" }),
         3500.0,
         0.0,

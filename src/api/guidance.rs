@@ -289,7 +289,7 @@ async fn calibrated_wear(
     // A surrogate-only report is anchored by one engine evaluation (about a second): off the
     // async workers.
     let fit = tokio::task::spawn_blocking(move || {
-        let mut anchor = guidance::wear::anchor_with(scenario, ppd, iv);
+        let mut anchor = guidance::anchor::anchor_with(scenario, ppd, iv);
         guidance::wear::wear_from_calibration(&report, &mut anchor)
     })
     .await

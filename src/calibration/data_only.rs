@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::campaign::{Campaign, MeasuredSeriesSet};
 use super::fit::{Normals, benjamini_hochberg};
-use super::report::esc;
+use crate::plot::esc;
 
 /// ISO 3095:2013 rail-roughness limit, 1/3-octave, dB re 1 µm (reference/published-tables.md
 /// §2.5): (wavelength [m], level [dB]) from 40 cm to 3.15 mm.
@@ -208,35 +208,97 @@ fn ols(x: &DMatrix<f64>, y: &[f64]) -> Option<Ols> {
 /// Run the data-only analysis.
 pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
     let nb = data.band_centres_m.len();
-    let mut labels: Vec<String> = data.points.iter().map(|p| p.0.clone()).collect();
-    labels.sort();
-    labels.dedup();
-    let mut instruments: Vec<(String, usize)> = Vec::new();
-    for p in &data.points {
-        match instruments.iter_mut().find(|i| i.0 == p.2) {
-            Some(i) => i.1 += 1,
-            None => instruments.push((p.2.clone(), 1)),
-        }
-    }
-    instruments.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
-    let reference = instruments.first().map(|i| i.0.clone()).unwrap_or_default();
-    let others: Vec<String> = instruments.iter().skip(1).map(|i| i.0.clone()).collect();
-    let mut days: Vec<f64> = data.points.iter().map(|p| p.1).collect();
-    days.sort_by(f64::total_cmp);
-    days.dedup();
-    let last_day = days.last().copied().unwrap_or(0.0);
+    let layout = Layout::of(data);
     let mut rng = Normals::new(opts.seed);
     let mut bands = Vec::new();
     let mut offsets = Vec::new();
     let mut cp_p = Vec::new();
     for b in 0..nb {
+        let (trend, p) = band_trend(data, b, &layout, opts, &mut rng, &mut offsets);
+        bands.push(trend);
+        cp_p.push(p);
+    }
+    let sig = benjamini_hochberg(&cp_p, 0.1);
+    for (b, s) in bands.iter_mut().zip(sig) {
+        b.change_point_significant = s && b.change_point_p.is_some();
+    }
+    let (peaks, ref_days) = spectral_peaks(data, &layout);
+    let findings = findings(&bands, &peaks, &ref_days, &offsets, nb);
+    DataOnlyReport {
+        name: data.name.clone(),
+        n_series: layout.labels.len(),
+        days: layout.days,
+        intervention_reference: format!(
+            "ISO 3095:2013 limit {:+.1} dB (reference/published-tables.md §2.5)",
+            opts.intervention_offset_db
+        ),
+        bands,
+        instrument_offsets: offsets,
+        spectral_peaks: peaks,
+        findings,
+        named_effects: Vec::new(),
+    }
+}
+
+/// The series labels (sorted), the reference instrument (most points, then by name) and the
+/// others, and the measured days.
+struct Layout {
+    labels: Vec<String>,
+    reference: String,
+    others: Vec<String>,
+    days: Vec<f64>,
+    last_day: f64,
+}
+
+impl Layout {
+    fn of(data: &SeriesData) -> Layout {
+        let mut labels: Vec<String> = data.points.iter().map(|p| p.0.clone()).collect();
+        labels.sort();
+        labels.dedup();
+        let mut instruments: Vec<(String, usize)> = Vec::new();
+        for p in &data.points {
+            match instruments.iter_mut().find(|i| i.0 == p.2) {
+                Some(i) => i.1 += 1,
+                None => instruments.push((p.2.clone(), 1)),
+            }
+        }
+        instruments.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        let reference = instruments.first().map(|i| i.0.clone()).unwrap_or_default();
+        let others: Vec<String> = instruments.iter().skip(1).map(|i| i.0.clone()).collect();
+        let mut days: Vec<f64> = data.points.iter().map(|p| p.1).collect();
+        days.sort_by(f64::total_cmp);
+        days.dedup();
+        let last_day = days.last().copied().unwrap_or(0.0);
+        Layout {
+            labels,
+            reference,
+            others,
+            days,
+            last_day,
+        }
+    }
+}
+
+/// One band's regression: observations (series, day, instrument column with 0 the
+/// reference, level) and the columns present (a level per series, the slope, an offset per
+/// other instrument).
+struct BandDesign {
+    obs: Vec<(usize, f64, usize, f64)>,
+    present_series: Vec<usize>,
+    present_inst: Vec<usize>,
+    ncol: usize,
+}
+
+impl BandDesign {
+    fn new(data: &SeriesData, b: usize, layout: &Layout) -> BandDesign {
         let obs: Vec<(usize, f64, usize, f64)> = data
             .points
             .iter()
             .filter_map(|p| {
                 let v = p.3.get(b).copied().flatten()?;
-                let s = labels.iter().position(|l| *l == p.0)?;
-                let inst = others
+                let s = layout.labels.iter().position(|l| *l == p.0)?;
+                let inst = layout
+                    .others
                     .iter()
                     .position(|o| *o == p.2)
                     .map(|i| i + 1)
@@ -244,185 +306,243 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
                 Some((s, p.1, inst, v))
             })
             .collect();
-        let present_inst: Vec<usize> = (1..=others.len())
+        let present_inst: Vec<usize> = (1..=layout.others.len())
             .filter(|i| obs.iter().any(|o| o.2 == *i))
             .collect();
-        let present_series: Vec<usize> = (0..labels.len())
+        let present_series: Vec<usize> = (0..layout.labels.len())
             .filter(|s| obs.iter().any(|o| o.0 == *s))
             .collect();
         let ncol = present_series.len() + 1 + present_inst.len();
-        let n = obs.len();
-        let lambda = data.band_centres_m[b];
-        let limit = iso3095_limit_db(lambda) + opts.intervention_offset_db;
-        let build = |hinge: Option<f64>| {
-            let extra = usize::from(hinge.is_some());
-            let mut x = DMatrix::<f64>::zeros(n, ncol + extra);
-            for (i, o) in obs.iter().enumerate() {
-                let s = present_series.iter().position(|&s| s == o.0).unwrap_or(0);
-                x[(i, s)] = 1.0;
-                x[(i, present_series.len())] = o.1 / 365.25;
-                if let Some(j) = present_inst.iter().position(|&j| j == o.2) {
-                    x[(i, present_series.len() + 1 + j)] = 1.0;
-                }
-                if let Some(d) = hinge {
-                    x[(i, ncol)] = (o.1 - d).max(0.0) / 365.25;
-                }
-            }
-            x
-        };
-        let y: Vec<f64> = obs.iter().map(|o| o.3).collect();
-        let fit = if n > ncol + 1 {
-            ols(&build(None), &y)
-        } else {
-            None
-        };
-        let Some(fit) = fit else {
-            bands.push(BandTrend {
-                band_m: lambda,
-                n_obs: n,
-                slope_db_per_year: f64::NAN,
-                slope_se_db_per_year: f64::NAN,
-                residual_sd_db: f64::NAN,
-                trend: "insufficient data".into(),
-                level_at_last_day_db: f64::NAN,
-                change_point_after_day: None,
-                change_point_p: None,
-                change_point_significant: false,
-                intervention_level_db: limit,
-                projected_day: None,
-                projected_day_range: None,
-                projection_note: "too few observations for a trend".into(),
-            });
-            cp_p.push(1.0);
-            continue;
-        };
-        let sd = (fit.rss / fit.dof.max(1) as f64).sqrt();
-        let gi = present_series.len();
-        let g = fit.beta[gi];
-        let se = sd * fit.cov_unscaled[(gi, gi)].sqrt();
-        for (j, &inst) in present_inst.iter().enumerate() {
-            let c = gi + 1 + j;
-            offsets.push(InstrumentOffset {
-                instrument: others[inst - 1].clone(),
-                reference: reference.clone(),
-                band_m: lambda,
-                offset_db: fit.beta[c],
-                se_db: sd * fit.cov_unscaled[(c, c)].sqrt(),
-            });
+        BandDesign {
+            obs,
+            present_series,
+            present_inst,
+            ncol,
         }
-        // Level at the last day: mean over series of α_s + g·last_day (reference instrument).
-        let level_last = present_series
-            .iter()
-            .enumerate()
-            .map(|(i, _)| fit.beta[i])
-            .sum::<f64>()
-            / present_series.len().max(1) as f64
-            + g * last_day / 365.25;
-        // Change point: max F over interior hinge days, parametric bootstrap.
-        let mut obs_days: Vec<f64> = obs.iter().map(|o| o.1).collect();
-        obs_days.sort_by(f64::total_cmp);
-        obs_days.dedup();
-        let cands: Vec<f64> = if obs_days.len() >= 4 {
-            obs_days[1..obs_days.len() - 2].to_vec()
-        } else {
-            Vec::new()
-        };
-        let max_f = |yy: &[f64], base_rss: f64| -> (f64, f64) {
-            let mut best = (0.0, f64::NAN);
-            for &d in &cands {
-                if let Some(h) = ols(&build(Some(d)), yy) {
-                    if h.dof == 0 {
-                        continue;
-                    }
-                    let fstat = (base_rss - h.rss).max(0.0) / (h.rss / h.dof as f64).max(1e-12);
-                    if fstat > best.0 {
-                        best = (fstat, d);
-                    }
-                }
+    }
+
+    /// The design matrix, with a hinge column (slope change after day `hinge`) if given.
+    fn matrix(&self, hinge: Option<f64>) -> DMatrix<f64> {
+        let extra = usize::from(hinge.is_some());
+        let mut x = DMatrix::<f64>::zeros(self.obs.len(), self.ncol + extra);
+        for (i, o) in self.obs.iter().enumerate() {
+            let s = self
+                .present_series
+                .iter()
+                .position(|&s| s == o.0)
+                .unwrap_or(0);
+            x[(i, s)] = 1.0;
+            x[(i, self.present_series.len())] = o.1 / 365.25;
+            if let Some(j) = self.present_inst.iter().position(|&j| j == o.2) {
+                x[(i, self.present_series.len() + 1 + j)] = 1.0;
             }
-            best
-        };
-        let (f_obs, d_obs) = max_f(&y, fit.rss);
-        let (cp_day, p) = if cands.is_empty() {
-            (None, None)
-        } else {
-            let mut exceed = 0;
-            let x0 = build(None);
-            for _ in 0..opts.bootstrap {
-                let ys: Vec<f64> = fit.fitted.iter().map(|f| f + sd * rng.normal()).collect();
-                let Some(h0) = ols(&x0, &ys) else { continue };
-                if max_f(&ys, h0.rss).0 >= f_obs {
-                    exceed += 1;
-                }
+            if let Some(d) = hinge {
+                x[(i, self.ncol)] = (o.1 - d).max(0.0) / 365.25;
             }
-            (
-                Some(d_obs),
-                Some((1 + exceed) as f64 / (opts.bootstrap + 1) as f64),
-            )
-        };
-        cp_p.push(p.unwrap_or(1.0));
-        let trend = if (g / se.max(1e-12)).abs() < 2.0 || g.abs() < 0.5 {
-            "flat"
-        } else if g > 0.0 {
-            "rising"
+        }
+        x
+    }
+}
+
+/// A band with too few observations for a trend.
+fn insufficient_band(lambda: f64, n: usize, limit: f64) -> BandTrend {
+    BandTrend {
+        band_m: lambda,
+        n_obs: n,
+        slope_db_per_year: f64::NAN,
+        slope_se_db_per_year: f64::NAN,
+        residual_sd_db: f64::NAN,
+        trend: "insufficient data".into(),
+        level_at_last_day_db: f64::NAN,
+        change_point_after_day: None,
+        change_point_p: None,
+        change_point_significant: false,
+        intervention_level_db: limit,
+        projected_day: None,
+        projected_day_range: None,
+        projection_note: "too few observations for a trend".into(),
+    }
+}
+
+/// The largest hinge F statistic over the candidate days, with its day.
+fn max_hinge_f(design: &BandDesign, cands: &[f64], yy: &[f64], base_rss: f64) -> (f64, f64) {
+    let mut best = (0.0, f64::NAN);
+    for &d in cands {
+        if let Some(h) = ols(&design.matrix(Some(d)), yy) {
+            if h.dof == 0 {
+                continue;
+            }
+            let fstat = (base_rss - h.rss).max(0.0) / (h.rss / h.dof as f64).max(1e-12);
+            if fstat > best.0 {
+                best = (fstat, d);
+            }
+        }
+    }
+    best
+}
+
+/// Change point: max F over interior hinge days, p-value by parametric bootstrap of the
+/// linear fit. (None, None) with fewer than four observed days.
+fn change_point(
+    design: &BandDesign,
+    y: &[f64],
+    fit: &Ols,
+    sd: f64,
+    opts: &DataOnlyOptions,
+    rng: &mut Normals,
+) -> (Option<f64>, Option<f64>) {
+    let mut obs_days: Vec<f64> = design.obs.iter().map(|o| o.1).collect();
+    obs_days.sort_by(f64::total_cmp);
+    obs_days.dedup();
+    let cands: Vec<f64> = if obs_days.len() >= 4 {
+        obs_days[1..obs_days.len() - 2].to_vec()
+    } else {
+        Vec::new()
+    };
+    let (f_obs, d_obs) = max_hinge_f(design, &cands, y, fit.rss);
+    if cands.is_empty() {
+        return (None, None);
+    }
+    let mut exceed = 0;
+    let x0 = design.matrix(None);
+    for _ in 0..opts.bootstrap {
+        let ys: Vec<f64> = fit.fitted.iter().map(|f| f + sd * rng.normal()).collect();
+        let Some(h0) = ols(&x0, &ys) else { continue };
+        if max_hinge_f(design, &cands, &ys, h0.rss).0 >= f_obs {
+            exceed += 1;
+        }
+    }
+    (
+        Some(d_obs),
+        Some((1 + exceed) as f64 / (opts.bootstrap + 1) as f64),
+    )
+}
+
+/// When a band reaches the intervention level: already there, by linear extrapolation of a
+/// rising trend (with the 90 % range of the slope), or not projected.
+fn projection(
+    level_last: f64,
+    limit: f64,
+    trend: &str,
+    g: f64,
+    se: f64,
+    last_day: f64,
+) -> (Option<f64>, Option<[f64; 2]>, String) {
+    if level_last >= limit {
+        (
+            Some(last_day),
+            None,
+            "already at or above the intervention level".to_string(),
+        )
+    } else if trend == "rising" {
+        let days_at = |rate: f64| last_day + (limit - level_last) / rate * 365.25;
+        let lo_rate = g - 1.645 * se;
+        let hi_day = if lo_rate > 0.0 {
+            days_at(lo_rate)
         } else {
-            "falling"
+            f64::INFINITY
         };
-        let (projected_day, range, note) = if level_last >= limit {
-            (
-                Some(last_day),
-                None,
-                "already at or above the intervention level".to_string(),
-            )
-        } else if trend == "rising" {
-            let days_at = |rate: f64| last_day + (limit - level_last) / rate * 365.25;
-            let lo_rate = g - 1.645 * se;
-            let hi_day = if lo_rate > 0.0 {
-                days_at(lo_rate)
-            } else {
-                f64::INFINITY
-            };
-            (
-                Some(days_at(g)),
-                Some([days_at(g + 1.645 * se), hi_day]),
-                format!("linear extrapolation of {g:.2} dB/year"),
-            )
-        } else {
-            (
-                None,
-                None,
-                "not projected to reach the level: trend not significantly rising".to_string(),
-            )
-        };
-        bands.push(BandTrend {
+        (
+            Some(days_at(g)),
+            Some([days_at(g + 1.645 * se), hi_day]),
+            format!("linear extrapolation of {g:.2} dB/year"),
+        )
+    } else {
+        (
+            None,
+            None,
+            "not projected to reach the level: trend not significantly rising".to_string(),
+        )
+    }
+}
+
+/// One band's trend (levels per series, a common slope, instrument offsets), change point
+/// and projection; its instrument offsets go to `offsets`. Returns the row and the
+/// change-point p-value (1 without a test) for the false-discovery control.
+fn band_trend(
+    data: &SeriesData,
+    b: usize,
+    layout: &Layout,
+    opts: &DataOnlyOptions,
+    rng: &mut Normals,
+    offsets: &mut Vec<InstrumentOffset>,
+) -> (BandTrend, f64) {
+    let design = BandDesign::new(data, b, layout);
+    let n = design.obs.len();
+    let lambda = data.band_centres_m[b];
+    let limit = iso3095_limit_db(lambda) + opts.intervention_offset_db;
+    let y: Vec<f64> = design.obs.iter().map(|o| o.3).collect();
+    let fit = if n > design.ncol + 1 {
+        ols(&design.matrix(None), &y)
+    } else {
+        None
+    };
+    let Some(fit) = fit else {
+        return (insufficient_band(lambda, n, limit), 1.0);
+    };
+    let sd = (fit.rss / fit.dof.max(1) as f64).sqrt();
+    let gi = design.present_series.len();
+    let g = fit.beta[gi];
+    let se = sd * fit.cov_unscaled[(gi, gi)].sqrt();
+    for (j, &inst) in design.present_inst.iter().enumerate() {
+        let c = gi + 1 + j;
+        offsets.push(InstrumentOffset {
+            instrument: layout.others[inst - 1].clone(),
+            reference: layout.reference.clone(),
             band_m: lambda,
-            n_obs: n,
-            slope_db_per_year: g,
-            slope_se_db_per_year: se,
-            residual_sd_db: sd,
-            trend: trend.into(),
-            level_at_last_day_db: level_last,
-            change_point_after_day: cp_day,
-            change_point_p: p,
-            change_point_significant: false,
-            intervention_level_db: limit,
-            projected_day,
-            projected_day_range: range,
-            projection_note: note,
+            offset_db: fit.beta[c],
+            se_db: sd * fit.cov_unscaled[(c, c)].sqrt(),
         });
     }
-    let sig = benjamini_hochberg(&cp_p, 0.1);
-    for (b, s) in bands.iter_mut().zip(sig) {
-        b.change_point_significant = s && b.change_point_p.is_some();
-    }
-    // Spectral peaks: excess over the mean of up to two neighbours each side, first vs last day.
+    // Level at the last day: mean over series of α_s + g·last_day (reference instrument).
+    let level_last = design
+        .present_series
+        .iter()
+        .enumerate()
+        .map(|(i, _)| fit.beta[i])
+        .sum::<f64>()
+        / design.present_series.len().max(1) as f64
+        + g * layout.last_day / 365.25;
+    let (cp_day, p) = change_point(&design, &y, &fit, sd, opts, rng);
+    let trend = if (g / se.max(1e-12)).abs() < 2.0 || g.abs() < 0.5 {
+        "flat"
+    } else if g > 0.0 {
+        "rising"
+    } else {
+        "falling"
+    };
+    let (projected_day, range, note) = projection(level_last, limit, trend, g, se, layout.last_day);
+    let row = BandTrend {
+        band_m: lambda,
+        n_obs: n,
+        slope_db_per_year: g,
+        slope_se_db_per_year: se,
+        residual_sd_db: sd,
+        trend: trend.into(),
+        level_at_last_day_db: level_last,
+        change_point_after_day: cp_day,
+        change_point_p: p,
+        change_point_significant: false,
+        intervention_level_db: limit,
+        projected_day,
+        projected_day_range: range,
+        projection_note: note,
+    };
+    (row, p.unwrap_or(1.0))
+}
+
+/// Spectral peaks: excess over the mean of up to two neighbours each side, first vs last day
+/// of the reference instrument. Returns the peaks and the reference instrument's days.
+fn spectral_peaks(data: &SeriesData, layout: &Layout) -> (Vec<SpectralPeak>, Vec<f64>) {
+    let nb = data.band_centres_m.len();
+    let reference = &layout.reference;
     let mean_at = |day: f64| -> Vec<f64> {
         (0..nb)
             .map(|b| {
                 let v: Vec<f64> = data
                     .points
                     .iter()
-                    .filter(|p| p.1 == day && p.2 == reference)
+                    .filter(|p| p.1 == day && p.2 == *reference)
                     .filter_map(|p| p.3.get(b).copied().flatten())
                     .collect();
                 if v.is_empty() {
@@ -446,10 +566,11 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
             l[b] - nbrs.iter().sum::<f64>() / nbrs.len() as f64
         }
     };
-    let ref_days: Vec<f64> = days
+    let ref_days: Vec<f64> = layout
+        .days
         .iter()
         .copied()
-        .filter(|d| data.points.iter().any(|p| p.1 == *d && p.2 == reference))
+        .filter(|d| data.points.iter().any(|p| p.1 == *d && p.2 == *reference))
         .collect();
     let mut peaks = Vec::new();
     if let (Some(&d0), Some(&d1)) = (ref_days.first(), ref_days.last()) {
@@ -467,6 +588,17 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
             }
         }
     }
+    (peaks, ref_days)
+}
+
+/// The findings in words: peaks, trends, change points, instrument offsets, projections.
+fn findings(
+    bands: &[BandTrend],
+    peaks: &[SpectralPeak],
+    ref_days: &[f64],
+    offsets: &[InstrumentOffset],
+    nb: usize,
+) -> Vec<String> {
     let mut findings = Vec::new();
     if !peaks.is_empty() {
         let lo = peaks.iter().map(|p| p.band_m).fold(f64::INFINITY, f64::min);
@@ -546,20 +678,7 @@ pub fn analyse(data: &SeriesData, opts: &DataOnlyOptions) -> DataOnlyReport {
         )
     });
     findings.push("No scenario is given with these data: no physical effect is named.".into());
-    DataOnlyReport {
-        name: data.name.clone(),
-        n_series: labels.len(),
-        days,
-        intervention_reference: format!(
-            "ISO 3095:2013 limit {:+.1} dB (reference/published-tables.md §2.5)",
-            opts.intervention_offset_db
-        ),
-        bands,
-        instrument_offsets: offsets,
-        spectral_peaks: peaks,
-        findings,
-        named_effects: Vec::new(),
-    }
+    findings
 }
 
 impl DataOnlyReport {

@@ -10,7 +10,7 @@
 //! and cancellation hook every engine run reports to, [`planned_engine_runs`] the plan it
 //! counts against), [`engine_campaign`] /
 //! [`engine_campaign_with_truth`] (with the measurement floor [`MEASUREMENT_FLOOR_DB`] and
-//! the [`scale_free_step_plan`]), the issue-7 end-to-end campaign
+//! the [`scale_free_step_plan`]), the end-to-end campaign
 //! [`stockholm_saturation_campaign`] (truth k from the field facts, [`STOCKHOLM_TRUTH_LN_WEAR`]),
 //! the base recalibration [`engine_base_fit`], [`refit_on_engine`] / [`refit_on_engine_with`]
 //! (effect and k jointly), [`engine_screen`] / [`engine_screen_observed`], [`engine_verdict`].
@@ -29,7 +29,7 @@ use serde_json::{Value, json};
 
 use super::campaign::Campaign;
 use super::fit::Normals;
-use super::pipeline::CalibrationError;
+use super::error::CalibrationError;
 use super::surrogate::BASE_PRIORS;
 use crate::engine::effects;
 use crate::engine::growth::{self, IterationRecord, Rail, TerminationReason};
@@ -53,13 +53,13 @@ const BAND_MATCH_REL: f64 = 0.06;
 /// 5 % step bound and the 50 000-passage step cap needs ≈ 60 steps, but the growth-rate bound
 /// ln(1 + f) / max -Re H paces the linear loop once a band grows: with f = 0.25 and
 /// -Re H ≈ 8e-5 per passage (stockholm-r120-year) that is ≈ 2,800 passages per step, so the
-/// campaign's 469 days (1.64 M passages) need ≈ 590 steps — beyond the former cap of 500.
+/// campaign's 469 days (1.64 M passages) need ≈ 590 steps, more than 500.
 const MAX_ENGINE_STEPS: u32 = 2000;
 
 /// Change bound of the one retry of a run that stopped short of the campaign: 4× coarser,
 /// at most 0.5 (a wear step may change the profile by half its RMS and still be stable), and
-/// never finer than the scenario's own bound — `max(f, min(4f, 0.5))`. The earlier
-/// `min(4f, 0.2)` made the "coarser" retry finer than a scenario already above 0.2.
+/// never finer than the scenario's own bound — `max(f, min(4f, 0.5))`: a cap alone (such as
+/// `min(4f, 0.2)`) would make the "coarser" retry finer than a scenario already above it.
 pub fn coarsened_change_fraction(f: f64) -> f64 {
     f.max((4.0 * f).min(0.5))
 }
@@ -687,8 +687,8 @@ pub fn engine_campaign_with_truth(
 /// passages) the iteration grid in k·N differs between wear coefficients; since plastic flow
 /// acts per passage (growth.rs `PLASTIC_UNIT_K_PASSAGES`) that leaves only the splitting of
 /// wear and flow: on ci-small at k0/2 and k0/4, 1.3e-3 / 1.9e-3 dB with plastic flow and
-/// 9e-4 dB without (it was 0.12–0.19 dB with, and up to 1.4 dB in the 4–14 cm band of
-/// stockholm-r120-year at k0/33, when the flow acted once per wear step).
+/// 9e-4 dB without (a flow acting once per wear step instead leaves 0.12–0.19 dB with, and
+/// up to 1.4 dB in the 4–14 cm band of stockholm-r120-year at k0/33).
 pub fn scale_free_step_plan() -> Value {
     json!({ "initial_wear_step_passages": 1.0e7, "max_wear_step_passages": 1.0e8 })
 }
@@ -726,7 +726,7 @@ pub const STOCKHOLM_TRUTH_LN_WEAR: f64 = -2.5;
 pub const STOCKHOLM_DAYS: [f64; 6] = [0.0, 30.0, 60.0, 139.0, 300.0, 469.0];
 pub const STOCKHOLM_PASSAGES_PER_DAY: f64 = 3500.0;
 
-/// The end-to-end case of issue 7 / CALIBRATION.md §6.5 on the real engine: the Stockholm-like
+/// The end-to-end case of CALIBRATION.md §6.5 on the real engine: the Stockholm-like
 /// campaign (days 0, 30, 60, 139, 300, 469; 1/3-octave 250 mm … 10 mm; 3,500 passages a day)
 /// of `stockholm-r120-year` whose amplitude saturation is hidden, Stockholm-like in time.
 /// The model given to the calibration is the preset with `plastic_flow` switched off (the
@@ -853,7 +853,7 @@ fn gaps_days(
 }
 
 /// Lower end of the wear-coefficient search, ln(k/k0) ≥ −6 (k0/400; also never below the
-/// scenario range 1e-7): several prior σ below the preset, where issue 5's growth-rate
+/// scenario range 1e-7): several prior σ below the preset, where the engine's growth-rate
 /// discrepancy puts a Stockholm-like campaign (≈ −3.5, see [`stockholm_saturation_campaign`]).
 pub const LN_WEAR_MIN: f64 = -6.0;
 
@@ -1536,7 +1536,7 @@ mod tests {
 
     #[test]
     fn retry_change_bound_is_max_of_own_and_capped_4x() {
-        // Formula max(f, min(4f, 0.5)) (issue 7 retry-cap fix), exact in floating point here.
+        // Formula max(f, min(4f, 0.5)) (the retry cap), exact in floating point here.
         for (f, want) in [
             (0.02, 0.08),
             (0.05, 0.2),

@@ -12,10 +12,10 @@ use serde_json::{Value, json};
 use super::campaign::Campaign;
 use super::data_only::iso3095_limit_db;
 use super::fit::{Design, ModelSpec, Normals, Problem, norm, orth_basis, project_out};
-use super::pipeline::{CalibrationError, surrogate_config_from_scenario};
+use super::error::CalibrationError;
 use super::surrogate::{
     BASE_PRIORS, BaseParams, EffectId, Extras, Implementation, ModelParams, Numerics,
-    REGIME_ONSET_SLOT, Surrogate, null_effects,
+    REGIME_ONSET_SLOT, Surrogate, null_effects, surrogate_config_from_scenario,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -499,8 +499,8 @@ fn value_at_refit_signal(
     (best.1, false)
 }
 
-/// Generate a synthetic campaign and its truth.
-pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), CalibrationError> {
+/// The spec's noise, missing fraction and days inside their ranges.
+fn check_spec(spec: &GenerateSpec) -> Result<(), CalibrationError> {
     if !(spec.noise.sigma_db.is_finite() && (0.01..=10.0).contains(&spec.noise.sigma_db)) {
         return Err(gerr("noise.sigma_db", spec.noise.sigma_db, "0.01..=10 dB"));
     }
@@ -521,6 +521,133 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
             "at least 2 strictly increasing days ≥ 0",
         ));
     }
+    Ok(())
+}
+
+/// A hidden effect's true value (explicit, or solved for its strength and capped to its
+/// range) with its MDE at the null model and whether the strength was reached.
+fn hidden_truth(
+    spec: &GenerateSpec,
+    h: &HiddenEffect,
+    fit_sur: &Surrogate,
+    truth_sur: &Surrogate,
+    null_p: &ModelParams,
+) -> TruthEffect {
+    let ps = &h.effect.spec().param;
+    let onset = if h.effect == EffectId::WearRegime {
+        Some(h.onset_day.unwrap_or(200.0))
+    } else {
+        None
+    };
+    let mde = minimal_detectable_effect(
+        fit_sur,
+        null_p,
+        &spec.days,
+        spec.noise.sigma_db,
+        spec.noise.band_correlation,
+        h.effect,
+        onset,
+    );
+    let strength = h.strength_mde.unwrap_or(3.0);
+    let mut reached = true;
+    let value = match (h.value, spec.strength) {
+        (Some(v), _) => v,
+        (None, Strength::LinearMde) => ps.null + strength * mde,
+        (None, Strength::OrthogonalSignal) => value_at_strength(
+            fit_sur,
+            null_p,
+            &spec.days,
+            spec.noise.sigma_db,
+            spec.noise.band_correlation,
+            h.effect,
+            onset,
+            strength,
+        ),
+        (None, Strength::RefitSignal) => {
+            // Each effect's strength is solved alone (the others at their nulls): with
+            // the others present, their signal alone would already exceed the target.
+            let p = null_p.clone();
+            let (v, ok) = value_at_refit_signal(
+                fit_sur,
+                truth_sur,
+                &p,
+                &spec.days,
+                spec.noise.sigma_db,
+                spec.noise.band_correlation,
+                h.effect,
+                onset,
+                strength,
+            );
+            reached = ok;
+            v
+        }
+    };
+    // Linear and orthogonal strengths are capped at 80 % of the range (they do not check
+    // reachability); refit strengths were solved inside [null, hi]; explicit values only
+    // have to lie in the plausible range.
+    let cap = match (h.value, spec.strength) {
+        (None, Strength::LinearMde | Strength::OrthogonalSignal) => {
+            ps.null + 0.8 * (ps.hi - ps.null)
+        }
+        _ => ps.hi,
+    };
+    let value = value.clamp(ps.lo, cap);
+    TruthEffect {
+        effect: h.effect,
+        value,
+        mde,
+        onset_day: onset,
+        reached,
+    }
+}
+
+/// The measured levels: the noise-free levels plus band-correlated noise of the spec's
+/// kind (AR(1) across bands), some cells after the first day missing. Returns the levels
+/// and their σ.
+fn add_noise(
+    spec: &GenerateSpec,
+    clean: &[Vec<f64>],
+    rng: &mut Normals,
+) -> (Vec<Vec<Option<f64>>>, Vec<Vec<f64>>) {
+    let nb = spec.band_centres_m.len();
+    let rho = spec.noise.band_correlation;
+    let mut levels = Vec::new();
+    let mut unc = Vec::new();
+    for (k, row) in clean.iter().enumerate() {
+        let mut prev = 0.0;
+        let mut lrow = Vec::new();
+        let mut urow = Vec::new();
+        for (b, &v) in row.iter().enumerate() {
+            let sigma = match spec.noise.kind {
+                NoiseKind::Heteroscedastic => {
+                    spec.noise.sigma_db * (0.6 + 0.8 * (nb - 1 - b) as f64 / (nb - 1).max(1) as f64)
+                }
+                _ => spec.noise.sigma_db,
+            };
+            let xi = match spec.noise.kind {
+                NoiseKind::StudentT => rng.student_t_unit(4.0),
+                _ => rng.normal(),
+            };
+            let e = if b == 0 {
+                xi
+            } else {
+                rho * prev + (1.0 - rho * rho).sqrt() * xi
+            };
+            prev = e;
+            let missing =
+                k > 0 && spec.missing_fraction > 0.0 && rng.uniform() < spec.missing_fraction;
+            lrow.push(if missing { None } else { Some(v + sigma * e) });
+            urow.push(sigma);
+        }
+        levels.push(lrow);
+        unc.push(urow);
+    }
+    (levels, unc)
+}
+
+/// Generate a synthetic campaign and its truth.
+pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), CalibrationError> {
+    check_spec(spec)?;
     let scenario = spec
         .scenario
         .clone()
@@ -557,76 +684,12 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
     let mut effects = null_effects();
     let mut hidden = Vec::new();
     for h in &spec.hidden {
-        let ps = &h.effect.spec().param;
-        let onset = if h.effect == EffectId::WearRegime {
-            Some(h.onset_day.unwrap_or(200.0))
-        } else {
-            None
-        };
-        let mde = minimal_detectable_effect(
-            &fit_sur,
-            &null_p,
-            &spec.days,
-            spec.noise.sigma_db,
-            spec.noise.band_correlation,
-            h.effect,
-            onset,
-        );
-        let strength = h.strength_mde.unwrap_or(3.0);
-        let mut reached = true;
-        let value = match (h.value, spec.strength) {
-            (Some(v), _) => v,
-            (None, Strength::LinearMde) => ps.null + strength * mde,
-            (None, Strength::OrthogonalSignal) => value_at_strength(
-                &fit_sur,
-                &null_p,
-                &spec.days,
-                spec.noise.sigma_db,
-                spec.noise.band_correlation,
-                h.effect,
-                onset,
-                strength,
-            ),
-            (None, Strength::RefitSignal) => {
-                // Each effect's strength is solved alone (the others at their nulls): with
-                // the others present, their signal alone would already exceed the target.
-                let p = null_p.clone();
-                let (v, ok) = value_at_refit_signal(
-                    &fit_sur,
-                    &truth_sur,
-                    &p,
-                    &spec.days,
-                    spec.noise.sigma_db,
-                    spec.noise.band_correlation,
-                    h.effect,
-                    onset,
-                    strength,
-                );
-                reached = ok;
-                v
-            }
-        };
-        // Linear and orthogonal strengths are capped at 80 % of the range (they do not check
-        // reachability); refit strengths were solved inside [null, hi]; explicit values only
-        // have to lie in the plausible range.
-        let cap = match (h.value, spec.strength) {
-            (None, Strength::LinearMde | Strength::OrthogonalSignal) => {
-                ps.null + 0.8 * (ps.hi - ps.null)
-            }
-            _ => ps.hi,
-        };
-        let value = value.clamp(ps.lo, cap);
-        effects[h.effect.slot()] = value;
-        if let Some(d) = onset {
+        let te = hidden_truth(spec, h, &fit_sur, &truth_sur, &null_p);
+        effects[h.effect.slot()] = te.value;
+        if let Some(d) = te.onset_day {
             effects[REGIME_ONSET_SLOT] = d;
         }
-        hidden.push(TruthEffect {
-            effect: h.effect,
-            value,
-            mde,
-            onset_day: onset,
-            reached,
-        });
+        hidden.push(te);
     }
     let truth_p = ModelParams {
         l0_db: l0,
@@ -642,38 +705,7 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
         spec.noise.sigma_db,
         spec.noise.band_correlation,
     );
-    let rho = spec.noise.band_correlation;
-    let mut levels = Vec::new();
-    let mut unc = Vec::new();
-    for (k, row) in clean.iter().enumerate() {
-        let mut prev = 0.0;
-        let mut lrow = Vec::new();
-        let mut urow = Vec::new();
-        for (b, &v) in row.iter().enumerate() {
-            let sigma = match spec.noise.kind {
-                NoiseKind::Heteroscedastic => {
-                    spec.noise.sigma_db * (0.6 + 0.8 * (nb - 1 - b) as f64 / (nb - 1).max(1) as f64)
-                }
-                _ => spec.noise.sigma_db,
-            };
-            let xi = match spec.noise.kind {
-                NoiseKind::StudentT => rng.student_t_unit(4.0),
-                _ => rng.normal(),
-            };
-            let e = if b == 0 {
-                xi
-            } else {
-                rho * prev + (1.0 - rho * rho).sqrt() * xi
-            };
-            prev = e;
-            let missing =
-                k > 0 && spec.missing_fraction > 0.0 && rng.uniform() < spec.missing_fraction;
-            lrow.push(if missing { None } else { Some(v + sigma * e) });
-            urow.push(sigma);
-        }
-        levels.push(lrow);
-        unc.push(urow);
-    }
+    let (levels, unc) = add_noise(spec, &clean, &mut rng);
     let truth = GeneratedTruth {
         hidden,
         base,

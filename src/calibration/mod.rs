@@ -1,4 +1,4 @@
-//! Calibration: finding the missing effect (issue 7; design in ../shared/CALIBRATION.md).
+//! Calibration: finding the missing effect (design in CALIBRATION.md).
 //!
 //! Owns: campaign parsing and validation, the fast spectral growth surrogate with the closed
 //! effect library, the statistical workflow (numerical gate, base recalibration, adequacy,
@@ -27,6 +27,7 @@
 pub mod campaign;
 pub mod data_only;
 pub mod engine_sim;
+pub mod error;
 pub mod fit;
 pub mod generate;
 pub mod pipeline;
@@ -35,8 +36,9 @@ pub mod selftest;
 pub mod surrogate;
 
 pub use campaign::{Campaign, CampaignError, MeasuredSeriesSet};
+pub use error::CalibrationError;
 pub use pipeline::{
-    CalibrationError, CalibrationOptions, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EngineCheck,
+    CalibrationOptions, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EngineCheck,
     calibrate, check_engine_campaign,
 };
 pub use report::{CalibrationReport, Verdict};

@@ -35,39 +35,18 @@ use serde::Serialize;
 use serde_json::Value;
 use sha2::Digest;
 
-use super::campaign::{Campaign, CampaignError};
+use super::campaign::Campaign;
+use super::error::CalibrationError;
 use super::data_only::{self, DataOnlyOptions, SeriesData};
 use super::fit::{
-    self, Design, FitResult, ModelSpec, Normals, Problem, dot, norm, normal_cdf, orth_basis, pack,
+    self, Design, FitResult, ModelSpec, Normals, Problem, dot, norm, normal_cdf, orth_basis,
     project_out, unpack,
 };
 use super::report::*;
 use super::surrogate::{
-    BASE_PRIORS, EffectId, Numerics, REGIME_ONSET_SLOT, Surrogate, SurrogateConfig, null_effects,
+    BASE_PRIORS, EffectId, Numerics, REGIME_ONSET_SLOT, Surrogate, null_effects,
+    surrogate_config_from_scenario,
 };
-
-/// Errors of a calibration (outcomes such as UNEXPLAINED are verdicts, not errors).
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum CalibrationError {
-    #[error(transparent)]
-    Campaign(#[from] CampaignError),
-    #[error("invalid option `{field}`: {message} (allowed {allowed})")]
-    InvalidOption {
-        field: String,
-        message: String,
-        allowed: String,
-    },
-    #[error("invalid scenario field `{field}`: {message} (allowed {allowed})")]
-    Scenario {
-        field: String,
-        message: String,
-        allowed: String,
-    },
-    #[error("campaign has {observed} observed cells; at least {needed} are needed")]
-    TooFewCells { observed: usize, needed: usize },
-    #[error("cancelled by the caller")]
-    Cancelled,
-}
 
 /// Options of a calibration. Defaults are the CALIBRATION.md starting points.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -308,48 +287,6 @@ impl CalibrationOptions {
     }
 }
 
-fn scen_err(field: &str, v: f64, allowed: &str) -> CalibrationError {
-    CalibrationError::Scenario {
-        field: field.into(),
-        message: format!("{v} is out of range"),
-        allowed: allowed.into(),
-    }
-}
-
-/// The surrogate configuration implied by a campaign's scenario (speed and radius; the rest
-/// from the Stockholm reference). Reads `speed_km_h` and `radius_m` / `curve.radius_m` at top
-/// level or under `overrides`.
-pub fn surrogate_config_from_scenario(
-    scenario: &Value,
-) -> Result<SurrogateConfig, CalibrationError> {
-    let mut c = SurrogateConfig::reference();
-    let get = |path: &[&str]| -> Option<f64> {
-        let mut v = scenario;
-        for p in path {
-            v = v.get(*p)?;
-        }
-        v.as_f64()
-    };
-    let speed = get(&["overrides", "speed_km_h"]).or_else(|| get(&["speed_km_h"]));
-    if let Some(s) = speed {
-        if !(5.0..=160.0).contains(&s) {
-            return Err(scen_err("scenario.speed_km_h", s, "5..=160 km/h"));
-        }
-        c.speed_m_s = s / 3.6;
-    }
-    let radius = get(&["overrides", "curve", "radius_m"])
-        .or_else(|| get(&["overrides", "radius_m"]))
-        .or_else(|| get(&["radius_m"]))
-        .or_else(|| get(&["curve", "radius_m"]));
-    if let Some(r) = radius {
-        if !(50.0..=5000.0).contains(&r) {
-            return Err(scen_err("scenario.curve.radius_m", r, "50..=5000 m"));
-        }
-        c.radius_m = r;
-    }
-    Ok(c)
-}
-
 /// |cos| above which an accepted effect's fitted signature counts as indistinguishable from a
 /// catalogue effect left out of the library (0.8: below the 0.95 collinearity of §5.6 item 3
 /// because the comparison is between a fitted nonlinear change and a linear signature; chosen
@@ -543,9 +480,15 @@ fn columns(ctx: &mut Ctx, m: &Fitted, library: &[EffectId]) -> Vec<Column> {
     out
 }
 
+/// Absorption ratio of a column: the share of its signature the base parameters cannot
+/// absorb, |b̃| / |b| (§5.6 item 1).
+fn absorption_ratio(c: &Column) -> f64 {
+    c.bt_norm / c.b_norm.max(1e-300)
+}
+
 /// Whether a column is identifiable from the base parameters (§5.6 item 1, ratio ≥ 0.2).
 fn identifiable(c: &Column) -> bool {
-    c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2
+    c.bt_norm > 0.0 && absorption_ratio(c) >= 0.2
 }
 
 /// Best column per effect (the regime's best onset, the best rung of the amplitude ladder):
@@ -609,7 +552,7 @@ struct Bootstrap {
 
 fn unit_columns(cols: &[Column]) -> Vec<(Vec<f64>, bool)> {
     cols.iter()
-        .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
+        .filter(|c| identifiable(c))
         .map(|c| {
             (
                 c.bt.iter().map(|v| v / c.bt_norm).collect(),
@@ -1172,12 +1115,17 @@ fn check(progress: &mut dyn FnMut(f64) -> bool, f: f64) -> Result<(), Calibratio
     }
 }
 
-/// Calibrate the model against a measured campaign (the entry point; issue 7).
+/// Calibrate the model against a measured campaign (the entry point).
 ///
 /// `progress` receives the completed fraction in [0, 1] (never decreasing) and returns false
 /// to cancel; with engine refits the engine phase reports from [`ENGINE_PHASE_START`] on, at
 /// every progress point of every engine run. A cancelled calibration returns
 /// [`CalibrationError::Cancelled`], never a partial report.
+///
+/// The stages follow CALIBRATION.md §5.3–§5.7: base recalibration, localisation and the
+/// numerical gate, adequacy at the baseline, screening with joint refits and acceptance
+/// gates inside forward selection, the backward check, profiles, final adequacy, the
+/// verdict, and the engine phase.
 pub fn calibrate(
     campaign: &Campaign,
     opts: &CalibrationOptions,
@@ -1194,50 +1142,144 @@ pub fn calibrate(
     let progress: &mut dyn FnMut(f64) -> bool = &mut surrogate_progress;
     check(progress, 0.0)?;
     let Some(scenario) = campaign.scenario.as_ref() else {
-        let d = data_only::analyse(
-            &SeriesData::from_campaign(campaign),
-            &DataOnlyOptions {
-                seed: opts.seed,
-                ..Default::default()
-            },
-        );
-        check(progress, 1.0)?;
-        let gate = NumericalGate {
-            max_delta_over_sigma: 0.0,
-            threshold: opts.numerical_gate_threshold,
-            passed: true,
-            settings_tested: vec!["no simulation (data-only)".into()],
-        };
-        return Ok(CalibrationReport {
-            campaign: campaign.name.clone(),
-            verdict: Verdict::Inconclusive {
-                reason: "no scenario given: data-only analysis, no physical effect can be named"
-                    .into(),
-            },
-            summary: format!(
-                "No scenario was given, so only the data-only analysis ran. {}",
-                d.findings.join(" ")
-            ),
-            adequacy_p_baseline: None,
-            adequacy_p_final: None,
-            gap_table: vec![],
-            smooth_discrepancy_share_closed: None,
-            evidence: vec![],
-            screening: vec![],
-            accepted: vec![],
-            backward_check: vec![],
-            base_parameters: vec![],
-            localisation: None,
-            warnings: vec![],
-            data_only: Some(d),
-            figures: None,
-            engine_base: None,
-            engine_refits: vec![],
-            engine_skipped: vec![],
-            engine_verdict: None,
-            audit: audit(campaign, opts, gate, 0, 0, vec![]),
-        });
+        return data_only_report(campaign, opts, progress);
     };
+    let Setup {
+        sur,
+        design,
+        library,
+        mut warnings,
+    } = set_up(campaign, opts, scenario)?;
+    let mut ctx = Ctx {
+        sur: &sur,
+        design: &design,
+        opts,
+        evals: 0,
+        fits: 0,
+    };
+    let base = recalibrate_base(&mut ctx, &mut warnings);
+    check(progress, 0.1)?;
+    let located = localise_and_gate(&mut ctx, &base);
+    check(progress, 0.2)?;
+    let baseline = baseline_adequacy(&mut ctx, &base, &library);
+    let p_adequacy = baseline.p_adequacy;
+    let hold_base_pred = baseline.hold.as_ref().map(|h| h.pred_last.clone());
+    let mut sel = forward_selection(
+        &mut ctx,
+        &base,
+        baseline,
+        &located,
+        &library,
+        &mut warnings,
+        progress,
+    )?;
+    check(progress, 0.85)?;
+    let backward = backward_check(&mut ctx, &mut sel);
+    let accepted_rows = profiles(&mut ctx, &mut sel);
+    check(progress, 0.95)?;
+    let mut gate = located.gate.clone();
+    let p_final = final_adequacy(&mut ctx, &sel, &library, &located.gate_cells, &mut gate);
+    let smooth_share = smooth_discrepancy_share(&ctx, &base, &sel);
+    let verdict = verdict(&mut ctx, &sel, &gate, p_adequacy, p_final);
+    let base_parameters = base_parameter_rows(&base, &sel.current, design.nb, &mut warnings);
+    let summary = summary(&verdict, &sel.gap_table, p_adequacy, &gate);
+    let figures = figure_data(&ctx, &base, &sel, hold_base_pred);
+    let mut aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, sel.spot);
+    let engine = engine_phase(campaign, opts, &verdict, &sel.screening, &mut aud, &mut |f| {
+        progress_all(share + (1.0 - share) * f)
+    })?;
+    check(progress_all, 1.0)?;
+    Ok(CalibrationReport {
+        campaign: campaign.name.clone(),
+        verdict,
+        summary,
+        adequacy_p_baseline: Some(p_adequacy),
+        adequacy_p_final: Some(p_final),
+        gap_table: sel.gap_table,
+        smooth_discrepancy_share_closed: smooth_share,
+        evidence: sel.evidence,
+        screening: sel.screening,
+        accepted: accepted_rows,
+        backward_check: backward,
+        base_parameters,
+        localisation: Some(located.loc),
+        warnings,
+        data_only: None,
+        figures: Some(figures),
+        engine_base: engine.base,
+        engine_refits: engine.refits,
+        engine_skipped: engine.skipped,
+        engine_verdict: engine.verdict,
+        audit: aud,
+    })
+}
+
+/// A campaign without a scenario: the data-only analysis, an INCONCLUSIVE verdict and no
+/// simulation.
+fn data_only_report(
+    campaign: &Campaign,
+    opts: &CalibrationOptions,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<CalibrationReport, CalibrationError> {
+    let d = data_only::analyse(
+        &SeriesData::from_campaign(campaign),
+        &DataOnlyOptions {
+            seed: opts.seed,
+            ..Default::default()
+        },
+    );
+    check(progress, 1.0)?;
+    let gate = NumericalGate {
+        max_delta_over_sigma: 0.0,
+        threshold: opts.numerical_gate_threshold,
+        passed: true,
+        settings_tested: vec!["no simulation (data-only)".into()],
+    };
+    Ok(CalibrationReport {
+        campaign: campaign.name.clone(),
+        verdict: Verdict::Inconclusive {
+            reason: "no scenario given: data-only analysis, no physical effect can be named"
+                .into(),
+        },
+        summary: format!(
+            "No scenario was given, so only the data-only analysis ran. {}",
+            d.findings.join(" ")
+        ),
+        adequacy_p_baseline: None,
+        adequacy_p_final: None,
+        gap_table: vec![],
+        smooth_discrepancy_share_closed: None,
+        evidence: vec![],
+        screening: vec![],
+        accepted: vec![],
+        backward_check: vec![],
+        base_parameters: vec![],
+        localisation: None,
+        warnings: vec![],
+        data_only: Some(d),
+        figures: None,
+        engine_base: None,
+        engine_refits: vec![],
+        engine_skipped: vec![],
+        engine_verdict: None,
+        audit: audit(campaign, opts, gate, 0, 0, vec![]),
+    })
+}
+
+/// The campaign as the surrogate sees it: the bands ever measured, the design (cells, levels,
+/// σ with the model floor) and the effect library in catalogue order.
+struct Setup {
+    sur: Surrogate,
+    design: Design,
+    library: Vec<EffectId>,
+    warnings: Vec<String>,
+}
+
+fn set_up(
+    campaign: &Campaign,
+    opts: &CalibrationOptions,
+    scenario: &Value,
+) -> Result<Setup, CalibrationError> {
     let mut config = surrogate_config_from_scenario(scenario)?;
     config.numerics = opts.numerics;
     let mut warnings = Vec::new();
@@ -1284,27 +1326,27 @@ pub fn calibrate(
         sigma,
         opts.band_correlation,
     );
-    let n = design.n();
-    let nb = design.nb;
-    let library: Vec<EffectId> = EffectId::ALL
+    let library = EffectId::ALL
         .iter()
         .copied()
         .filter(|e| opts.library.contains(e))
         .collect();
-    let mut ctx = Ctx {
-        sur: &sur,
-        design: &design,
-        opts,
-        evals: 0,
-        fits: 0,
-    };
+    Ok(Setup {
+        sur,
+        design,
+        library,
+        warnings,
+    })
+}
 
-    // 1. Base recalibration (θ and initial levels).
+/// Base recalibration (§5.3): θ and the initial band levels, no effect.
+fn recalibrate_base(ctx: &mut Ctx, warnings: &mut Vec<String>) -> Fitted {
+    let design = ctx.design;
     let base_spec = ModelSpec {
         active: vec![],
         fixed: null_effects(),
     };
-    let mut x0 = vec![0.0; nb];
+    let mut x0 = vec![0.0; design.nb];
     for (i, &(_, b)) in design.cells.iter().enumerate().rev() {
         x0[b] = design.y[i];
     }
@@ -1316,10 +1358,22 @@ pub fn calibrate(
             base.fit.iterations, base.fit.chi2
         ));
     }
-    check(progress, 0.1)?;
+    base
+}
 
-    // 2. Localisation and numerical gate.
-    let loc = localise(&ctx, &base, opts.seed ^ 0x10ca);
+/// Localisation (§5.4) and the numerical gate (§5.5) on the flagged cells (all cells when
+/// none is flagged).
+struct Located {
+    loc: Localisation,
+    flagged_bands: Vec<usize>,
+    gate_cells: Vec<usize>,
+    gate: NumericalGate,
+}
+
+fn localise_and_gate(ctx: &mut Ctx, base: &Fitted) -> Located {
+    let design = ctx.design;
+    let n = design.n();
+    let loc = localise(ctx, base, ctx.opts.seed ^ 0x10ca);
     let flagged_bands: Vec<usize> = loc.flagged_cells.iter().map(|c| c[1]).collect();
     let gate_cells: Vec<usize> = if loc.flagged_cells.is_empty() {
         (0..n).collect()
@@ -1332,43 +1386,40 @@ pub fn calibrate(
             })
             .collect()
     };
-    let mut gate = numerical_gate(&mut ctx, &base, &gate_cells);
-    check(progress, 0.2)?;
+    let gate = numerical_gate(ctx, base, &gate_cells);
+    Located {
+        loc,
+        flagged_bands,
+        gate_cells,
+        gate,
+    }
+}
 
-    // 3. Adequacy at baseline.
-    let cols0 = columns(&mut ctx, &base, &library);
-    let units0 = unit_columns(&cols0);
-    let boot0 = bootstrap(&ctx, &base, &units0, opts.seed);
-    let p_adequacy = p_value(&boot0.chi2, base.fit.chi2);
-    let hold_base = holdout(&mut ctx, &base);
-    let hold_base_pred = hold_base.as_ref().map(|h| h.pred_last.clone());
-    let mut gap_table = vec![gap_row(
-        &ctx,
-        "baseline (θ recalibrated)",
-        &base,
-        &flagged_bands,
-        hold_base.as_ref(),
-    )];
+/// Adequacy at the baseline (§5.3): the library's columns there, the bootstrap of the
+/// recalibrated model and its forward validation.
+struct Baseline {
+    cols: Vec<Column>,
+    boot: Bootstrap,
+    p_adequacy: f64,
+    hold: Option<Holdout>,
+}
 
-    let mut screening = Vec::new();
-    let mut evidence = Vec::new();
-    let mut accepted: Vec<(EffectId, Option<f64>)> = Vec::new();
-    let mut current = base.clone();
-    let mut current_hold = hold_base;
-    let mut spot = Vec::new();
-    let mut ambiguous: Option<(EffectId, EffectId)> = None;
-    let mut blocked = false;
-    let mut last_crit = f64::INFINITY;
-    let mut last_units = units0.clone();
-    let mut last_unit_effects: Vec<EffectId> = cols0
-        .iter()
-        .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
-        .map(|c| c.effect)
-        .collect();
-    let adequate = p_adequacy >= opts.adequacy_alpha;
-    let mut last_cols = cols0.clone();
+fn baseline_adequacy(ctx: &mut Ctx, base: &Fitted, library: &[EffectId]) -> Baseline {
+    let cols = columns(ctx, base, library);
+    let boot = bootstrap(ctx, base, &unit_columns(&cols), ctx.opts.seed);
+    let p_adequacy = p_value(&boot.chi2, base.fit.chi2);
+    let hold = holdout(ctx, base);
+    Baseline {
+        cols,
+        boot,
+        p_adequacy,
+        hold,
+    }
+}
 
-    let heuristic: Vec<EffectId> = match loc.dominant_component.as_str() {
+/// The heuristic short-list additions of the localisation's dominant component (§5.4).
+fn heuristic_effects(dominant_component: &str) -> Vec<EffectId> {
+    match dominant_component {
         "curvature" => vec![EffectId::PlasticFlow, EffectId::WearRegime],
         "shift" | "width" => vec![
             EffectId::SpeedSpread,
@@ -1377,529 +1428,751 @@ pub fn calibrate(
         ],
         "tilt" => vec![EffectId::ContactFilter, EffectId::NonSteadyContact],
         _ => vec![],
-    };
+    }
+}
 
-    let record_screening =
-        |step: usize, cols: &[Column], out: &mut Vec<ScreeningRow>, r: &[f64]| {
-            let best = best_per_effect(cols);
-            let rr = dot(r, r).max(1e-300);
-            for c in &best {
-                let (mut mc, mut with) = (0.0, None);
-                for o in &best {
-                    if o.effect != c.effect {
-                        let v = cosine(c, o);
-                        if v > mc {
-                            mc = v;
-                            with = Some(o.effect.name().to_string());
-                        }
-                    }
+/// The screening table of one step (§5.6 items 1–3): per effect its best column's score,
+/// identifiability, detectability and strongest collinearity.
+fn screening_rows(step: usize, cols: &[Column], r: &[f64]) -> Vec<ScreeningRow> {
+    let best = best_per_effect(cols);
+    let rr = dot(r, r).max(1e-300);
+    let mut out = Vec::with_capacity(best.len());
+    for c in &best {
+        let (mut mc, mut with) = (0.0, None);
+        for o in &best {
+            if o.effect != c.effect {
+                let v = cosine(c, o);
+                if v > mc {
+                    mc = v;
+                    with = Some(o.effect.name().to_string());
                 }
-                let ps = &c.effect.spec().param;
-                let extent = (ps.hi - ps.null).abs().max((ps.lo - ps.null).abs());
-                let mde = if c.bt_norm > 0.0 {
-                    MDE_FACTOR / c.bt_norm
-                } else {
-                    f64::INFINITY
-                };
-                out.push(ScreeningRow {
-                    effect: c.effect.name().into(),
-                    step,
-                    score: c.score,
-                    explained_fraction: c.score / rr,
-                    absorption_ratio: c.bt_norm / c.b_norm.max(1e-300),
-                    identifiable: c.bt_norm / c.b_norm.max(1e-300) >= 0.2,
-                    mde,
-                    detectable: mde < extent,
-                    implied_delta: c.implied,
-                    max_collinearity: mc,
-                    most_collinear_with: with,
-                });
             }
+        }
+        let ps = &c.effect.spec().param;
+        let extent = (ps.hi - ps.null).abs().max((ps.lo - ps.null).abs());
+        let mde = if c.bt_norm > 0.0 {
+            MDE_FACTOR / c.bt_norm
+        } else {
+            f64::INFINITY
         };
+        out.push(ScreeningRow {
+            effect: c.effect.name().into(),
+            step,
+            score: c.score,
+            explained_fraction: c.score / rr,
+            absorption_ratio: absorption_ratio(c),
+            identifiable: identifiable(c),
+            mde,
+            detectable: mde < extent,
+            implied_delta: c.implied,
+            max_collinearity: mc,
+            most_collinear_with: with,
+        });
+    }
+    out
+}
 
-    record_screening(1, &cols0, &mut screening, &base.r);
+/// The state of forward selection: the tables it fills and the current model.
+struct Selection {
+    screening: Vec<ScreeningRow>,
+    evidence: Vec<EvidenceRow>,
+    accepted: Vec<(EffectId, Option<f64>)>,
+    current: Fitted,
+    current_hold: Option<Holdout>,
+    gap_table: Vec<GapRow>,
+    spot: Vec<SpotCheck>,
+    /// The two effects the data cannot separate, if selection stopped on that.
+    ambiguous: Option<(EffectId, EffectId)>,
+    /// A winner was not named because an effect outside the library fits as well.
+    blocked: bool,
+    /// The max-T critical value of the last screening step (used by the backward check).
+    last_crit: f64,
+    flagged_bands: Vec<usize>,
+}
+
+/// One screening step at the current model: its columns, unit signatures, the max-T
+/// bootstrap and critical value, and the best column per effect.
+struct Screen {
+    units: Vec<(Vec<f64>, bool)>,
+    unit_effects: Vec<EffectId>,
+    boot: Bootstrap,
+    crit: f64,
+    best: Vec<Column>,
+}
+
+/// Forward selection (§5.6–§5.7): screen, refit the short list, gate each candidate and
+/// accept the winner, until no candidate passes, the data cannot separate the best two, or
+/// the model is adequate.
+fn forward_selection(
+    ctx: &mut Ctx,
+    base: &Fitted,
+    baseline: Baseline,
+    located: &Located,
+    library: &[EffectId],
+    warnings: &mut Vec<String>,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<Selection, CalibrationError> {
+    let opts = ctx.opts;
+    let mut sel = Selection {
+        screening: screening_rows(1, &baseline.cols, &base.r),
+        evidence: Vec::new(),
+        accepted: Vec::new(),
+        current: base.clone(),
+        gap_table: vec![gap_row(
+            ctx,
+            "baseline (θ recalibrated)",
+            base,
+            &located.flagged_bands,
+            baseline.hold.as_ref(),
+        )],
+        current_hold: baseline.hold,
+        spot: Vec::new(),
+        ambiguous: None,
+        blocked: false,
+        last_crit: f64::INFINITY,
+        flagged_bands: located.flagged_bands.clone(),
+    };
     // Screening runs even when the omnibus χ² passes: the score test is far more powerful for a
     // structured effect, and the family-wise gate (b) keeps the false-positive rate at α.
-    if gate.passed {
-        for step in 1..=opts.max_effects {
-            let cols = if step == 1 {
-                cols0.clone()
-            } else {
-                columns(&mut ctx, &current, &library)
-            };
-            if step > 1 {
-                record_screening(step, &cols, &mut screening, &current.r);
+    if !located.gate.passed {
+        return Ok(sel);
+    }
+    let heuristic = heuristic_effects(&located.loc.dominant_component);
+    let mut first = Some((baseline.cols, baseline.boot));
+    for step in 1..=opts.max_effects {
+        let sc = screen(ctx, &mut sel, library, step, first.take());
+        let short = shortlist(&sc.best, opts.shortlist, step, &heuristic);
+        if step == 1 && opts.spot_checks > 0 {
+            sel.spot = spot_checks(ctx, &sel.current, &sc.units, library);
+        }
+        let mut cands: Vec<Candidate> = Vec::new();
+        for col in short {
+            let c = evaluate_candidate(ctx, &sel, col, &sc, located.gate.passed, step);
+            cands.push(c);
+        }
+        sel.last_crit = sc.crit;
+        let win = match pick_winner(ctx, &sel.current, &cands, &sc.best, library) {
+            Pick::NonePasses => None,
+            Pick::Ambiguous(a, b) => {
+                sel.ambiguous = Some((a, b));
+                None
             }
-            let units = unit_columns(&cols);
-            let unit_effects: Vec<EffectId> = cols
-                .iter()
-                .filter(|c| c.bt_norm > 0.0 && c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
-                .map(|c| c.effect)
-                .collect();
-            let boot = if step == 1 {
-                bootstrap(&ctx, &current, &units, opts.seed)
-            } else {
-                bootstrap(
-                    &ctx,
-                    &current,
-                    &units,
-                    opts.seed.wrapping_add(step as u64 * 7919),
-                )
-            };
-            let crit = quantile(&boot.t_max, 1.0 - opts.alpha);
-            let best = best_per_effect(&cols);
-            let mut order: Vec<&Column> = best
-                .iter()
-                .filter(|c| c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
-                .collect();
-            order.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.effect.cmp(&b.effect)));
-            let mut short: Vec<&Column> = order.iter().take(opts.shortlist).copied().collect();
-            if step == 1 {
-                for h in &heuristic {
-                    if let Some(c) = order.iter().find(|c| c.effect == *h)
-                        && !short.iter().any(|s| s.effect == *h)
-                    {
-                        short.push(c);
-                    }
-                }
+            Pick::Blocked(warning) => {
+                warnings.push(warning);
+                sel.blocked = true;
+                None
             }
-            // Full-refit spot checks of the linearised bootstrap (first step only).
-            if step == 1 && opts.spot_checks > 0 {
-                let mut rng = Normals::new(opts.seed ^ 0x5b07);
-                for rep in 0..opts.spot_checks {
-                    let mut eps = rng.vec(ctx.m());
-                    for v in eps.iter_mut().skip(n) {
-                        *v = 0.0;
-                    }
-                    let lin = linear_tmax(&units, &eps).0;
-                    let noise = design.colour(&eps[..n]);
-                    let mut d2 = design.clone();
-                    for i in 0..n {
-                        d2.y[i] = current.pred[i] + noise[i];
-                    }
-                    let mut c2 = Ctx {
-                        sur: &sur,
-                        design: &d2,
-                        opts,
-                        evals: 0,
-                        fits: 0,
-                    };
-                    let m2 = c2.fit(&current.spec, &current.fit.x);
-                    let cols2 = best_per_effect(&columns(&mut c2, &m2, &library));
-                    let mut ord2: Vec<&Column> = cols2
-                        .iter()
-                        .filter(|c| c.bt_norm / c.b_norm.max(1e-300) >= 0.2)
-                        .collect();
-                    ord2.sort_by(|a, b| b.score.total_cmp(&a.score));
-                    let mut tfull: f64 = 0.0;
-                    for c in ord2.iter().take(opts.shortlist) {
-                        let (f, _) = refit_candidate(&mut c2, &m2, c);
-                        tfull = tfull.max(m2.fit.chi2 - f.fit.chi2);
-                    }
-                    ctx.evals += c2.evals;
-                    ctx.fits += c2.fits;
-                    spot.push(SpotCheck {
-                        replicate: rep,
-                        linearised_t_max: lin,
-                        full_refit_t_max: tfull,
-                    });
-                }
-            }
-            let mut cands: Vec<Candidate> = Vec::new();
-            for col in short {
-                let (f, onset) = refit_candidate(&mut ctx, &current, col);
-                let e = col.effect;
-                let q = if e == EffectId::WearRegime { 2 } else { 1 };
-                let t = (current.fit.chi2 - f.fit.chi2).max(0.0);
-                let pfw = p_value(&boot.t_max, t);
-                let ptot = f.npar() as f64;
-                let dbic = -t + q as f64 * (n as f64).ln();
-                let aicc = |k: f64| 2.0 * k + 2.0 * k * (k + 1.0) / (n as f64 - k - 1.0).max(1.0);
-                let daicc = -t + aicc(ptot) - aicc(ptot - q as f64);
-                let h = holdout(&mut ctx, &f);
-                let (dr, de, dse, fwd_ok) = match (&current_hold, &h) {
-                    (Some(h0), Some(h1)) => {
-                        let dr = h0.rms - h1.rms;
-                        let diffs: Vec<f64> =
-                            h1.lpd.iter().zip(&h0.lpd).map(|(a, b)| a - b).collect();
-                        let de: f64 = diffs.iter().sum();
-                        let mean = de / diffs.len() as f64;
-                        let var = diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
-                            / (diffs.len().max(2) - 1) as f64;
-                        let se = (var * diffs.len() as f64).sqrt();
-                        (
-                            Some(dr),
-                            Some(de),
-                            Some(se),
-                            dr >= opts.min_holdout_gain_db.max(0.1 * h0.rms)
-                                && de > opts.elpd_se_factor * se,
-                        )
-                    }
-                    _ => (None, None, None, false),
-                };
-                let ps = &e.spec().param;
-                let est = f.fit.x[nb + 3 + f.spec.active.len() - 1];
-                let range = ps.hi - ps.lo;
-                // Gate (e): not pinned at a bound. A bound that is the effect's null is judged
-                // by the profile test below (the interval must be bounded away from it), not by
-                // a share of the range: the plastic-flow range spans orders of magnitude
-                // (inverse saturation amplitude 0..1), and a medium-strength truth sits at
-                // 0.004–0.012, i.e. within 1 % of the null-side bound while the profile test
-                // excludes the null with ΔBIC ≈ −80 (measured, σ 0.5 dB).
-                let near = |b: f64| {
-                    let tol = if b == ps.null { 1e-6 } else { 0.01 };
-                    (est - b).abs() <= tol * range
-                };
-                let pinned = near(ps.hi) || near(ps.lo);
-                let plausible = !pinned && t > CHI2_1_95;
-                let partners: Vec<EffectId> = best
-                    .iter()
-                    .filter(|o| o.effect != e && cosine(col, o) > 0.95)
-                    .map(|o| o.effect)
-                    .collect();
-                let incl = stability(
-                    &ctx,
-                    &current,
-                    &f,
-                    &units,
-                    &unit_effects,
-                    e,
-                    &partners,
-                    crit,
-                    opts.seed ^ ((e.slot() as u64 + 1) * 104_729) ^ step as u64,
-                );
-                let mc = best
-                    .iter()
-                    .filter(|o| o.effect != e)
-                    .map(|o| cosine(col, o))
-                    .fold(0.0, f64::max);
-                let gates = Gates {
-                    numerical: gate.passed,
-                    familywise_p: pfw < opts.alpha,
-                    delta_bic: dbic <= opts.max_delta_bic,
-                    forward_validation: fwd_ok,
-                    plausible,
-                    stability: incl >= opts.min_inclusion,
-                };
-                let row = EvidenceRow {
-                    effect: e.name().into(),
-                    step,
-                    q,
-                    estimate: est,
-                    onset_day: onset,
-                    profile_ci95: None,
-                    delta_loglik: t / 2.0,
-                    delta_aicc: daicc,
-                    delta_bic: dbic,
-                    familywise_p: pfw,
-                    holdout_delta_rms_db: dr,
-                    delta_elpd: de,
-                    delta_elpd_se: dse,
-                    absorption_ratio: col.bt_norm / col.b_norm.max(1e-300),
-                    max_collinearity: mc,
-                    bootstrap_inclusion: incl,
-                    gates,
-                    accepted: false,
-                    fit_converged: f.fit.converged,
-                };
-                cands.push(Candidate {
-                    row,
-                    fitted: f,
-                    effect: e,
-                    t,
-                    pinned,
-                });
-            }
-            let mut passing: Vec<usize> = (0..cands.len())
-                .filter(|&i| cands[i].row.gates.all())
-                .collect();
-            passing.sort_by(|&a, &b| cands[b].t.total_cmp(&cands[a].t));
-            last_crit = crit;
-            last_units = units.clone();
-            last_unit_effects = unit_effects.clone();
-            last_cols = cols.clone();
-            let Some(&win) = passing.first() else {
-                evidence.extend(cands.into_iter().map(|c| c.row));
-                break;
-            };
-            if passing.len() >= 2 && cands[win].t - cands[passing[1]].t < 2.0 {
-                ambiguous = Some((cands[win].effect, cands[passing[1]].effect));
-                evidence.extend(cands.into_iter().map(|c| c.row));
-                break;
-            }
-            // A rival that fits as well (LRT within 2 of the winner, the rule above, or better)
-            // and fails only gate (e) because its estimate sits at a range bound does not leave
-            // the winner as the explanation: the data fit "the rival at the edge of its
-            // plausible range" equally well, so naming the winner would be a guess
-            // (CALIBRATION.md: "naming a physical cause wrongly is worse than saying the data
-            // cannot tell"). Measured in T1 traffic_speed_spread (collinear with lateral wander,
-            // |cos| 0.94–0.96): CV² pinned at its bound 0.09 while lateral wander won by
-            // ΔLRT −5.8…+0.2 in 3 of 20 seeds.
-            let pinned_partner = (0..cands.len()).find(|&i| {
-                let g = &cands[i].row.gates;
-                i != win
-                    && cands[i].pinned
-                    && g.numerical
-                    && g.familywise_p
-                    && g.delta_bic
-                    && g.forward_validation
-                    && cands[i].t > CHI2_1_95
-                    && cands[i].t > cands[win].t - 2.0
-            });
-            if let Some(i) = pinned_partner {
-                ambiguous = Some((cands[win].effect, cands[i].effect));
-                evidence.extend(cands.into_iter().map(|c| c.row));
-                break;
-            }
-            // A collinear rival (§5.6 item 3, the T4 collinear pairs: |cos| of the
-            // orthogonalised signatures > COLLINEAR_RIVAL_COS) that passes the evidence gates
-            // (b)–(d) on its own, where the winner adds nothing significant once the rival is
-            // in (linearised conditional LRT of the winner given the rival below the χ²₁ 95 %
-            // point): the data are explained by either, so naming the winner would be a guess.
-            // Opt-in (CalibrationOptions::collinear_rival_test, with the measured trade-off).
-            let col_of = |e: EffectId| best.iter().find(|c| c.effect == e);
-            let collinear_rival = (0..cands.len()).find(|&i| {
-                if !opts.collinear_rival_test {
-                    return false;
-                }
-                let g = &cands[i].row.gates;
-                let (Some(cw), Some(ci)) = (col_of(cands[win].effect), col_of(cands[i].effect))
-                else {
-                    return false;
-                };
-                i != win
-                    && cosine(cw, ci) > COLLINEAR_RIVAL_COS
-                    && g.numerical
-                    && g.familywise_p
-                    && g.delta_bic
-                    && g.forward_validation
-                    && cands[i].t > CHI2_1_95
-                    && conditional_lrt(cw, ci, &current.r) < CHI2_1_95
-            });
-            if let Some(i) = collinear_rival {
-                ambiguous = Some((cands[win].effect, cands[i].effect));
-                evidence.extend(cands.into_iter().map(|c| c.row));
-                break;
-            }
-            // A winner indistinguishable from a catalogue effect that is not in the library
-            // cannot be named: the data would fit the missing mechanism as well (T5).
-            let excluded: Vec<EffectId> = EffectId::ALL
-                .iter()
-                .copied()
-                .filter(|e| !library.contains(e))
-                .collect();
-            if !excluded.is_empty() {
-                let delta: Vec<f64> = {
-                    let d: Vec<f64> = cands[win]
-                        .fitted
-                        .pred
-                        .iter()
-                        .zip(&current.pred)
-                        .map(|(a, b)| a - b)
-                        .collect();
-                    let mut w = design.whiten(&d);
-                    w.extend([0.0; 3]);
-                    project_out(&current.q, &w)
-                };
-                let nd = norm(&delta).max(1e-300);
-                let ex_cols = best_per_effect(&columns(&mut ctx, &current, &excluded));
-                let twin = ex_cols
-                    .iter()
-                    .filter(|c| c.bt_norm > 0.0)
-                    .map(|c| (c.effect, (dot(&c.bt, &delta) / (c.bt_norm * nd)).abs()))
-                    .max_by(|a, b| a.1.total_cmp(&b.1));
-                if let Some((x, cos)) = twin
-                    && cos >= OUT_OF_LIBRARY_TWIN_COS
-                {
-                    warnings.push(format!(
-                        "{} passed the gates but its fitted signature is indistinguishable (|cos| = {:.2}) from {}, which is not in the library: not named",
-                        cands[win].effect.name(),
-                        cos,
-                        x.name()
-                    ));
-                    blocked = true;
-                    evidence.extend(cands.into_iter().map(|c| c.row));
-                    break;
-                }
-            }
-            cands[win].row.accepted = true;
-            let e = cands[win].effect;
-            let onset = cands[win].row.onset_day;
-            current = cands[win].fitted.clone();
-            current_hold = holdout(&mut ctx, &current);
-            accepted.push((e, onset));
-            gap_table.push(gap_row(
-                &ctx,
-                &format!("+ {} ({})", e.name(), e.spec().param.name),
-                &current,
-                &flagged_bands,
-                current_hold.as_ref(),
-            ));
-            evidence.extend(cands.into_iter().map(|c| c.row));
-            check(
-                progress,
-                0.2 + 0.6 * step as f64 / opts.max_effects.max(1) as f64,
-            )?;
-            let cols_now = columns(&mut ctx, &current, &library);
-            let p_now = p_value(
-                &bootstrap(&ctx, &current, &unit_columns(&cols_now), opts.seed ^ 0xade9).chi2,
-                current.fit.chi2,
+            Pick::Winner(w) => Some(w),
+        };
+        let Some(win) = win else {
+            sel.evidence.extend(cands.into_iter().map(|c| c.row));
+            break;
+        };
+        accept(ctx, &mut sel, cands, win);
+        check(
+            progress,
+            0.2 + 0.6 * step as f64 / opts.max_effects.max(1) as f64,
+        )?;
+        let cols_now = columns(ctx, &sel.current, library);
+        let p_now = p_value(
+            &bootstrap(ctx, &sel.current, &unit_columns(&cols_now), opts.seed ^ 0xade9).chi2,
+            sel.current.fit.chi2,
+        );
+        if p_now >= opts.adequacy_alpha {
+            break;
+        }
+    }
+    Ok(sel)
+}
+
+/// The screening of one step: step 1 reuses the baseline's columns and bootstrap (same
+/// model, same seed), later steps recompute them at the current model and add their rows to
+/// the screening table.
+fn screen(
+    ctx: &mut Ctx,
+    sel: &mut Selection,
+    library: &[EffectId],
+    step: usize,
+    first: Option<(Vec<Column>, Bootstrap)>,
+) -> Screen {
+    let opts = ctx.opts;
+    let (cols, boot) = match first {
+        Some((cols, boot)) => (cols, boot),
+        None => {
+            let cols = columns(ctx, &sel.current, library);
+            sel.screening
+                .extend(screening_rows(step, &cols, &sel.current.r));
+            let boot = bootstrap(
+                ctx,
+                &sel.current,
+                &unit_columns(&cols),
+                opts.seed.wrapping_add(step as u64 * 7919),
             );
-            if p_now >= opts.adequacy_alpha {
-                break;
+            (cols, boot)
+        }
+    };
+    let units = unit_columns(&cols);
+    let unit_effects: Vec<EffectId> = cols
+        .iter()
+        .filter(|c| identifiable(c))
+        .map(|c| c.effect)
+        .collect();
+    let crit = quantile(&boot.t_max, 1.0 - opts.alpha);
+    Screen {
+        units,
+        unit_effects,
+        boot,
+        crit,
+        best: best_per_effect(&cols),
+    }
+}
+
+/// The candidates to refit: the `size` best identifiable effects by score, plus (at step 1)
+/// the localisation's heuristic effects that are identifiable.
+fn shortlist<'c>(
+    best: &'c [Column],
+    size: usize,
+    step: usize,
+    heuristic: &[EffectId],
+) -> Vec<&'c Column> {
+    let mut order: Vec<&Column> = best.iter().filter(|c| identifiable(c)).collect();
+    order.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.effect.cmp(&b.effect)));
+    let mut short: Vec<&Column> = order.iter().take(size).copied().collect();
+    if step == 1 {
+        for h in heuristic {
+            if let Some(c) = order.iter().find(|c| c.effect == *h)
+                && !short.iter().any(|s| s.effect == *h)
+            {
+                short.push(c);
             }
         }
     }
-    check(progress, 0.85)?;
+    short
+}
 
-    // Backward check.
-    let mut backward = Vec::new();
-    if accepted.len() >= 2 {
-        for &(e, _) in accepted.clone().iter() {
-            let pos = current
-                .spec
-                .active
-                .iter()
-                .position(|&a| a == e)
-                .unwrap_or(0);
-            let mut spec = current.spec.clone();
-            spec.active.remove(pos);
-            let mut x0 = current.fit.x.clone();
-            x0.remove(nb + 3 + pos);
-            let f = ctx.fit(&spec, &x0);
-            let t = (f.fit.chi2 - current.fit.chi2).max(0.0);
-            let q = if e == EffectId::WearRegime { 2.0 } else { 1.0 };
-            let ok = t >= last_crit.min(f64::MAX) && -t + q * (n as f64).ln() <= opts.max_delta_bic;
-            backward.push(format!(
-                "drop {}: Δχ² = {:.1} (critical {:.1}), ΔBIC = {:.1} → {}",
-                e.name(),
-                t,
-                last_crit,
-                -t + q * (n as f64).ln(),
-                if ok { "kept" } else { "removed" }
-            ));
-            if !ok {
-                accepted.retain(|a| a.0 != e);
-                current = f;
-                current_hold = holdout(&mut ctx, &current);
-            }
+/// Full-refit spot checks of the linearised bootstrap (first step only, §5.9): the
+/// linearised max-T of a replicate against its max-T over full nonlinear refits.
+fn spot_checks(
+    ctx: &mut Ctx,
+    current: &Fitted,
+    units: &[(Vec<f64>, bool)],
+    library: &[EffectId],
+) -> Vec<SpotCheck> {
+    let opts = ctx.opts;
+    let design = ctx.design;
+    let n = design.n();
+    let mut rng = Normals::new(opts.seed ^ 0x5b07);
+    let mut spot = Vec::with_capacity(opts.spot_checks);
+    for rep in 0..opts.spot_checks {
+        let mut eps = rng.vec(ctx.m());
+        for v in eps.iter_mut().skip(n) {
+            *v = 0.0;
         }
+        let lin = linear_tmax(units, &eps).0;
+        let noise = design.colour(&eps[..n]);
+        let mut d2 = design.clone();
+        for i in 0..n {
+            d2.y[i] = current.pred[i] + noise[i];
+        }
+        let mut c2 = Ctx {
+            sur: ctx.sur,
+            design: &d2,
+            opts,
+            evals: 0,
+            fits: 0,
+        };
+        let m2 = c2.fit(&current.spec, &current.fit.x);
+        let cols2 = best_per_effect(&columns(&mut c2, &m2, library));
+        let mut ord2: Vec<&Column> = cols2.iter().filter(|c| identifiable(c)).collect();
+        ord2.sort_by(|a, b| b.score.total_cmp(&a.score));
+        let mut tfull: f64 = 0.0;
+        for c in ord2.iter().take(opts.shortlist) {
+            let (f, _) = refit_candidate(&mut c2, &m2, c);
+            tfull = tfull.max(m2.fit.chi2 - f.fit.chi2);
+        }
+        ctx.evals += c2.evals;
+        ctx.fits += c2.fits;
+        spot.push(SpotCheck {
+            replicate: rep,
+            linearised_t_max: lin,
+            full_refit_t_max: tfull,
+        });
     }
-    let _ = (&last_units, &last_unit_effects);
+    spot
+}
 
-    // Profiles of accepted effects.
-    let mut accepted_rows = Vec::new();
-    for &(e, onset) in &accepted {
-        let (ci, pts) = profile(&mut ctx, &current, e);
-        let pos = current
-            .spec
-            .active
+/// Forward validation of a candidate against the current model (gate (d)): held-out RMS
+/// gain, ΔELPD and its standard error, and whether both clear their thresholds.
+fn forward_validation(
+    opts: &CalibrationOptions,
+    h0: Option<&Holdout>,
+    h1: Option<&Holdout>,
+) -> (Option<f64>, Option<f64>, Option<f64>, bool) {
+    let (Some(h0), Some(h1)) = (h0, h1) else {
+        return (None, None, None, false);
+    };
+    let dr = h0.rms - h1.rms;
+    let diffs: Vec<f64> = h1.lpd.iter().zip(&h0.lpd).map(|(a, b)| a - b).collect();
+    let de: f64 = diffs.iter().sum();
+    let mean = de / diffs.len() as f64;
+    let var =
+        diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (diffs.len().max(2) - 1) as f64;
+    let se = (var * diffs.len() as f64).sqrt();
+    (
+        Some(dr),
+        Some(de),
+        Some(se),
+        dr >= opts.min_holdout_gain_db.max(0.1 * h0.rms) && de > opts.elpd_se_factor * se,
+    )
+}
+
+/// The joint refit of one short-listed effect and its acceptance gates (a)–(f) (§5.7).
+fn evaluate_candidate(
+    ctx: &mut Ctx,
+    sel: &Selection,
+    col: &Column,
+    sc: &Screen,
+    numerical_passed: bool,
+    step: usize,
+) -> Candidate {
+    let opts = ctx.opts;
+    let n = ctx.design.n();
+    let nb = ctx.design.nb;
+    let current = &sel.current;
+    let (f, onset) = refit_candidate(ctx, current, col);
+    let e = col.effect;
+    let q = if e == EffectId::WearRegime { 2 } else { 1 };
+    let t = (current.fit.chi2 - f.fit.chi2).max(0.0);
+    let pfw = p_value(&sc.boot.t_max, t);
+    let ptot = f.npar() as f64;
+    let dbic = -t + q as f64 * (n as f64).ln();
+    let aicc = |k: f64| 2.0 * k + 2.0 * k * (k + 1.0) / (n as f64 - k - 1.0).max(1.0);
+    let daicc = -t + aicc(ptot) - aicc(ptot - q as f64);
+    let h = holdout(ctx, &f);
+    let (dr, de, dse, fwd_ok) = forward_validation(opts, sel.current_hold.as_ref(), h.as_ref());
+    let ps = &e.spec().param;
+    let est = f.fit.x[nb + 3 + f.spec.active.len() - 1];
+    let range = ps.hi - ps.lo;
+    // Gate (e): not pinned at a bound. A bound that is the effect's null is judged
+    // by the profile test below (the interval must be bounded away from it), not by
+    // a share of the range: the plastic-flow range spans orders of magnitude
+    // (inverse saturation amplitude 0..1), and a medium-strength truth sits at
+    // 0.004–0.012, i.e. within 1 % of the null-side bound while the profile test
+    // excludes the null with ΔBIC ≈ −80 (measured, σ 0.5 dB).
+    let near = |b: f64| {
+        let tol = if b == ps.null { 1e-6 } else { 0.01 };
+        (est - b).abs() <= tol * range
+    };
+    let pinned = near(ps.hi) || near(ps.lo);
+    let plausible = !pinned && t > CHI2_1_95;
+    let partners: Vec<EffectId> = sc
+        .best
+        .iter()
+        .filter(|o| o.effect != e && cosine(col, o) > 0.95)
+        .map(|o| o.effect)
+        .collect();
+    let incl = stability(
+        ctx,
+        current,
+        &f,
+        &sc.units,
+        &sc.unit_effects,
+        e,
+        &partners,
+        sc.crit,
+        opts.seed ^ ((e.slot() as u64 + 1) * 104_729) ^ step as u64,
+    );
+    let mc = sc
+        .best
+        .iter()
+        .filter(|o| o.effect != e)
+        .map(|o| cosine(col, o))
+        .fold(0.0, f64::max);
+    let gates = Gates {
+        numerical: numerical_passed,
+        familywise_p: pfw < opts.alpha,
+        delta_bic: dbic <= opts.max_delta_bic,
+        forward_validation: fwd_ok,
+        plausible,
+        stability: incl >= opts.min_inclusion,
+    };
+    let row = EvidenceRow {
+        effect: e.name().into(),
+        step,
+        q,
+        estimate: est,
+        onset_day: onset,
+        profile_ci95: None,
+        delta_loglik: t / 2.0,
+        delta_aicc: daicc,
+        delta_bic: dbic,
+        familywise_p: pfw,
+        holdout_delta_rms_db: dr,
+        delta_elpd: de,
+        delta_elpd_se: dse,
+        absorption_ratio: absorption_ratio(col),
+        max_collinearity: mc,
+        bootstrap_inclusion: incl,
+        gates,
+        accepted: false,
+        fit_converged: f.fit.converged,
+    };
+    Candidate {
+        row,
+        fitted: f,
+        effect: e,
+        t,
+        pinned,
+    }
+}
+
+/// What one step's candidates decide.
+enum Pick {
+    /// No candidate passes every gate.
+    NonePasses,
+    /// The data cannot separate these two.
+    Ambiguous(EffectId, EffectId),
+    /// The winner fits like an effect outside the library (the warning says which).
+    Blocked(String),
+    /// The candidate to accept.
+    Winner(usize),
+}
+
+/// The selection rule among the gated candidates (§5.6 item 3, §5.7): the passing candidate
+/// with the largest LRT, unless a rival fits about as well.
+fn pick_winner(
+    ctx: &mut Ctx,
+    current: &Fitted,
+    cands: &[Candidate],
+    best: &[Column],
+    library: &[EffectId],
+) -> Pick {
+    let mut passing: Vec<usize> = (0..cands.len())
+        .filter(|&i| cands[i].row.gates.all())
+        .collect();
+    passing.sort_by(|&a, &b| cands[b].t.total_cmp(&cands[a].t));
+    let Some(&win) = passing.first() else {
+        return Pick::NonePasses;
+    };
+    if passing.len() >= 2 && cands[win].t - cands[passing[1]].t < 2.0 {
+        return Pick::Ambiguous(cands[win].effect, cands[passing[1]].effect);
+    }
+    if let Some(i) = pinned_partner(cands, win) {
+        return Pick::Ambiguous(cands[win].effect, cands[i].effect);
+    }
+    if let Some(i) = collinear_rival(ctx.opts, current, cands, best, win) {
+        return Pick::Ambiguous(cands[win].effect, cands[i].effect);
+    }
+    match out_of_library_twin(ctx, current, &cands[win], library) {
+        Some(warning) => Pick::Blocked(warning),
+        None => Pick::Winner(win),
+    }
+}
+
+/// A rival that fits as well (LRT within 2 of the winner, the rule above, or better)
+/// and fails only gate (e) because its estimate sits at a range bound does not leave
+/// the winner as the explanation: the data fit "the rival at the edge of its
+/// plausible range" equally well, so naming the winner would be a guess
+/// (CALIBRATION.md: "naming a physical cause wrongly is worse than saying the data
+/// cannot tell"). Measured in T1 traffic_speed_spread (collinear with lateral wander,
+/// |cos| 0.94–0.96): CV² pinned at its bound 0.09 while lateral wander won by
+/// ΔLRT −5.8…+0.2 in 3 of 20 seeds.
+fn pinned_partner(cands: &[Candidate], win: usize) -> Option<usize> {
+    (0..cands.len()).find(|&i| {
+        let g = &cands[i].row.gates;
+        i != win
+            && cands[i].pinned
+            && g.numerical
+            && g.familywise_p
+            && g.delta_bic
+            && g.forward_validation
+            && cands[i].t > CHI2_1_95
+            && cands[i].t > cands[win].t - 2.0
+    })
+}
+
+/// A collinear rival (§5.6 item 3, the T4 collinear pairs: |cos| of the
+/// orthogonalised signatures > COLLINEAR_RIVAL_COS) that passes the evidence gates
+/// (b)–(d) on its own, where the winner adds nothing significant once the rival is
+/// in (linearised conditional LRT of the winner given the rival below the χ²₁ 95 %
+/// point): the data are explained by either, so naming the winner would be a guess.
+/// Opt-in (CalibrationOptions::collinear_rival_test, with the measured trade-off).
+fn collinear_rival(
+    opts: &CalibrationOptions,
+    current: &Fitted,
+    cands: &[Candidate],
+    best: &[Column],
+    win: usize,
+) -> Option<usize> {
+    let col_of = |e: EffectId| best.iter().find(|c| c.effect == e);
+    (0..cands.len()).find(|&i| {
+        if !opts.collinear_rival_test {
+            return false;
+        }
+        let g = &cands[i].row.gates;
+        let (Some(cw), Some(ci)) = (col_of(cands[win].effect), col_of(cands[i].effect)) else {
+            return false;
+        };
+        i != win
+            && cosine(cw, ci) > COLLINEAR_RIVAL_COS
+            && g.numerical
+            && g.familywise_p
+            && g.delta_bic
+            && g.forward_validation
+            && cands[i].t > CHI2_1_95
+            && conditional_lrt(cw, ci, &current.r) < CHI2_1_95
+    })
+}
+
+/// A winner indistinguishable from a catalogue effect that is not in the library
+/// cannot be named: the data would fit the missing mechanism as well (T5). Returns the
+/// warning that says so.
+fn out_of_library_twin(
+    ctx: &mut Ctx,
+    current: &Fitted,
+    winner: &Candidate,
+    library: &[EffectId],
+) -> Option<String> {
+    let excluded: Vec<EffectId> = EffectId::ALL
+        .iter()
+        .copied()
+        .filter(|e| !library.contains(e))
+        .collect();
+    if excluded.is_empty() {
+        return None;
+    }
+    let delta: Vec<f64> = {
+        let d: Vec<f64> = winner
+            .fitted
+            .pred
             .iter()
-            .position(|&a| a == e)
-            .unwrap_or(0);
+            .zip(&current.pred)
+            .map(|(a, b)| a - b)
+            .collect();
+        let mut w = ctx.design.whiten(&d);
+        w.extend([0.0; 3]);
+        project_out(&current.q, &w)
+    };
+    let nd = norm(&delta).max(1e-300);
+    let ex_cols = best_per_effect(&columns(ctx, current, &excluded));
+    let twin = ex_cols
+        .iter()
+        .filter(|c| c.bt_norm > 0.0)
+        .map(|c| (c.effect, (dot(&c.bt, &delta) / (c.bt_norm * nd)).abs()))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    match twin {
+        Some((x, cos)) if cos >= OUT_OF_LIBRARY_TWIN_COS => Some(format!(
+            "{} passed the gates but its fitted signature is indistinguishable (|cos| = {:.2}) from {}, which is not in the library: not named",
+            winner.effect.name(),
+            cos,
+            x.name()
+        )),
+        _ => None,
+    }
+}
+
+/// Accept the winner: it becomes the current model, with its gap-table row and evidence.
+fn accept(ctx: &mut Ctx, sel: &mut Selection, mut cands: Vec<Candidate>, win: usize) {
+    cands[win].row.accepted = true;
+    let e = cands[win].effect;
+    let onset = cands[win].row.onset_day;
+    sel.current = cands[win].fitted.clone();
+    sel.current_hold = holdout(ctx, &sel.current);
+    sel.accepted.push((e, onset));
+    sel.gap_table.push(gap_row(
+        ctx,
+        &format!("+ {} ({})", e.name(), e.spec().param.name),
+        &sel.current,
+        &sel.flagged_bands,
+        sel.current_hold.as_ref(),
+    ));
+    sel.evidence.extend(cands.into_iter().map(|c| c.row));
+}
+
+/// Backward check (§5.7): with two or more accepted effects, drop each in turn and remove
+/// it unless the drop costs at least the last critical value and ΔBIC stays within bounds.
+fn backward_check(ctx: &mut Ctx, sel: &mut Selection) -> Vec<String> {
+    let opts = ctx.opts;
+    let n = ctx.design.n();
+    let nb = ctx.design.nb;
+    let mut backward = Vec::new();
+    if sel.accepted.len() < 2 {
+        return backward;
+    }
+    for &(e, _) in sel.accepted.clone().iter() {
+        let pos = active_position(&sel.current, e);
+        let mut spec = sel.current.spec.clone();
+        spec.active.remove(pos);
+        let mut x0 = sel.current.fit.x.clone();
+        x0.remove(nb + 3 + pos);
+        let f = ctx.fit(&spec, &x0);
+        let t = (f.fit.chi2 - sel.current.fit.chi2).max(0.0);
+        let q = if e == EffectId::WearRegime { 2.0 } else { 1.0 };
+        let ok = t >= sel.last_crit.min(f64::MAX) && -t + q * (n as f64).ln() <= opts.max_delta_bic;
+        backward.push(format!(
+            "drop {}: Δχ² = {:.1} (critical {:.1}), ΔBIC = {:.1} → {}",
+            e.name(),
+            t,
+            sel.last_crit,
+            -t + q * (n as f64).ln(),
+            if ok { "kept" } else { "removed" }
+        ));
+        if !ok {
+            sel.accepted.retain(|a| a.0 != e);
+            sel.current = f;
+            sel.current_hold = holdout(ctx, &sel.current);
+        }
+    }
+    backward
+}
+
+/// Position of an active effect in a model's parameter vector (0 when absent).
+fn active_position(m: &Fitted, e: EffectId) -> usize {
+    m.spec.active.iter().position(|&a| a == e).unwrap_or(0)
+}
+
+/// Profile likelihoods of the accepted effects (§5.7 gate (e)): estimate, 95 % interval and
+/// profile points, also written into their evidence rows.
+fn profiles(ctx: &mut Ctx, sel: &mut Selection) -> Vec<AcceptedEffect> {
+    let nb = ctx.design.nb;
+    let mut accepted_rows = Vec::new();
+    for &(e, onset) in &sel.accepted {
+        let (ci, pts) = profile(ctx, &sel.current, e);
+        let pos = active_position(&sel.current, e);
         let ps = &e.spec().param;
         accepted_rows.push(AcceptedEffect {
             effect: e.name().into(),
             parameter: ps.name.into(),
             unit: ps.unit.into(),
-            estimate: current.fit.x[nb + 3 + pos],
+            estimate: sel.current.fit.x[nb + 3 + pos],
             onset_day: onset,
             profile_ci95: ci,
             profile: pts,
         });
-        for ev in evidence.iter_mut() {
+        for ev in sel.evidence.iter_mut() {
             if ev.accepted && ev.effect == e.name() {
                 ev.profile_ci95 = Some(ci);
             }
         }
     }
-    check(progress, 0.95)?;
+    accepted_rows
+}
 
-    // Final adequacy and numerical gate at the final model.
-    let final_cols = columns(&mut ctx, &current, &library);
+/// Final adequacy p and, with effects accepted, the numerical gate at the final model
+/// (`gate` keeps the worse of the two).
+fn final_adequacy(
+    ctx: &mut Ctx,
+    sel: &Selection,
+    library: &[EffectId],
+    gate_cells: &[usize],
+    gate: &mut NumericalGate,
+) -> f64 {
+    let final_cols = columns(ctx, &sel.current, library);
     let boot_f = bootstrap(
-        &ctx,
-        &current,
+        ctx,
+        &sel.current,
         &unit_columns(&final_cols),
-        opts.seed ^ 0xf1a1,
+        ctx.opts.seed ^ 0xf1a1,
     );
-    let p_final = p_value(&boot_f.chi2, current.fit.chi2);
-    if !accepted.is_empty() {
-        let g2 = numerical_gate(&mut ctx, &current, &gate_cells);
+    let p_final = p_value(&boot_f.chi2, sel.current.fit.chi2);
+    if !sel.accepted.is_empty() {
+        let g2 = numerical_gate(ctx, &sel.current, gate_cells);
         if g2.max_delta_over_sigma > gate.max_delta_over_sigma {
-            gate = g2;
+            *gate = g2;
         }
     }
+    p_final
+}
 
-    // Smooth discrepancy (per-band growth and curvature terms, linearised at baseline).
-    let smooth_share = {
-        let m = ctx.m();
-        let mut cols_m = DMatrix::<f64>::zeros(m, base.q.ncols() + 2 * nb);
-        cols_m
-            .view_mut((0, 0), (m, base.q.ncols()))
-            .copy_from(&base.q);
-        let tmax = design.days.last().copied().unwrap_or(1.0).max(1.0);
-        for b in 0..nb {
-            for (pw, off) in [(1, 0), (2, nb)] {
-                let v: Vec<f64> = design
-                    .cells
-                    .iter()
-                    .map(|&(k, bb)| {
-                        if bb == b {
-                            (design.days[k] / tmax).powi(pw)
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect();
-                let w = design.whiten(&v);
-                for i in 0..n {
-                    cols_m[(i, base.q.ncols() + off + b)] = w[i];
-                }
+/// Share of the baseline's smooth discrepancy the accepted effects close: per-band growth
+/// and curvature terms, linearised at the baseline (None without accepted effects).
+fn smooth_discrepancy_share(ctx: &Ctx, base: &Fitted, sel: &Selection) -> Option<f64> {
+    let design = ctx.design;
+    let (n, nb) = (design.n(), design.nb);
+    let m = ctx.m();
+    let mut cols_m = DMatrix::<f64>::zeros(m, base.q.ncols() + 2 * nb);
+    cols_m
+        .view_mut((0, 0), (m, base.q.ncols()))
+        .copy_from(&base.q);
+    let tmax = design.days.last().copied().unwrap_or(1.0).max(1.0);
+    for b in 0..nb {
+        for (pw, off) in [(1, 0), (2, nb)] {
+            let v: Vec<f64> = design
+                .cells
+                .iter()
+                .map(|&(k, bb)| {
+                    if bb == b {
+                        (design.days[k] / tmax).powi(pw)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let w = design.whiten(&v);
+            for i in 0..n {
+                cols_m[(i, base.q.ncols() + off + b)] = w[i];
             }
         }
-        let qs = orth_basis(&cols_m);
-        let rs = project_out(&qs, &base.r);
-        let gain = base.fit.chi2 - dot(&rs, &rs);
-        if accepted.is_empty() || gain <= 0.0 {
-            None
-        } else {
-            Some(((base.fit.chi2 - current.fit.chi2) / gain).clamp(0.0, 10.0))
-        }
-    };
+    }
+    let qs = orth_basis(&cols_m);
+    let rs = project_out(&qs, &base.r);
+    let gain = base.fit.chi2 - dot(&rs, &rs);
+    if sel.accepted.is_empty() || gain <= 0.0 {
+        None
+    } else {
+        Some(((base.fit.chi2 - sel.current.fit.chi2) / gain).clamp(0.0, 10.0))
+    }
+}
 
-    // Verdict.
+/// The three catalogue signatures (the whole catalogue, including effects left out of the
+/// library) closest to the final residual.
+fn nearest_signatures(ctx: &mut Ctx, current: &Fitted) -> Vec<NearestSignature> {
     let rr = dot(&current.r, &current.r).max(1e-300);
-    let mut nearest: Vec<NearestSignature> = {
-        // Against the full catalogue (including effects left out of the library).
-        let all = best_per_effect(&columns(&mut ctx, &current, &EffectId::ALL));
-        all.iter()
-            .filter(|c| c.bt_norm > 0.0)
-            .map(|c| NearestSignature {
-                effect: c.effect.name().into(),
-                cosine: (dot(&c.bt, &current.r) / (c.bt_norm * rr.sqrt())).abs(),
-            })
-            .collect()
-    };
+    let all = best_per_effect(&columns(ctx, current, &EffectId::ALL));
+    let mut nearest: Vec<NearestSignature> = all
+        .iter()
+        .filter(|c| c.bt_norm > 0.0)
+        .map(|c| NearestSignature {
+            effect: c.effect.name().into(),
+            cosine: (dot(&c.bt, &current.r) / (c.bt_norm * rr.sqrt())).abs(),
+        })
+        .collect();
     nearest.sort_by(|a, b| b.cosine.total_cmp(&a.cosine));
     nearest.truncate(3);
-    let _ = &last_cols;
-    let any_detectable = screening
+    nearest
+}
+
+/// The verdict (§5.8): numerics first, then ambiguity, then what the accepted effects
+/// explain, then whether anything could have been detected at all.
+fn verdict(
+    ctx: &mut Ctx,
+    sel: &Selection,
+    gate: &NumericalGate,
+    p_adequacy: f64,
+    p_final: f64,
+) -> Verdict {
+    let opts = ctx.opts;
+    let nearest = nearest_signatures(ctx, &sel.current);
+    let adequate = p_adequacy >= opts.adequacy_alpha;
+    let any_detectable = sel
+        .screening
         .iter()
         .any(|s| s.step == 1 && s.identifiable && s.detectable);
-    let names: Vec<String> = accepted.iter().map(|a| a.0.name().to_string()).collect();
-    let verdict = if !gate.passed {
+    let names: Vec<String> = sel
+        .accepted
+        .iter()
+        .map(|a| a.0.name().to_string())
+        .collect();
+    if !gate.passed {
         Verdict::NumericalSensitivity {
             unstable_settings: gate.settings_tested.clone(),
         }
-    } else if let Some((a, b)) = ambiguous {
+    } else if let Some((a, b)) = sel.ambiguous {
+        let mut candidates = names;
+        candidates.push(a.name().into());
+        candidates.push(b.name().into());
         Verdict::Ambiguous {
-            candidates: {
-                let mut v = names.clone();
-                v.push(a.name().into());
-                v.push(b.name().into());
-                v
-            },
+            candidates,
             discriminating_measurement: format!(
                 "{} vs {}: {}; {}",
                 a.name(),
@@ -1908,34 +2181,41 @@ pub fn calibrate(
                 b.spec().discriminator
             ),
         }
-    } else if !accepted.is_empty() {
+    } else if !sel.accepted.is_empty() {
         if p_final >= opts.adequacy_alpha {
-            Verdict::Explained {
-                effects: names.clone(),
-            }
+            Verdict::Explained { effects: names }
         } else {
-            let l2 = localise(&ctx, &current, opts.seed ^ 0x2222);
+            let l2 = localise(ctx, &sel.current, opts.seed ^ 0x2222);
             Verdict::PartiallyExplained {
-                effects: names.clone(),
+                effects: names,
                 residual_signature: format!(
                     "remaining misfit dominated by {} (χ² adequacy p = {:.3})",
                     l2.dominant_component, p_final
                 ),
             }
         }
-    } else if adequate && !blocked {
+    } else if adequate && !sel.blocked {
         Verdict::NoDiscrepancy
-    } else if any_detectable || blocked {
+    } else if any_detectable || sel.blocked {
         Verdict::Unexplained {
-            nearest_signatures: nearest.clone(),
+            nearest_signatures: nearest,
         }
     } else {
         Verdict::Inconclusive { reason: "no library effect is detectable within its plausible range with these data (MDE above range)".into() }
-    };
+    }
+}
 
+/// The base parameters at the baseline and the final model against their priors; a drift
+/// outside the prior 95 % band is also a warning (possible compensation).
+fn base_parameter_rows(
+    base: &Fitted,
+    current: &Fitted,
+    nb: usize,
+    warnings: &mut Vec<String>,
+) -> Vec<BaseParamRow> {
     let base_x = &base.fit.x;
     let fin_x = &current.fit.x;
-    let base_parameters: Vec<BaseParamRow> = BASE_PRIORS
+    let rows: Vec<BaseParamRow> = BASE_PRIORS
         .iter()
         .enumerate()
         .map(|(i, p)| {
@@ -1951,15 +2231,24 @@ pub fn calibrate(
             }
         })
         .collect();
-    for b in &base_parameters {
+    for b in &rows {
         if b.drift_warning {
             warnings.push(format!("base parameter {} moved outside its prior 95 % band ({:.2}); possible compensation", b.name, b.final_value));
         }
     }
+    rows
+}
 
+/// The plain-language summary of a verdict with the gap table's first and last rows.
+fn summary(
+    verdict: &Verdict,
+    gap_table: &[GapRow],
+    p_adequacy: f64,
+    gate: &NumericalGate,
+) -> String {
     let g0 = &gap_table[0];
     let gl = gap_table.last().unwrap_or(g0);
-    let summary = match &verdict {
+    match verdict {
         Verdict::NoDiscrepancy => format!(
             "After recalibrating the base parameters, the model agrees with the measurements within their uncertainty (χ²_red {:.2}, adequacy p = {:.3}); no missing effect is needed.",
             g0.chi2_red, p_adequacy
@@ -2009,11 +2298,21 @@ pub fn calibrate(
             "The simulated levels change by up to {:.2} σ when the numerics are refined; no physics is blamed until the numerics are fixed.",
             gate.max_delta_over_sigma
         ),
-    };
+    }
+}
 
-    let to_matrix = |pred: &Vec<Vec<f64>>| -> Vec<Vec<f64>> { pred.clone() };
+/// The data behind the report's figures: observed, baseline and final levels per band and
+/// day, the baseline's standardised residuals and the held-out predictions.
+fn figure_data(
+    ctx: &Ctx,
+    base: &Fitted,
+    sel: &Selection,
+    holdout_baseline_db: Option<Vec<f64>>,
+) -> FigureData {
+    let design = ctx.design;
+    let nb = design.nb;
     let base_all = ctx.problem(&base.spec).predict_all(&base.fit.x);
-    let fin_all = ctx.problem(&current.spec).predict_all(&current.fit.x);
+    let fin_all = ctx.problem(&sel.current.spec).predict_all(&sel.current.fit.x);
     let nd = design.days.len();
     let mut obs = vec![vec![None; nb]; nd];
     let mut sig = vec![vec![f64::NAN; nb]; nd];
@@ -2023,22 +2322,40 @@ pub fn calibrate(
         sig[k][b] = design.sigma[i];
         zb[k][b] = Some((design.y[i] - base.pred[i]) / design.sigma[i]);
     }
-    let figures = FigureData {
-        band_centres_m: sur.band_centres_m.clone(),
+    FigureData {
+        band_centres_m: ctx.sur.band_centres_m.clone(),
         days: design.days.clone(),
         observed_db: obs,
         sigma_db: sig,
-        baseline_db: to_matrix(&base_all),
-        final_db: to_matrix(&fin_all),
+        baseline_db: base_all,
+        final_db: fin_all,
         z_baseline: zb,
-        holdout_baseline_db: hold_base_pred,
-        holdout_final_db: current_hold.as_ref().map(|h| h.pred_last.clone()),
-    };
-    let mut aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, spot);
-    let screen = engine_check(campaign, opts, &verdict, &screening, &mut |f| {
-        progress_all(share + (1.0 - share) * f)
-    })?;
-    let (engine_base, engine_refits, engine_skipped) = match screen {
+        holdout_baseline_db,
+        holdout_final_db: sel.current_hold.as_ref().map(|h| h.pred_last.clone()),
+    }
+}
+
+/// What the engine phase adds to the report.
+struct EnginePhase {
+    base: Option<super::engine_sim::EngineBaseFit>,
+    refits: Vec<super::engine_sim::EngineRefit>,
+    skipped: Vec<String>,
+    verdict: Option<super::engine_sim::EngineVerdict>,
+}
+
+/// The engine phase hand-off: with engine refits requested, the engine base fit and refits
+/// of the candidates ([`engine_check`]) and their verdict; the audit then names both
+/// simulators.
+fn engine_phase(
+    campaign: &Campaign,
+    opts: &CalibrationOptions,
+    verdict: &Verdict,
+    screening: &[ScreeningRow],
+    aud: &mut Audit,
+    progress: &mut dyn FnMut(f64) -> bool,
+) -> Result<EnginePhase, CalibrationError> {
+    let screen = engine_check(campaign, opts, verdict, screening, progress)?;
+    let (base, refits, skipped) = match screen {
         Some(s) => {
             aud.simulator = format!(
                 "screening, statistics, verdict: {}; engine base fit and refits: \
@@ -2049,36 +2366,17 @@ pub fn calibrate(
         }
         None => (None, vec![], vec![]),
     };
-    let engine_verdict = super::engine_sim::engine_verdict(
-        &engine_refits,
+    let verdict = super::engine_sim::engine_verdict(
+        &refits,
         opts.alpha,
         opts.max_delta_bic,
         opts.min_holdout_gain_db,
     );
-    check(progress_all, 1.0)?;
-    let _ = pack;
-    Ok(CalibrationReport {
-        campaign: campaign.name.clone(),
+    Ok(EnginePhase {
+        base,
+        refits,
+        skipped,
         verdict,
-        summary,
-        adequacy_p_baseline: Some(p_adequacy),
-        adequacy_p_final: Some(p_final),
-        gap_table,
-        smooth_discrepancy_share_closed: smooth_share,
-        evidence,
-        screening,
-        accepted: accepted_rows,
-        backward_check: backward,
-        base_parameters,
-        localisation: Some(loc),
-        warnings,
-        data_only: None,
-        figures: Some(figures),
-        engine_base,
-        engine_refits,
-        engine_skipped,
-        engine_verdict,
-        audit: aud,
     })
 }
 

@@ -7,6 +7,7 @@
 use serde::Serialize;
 
 use super::data_only::DataOnlyReport;
+use crate::plot::esc;
 
 /// The outcome of a calibration (CALIBRATION.md "Verdicts").
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -315,10 +316,22 @@ impl CalibrationReport {
         s += "\n\n";
         s += &self.summary;
         s += "\n\n";
+        self.md_gap_table(&mut s);
+        self.md_evidence(&mut s);
+        self.md_parameters(&mut s);
+        self.md_localisation(&mut s);
+        self.md_screening(&mut s);
+        self.md_audit(&mut s);
+        self.md_engine(&mut s);
+        s
+    }
+
+    /// Markdown section: Gap table and the share of the smooth discrepancy closed.
+    fn md_gap_table(&self, s: &mut String) {
         if !self.gap_table.is_empty() {
-            s += "## Gap table\n\n| Model | χ²_red | RMS gap (dB, all) | RMS gap (dB, flagged bands) | max \\|z\\| | cells \\|z\\|>3 | Holdout RMS (dB) |\n|---|---|---|---|---|---|---|\n";
+            *s += "## Gap table\n\n| Model | χ²_red | RMS gap (dB, all) | RMS gap (dB, flagged bands) | max \\|z\\| | cells \\|z\\|>3 | Holdout RMS (dB) |\n|---|---|---|---|---|---|---|\n";
             for r in &self.gap_table {
-                s += &format!(
+                *s += &format!(
                     "| {} | {} | {} | {} | {} | {} | {} |\n",
                     r.model,
                     f(r.chi2_red, 2),
@@ -330,15 +343,19 @@ impl CalibrationReport {
                 );
             }
             if let Some(share) = self.smooth_discrepancy_share_closed {
-                s += &format!(
+                *s += &format!(
                     "\nShare of the free smooth discrepancy's gain closed by the accepted effects: {:.0} %.\n",
                     100.0 * share
                 );
             }
-            s += "\n";
+            *s += "\n";
         }
+    }
+
+    /// Markdown section: Evidence: every short-listed candidate with its gates.
+    fn md_evidence(&self, s: &mut String) {
         if !self.evidence.is_empty() {
-            s += "## Evidence (every short-listed candidate)\n\n| Step | Candidate | q | φ̂ (95 % profile CI) | ΔlogL | ΔAICc | ΔBIC | fam.-wise p | Holdout ΔRMS dB | Δelpd ± SE | absorb. | max collin. | inclusion | gates (num/p/BIC/fwd/plaus/stab) | accepted |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+            *s += "## Evidence (every short-listed candidate)\n\n| Step | Candidate | q | φ̂ (95 % profile CI) | ΔlogL | ΔAICc | ΔBIC | fam.-wise p | Holdout ΔRMS dB | Δelpd ± SE | absorb. | max collin. | inclusion | gates (num/p/BIC/fwd/plaus/stab) | accepted |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
             for e in &self.evidence {
                 let ci = e
                     .profile_ci95
@@ -350,7 +367,7 @@ impl CalibrationReport {
                     .unwrap_or_default();
                 let g = &e.gates;
                 let b = |x: bool| if x { "✓" } else { "✗" };
-                s += &format!(
+                *s += &format!(
                     "| {} | {} | {} | {}{}{} | {} | {} | {} | {} | {} | {} ± {} | {} | {} | {} | {}{}{}{}{}{} | {} |\n",
                     e.step,
                     e.effect,
@@ -377,12 +394,16 @@ impl CalibrationReport {
                     if e.accepted { "yes" } else { "no" }
                 );
             }
-            s += "\n";
+            *s += "\n";
         }
+    }
+
+    /// Markdown section: Fitted effect parameters and the base parameters θ.
+    fn md_parameters(&self, s: &mut String) {
         if !self.accepted.is_empty() {
-            s += "## Fitted effect parameters\n\n| Effect | Parameter | Estimate | 95 % profile CI |\n|---|---|---|---|\n";
+            *s += "## Fitted effect parameters\n\n| Effect | Parameter | Estimate | 95 % profile CI |\n|---|---|---|---|\n";
             for a in &self.accepted {
-                s += &format!(
+                *s += &format!(
                     "| {} | {} [{}] | {} | {} – {} |\n",
                     a.effect,
                     a.parameter,
@@ -392,12 +413,12 @@ impl CalibrationReport {
                     f(a.profile_ci95[1], 4)
                 );
             }
-            s += "\n";
+            *s += "\n";
         }
         if !self.base_parameters.is_empty() {
-            s += "## Base parameters (θ)\n\n| θ | prior mean ± sd | baseline fit | final | drift warning |\n|---|---|---|---|---|\n";
+            *s += "## Base parameters (θ)\n\n| θ | prior mean ± sd | baseline fit | final | drift warning |\n|---|---|---|---|---|\n";
             for b in &self.base_parameters {
-                s += &format!(
+                *s += &format!(
                     "| {} | {} ± {} | {} | {} | {} |\n",
                     b.name,
                     f(b.prior_mean, 2),
@@ -407,11 +428,15 @@ impl CalibrationReport {
                     if b.drift_warning { "yes" } else { "no" }
                 );
             }
-            s += "\n";
+            *s += "\n";
         }
+    }
+
+    /// Markdown section: Localisation: flagged cells, clusters, change point, fingerprint.
+    fn md_localisation(&self, s: &mut String) {
         if let Some(l) = &self.localisation {
-            s += "## Localisation\n\n";
-            s += &format!(
+            *s += "## Localisation\n\n";
+            *s += &format!(
                 "- FDR-flagged cells (BH q = 0.1): {}; bands: {}\n",
                 l.flagged_cells.len(),
                 l.flagged_bands_m
@@ -421,7 +446,7 @@ impl CalibrationReport {
                     .join(", ")
             );
             for c in &l.clusters {
-                s += &format!(
+                *s += &format!(
                     "- cluster: day {:.0}, bands {:.1}–{:.1} mm, Σ|z| = {:.1}, p = {:.3}\n",
                     c.day,
                     c.band_from_m * 1e3,
@@ -431,7 +456,7 @@ impl CalibrationReport {
                 );
             }
             if let Some(cp) = &l.change_point {
-                s += &format!(
+                *s += &format!(
                     "- change point: disagreement {} after day ~{:.0} (statistic {:.1}, p = {:.3})\n",
                     if cp.significant {
                         "starts"
@@ -443,7 +468,7 @@ impl CalibrationReport {
                     cp.p_value
                 );
             }
-            s += &format!(
+            *s += &format!(
                 "- signature fingerprint (share of χ²): {}; dominant: {}\n",
                 l.warp
                     .iter()
@@ -457,12 +482,16 @@ impl CalibrationReport {
                     .join(", "),
                 l.dominant_component
             );
-            s += &format!("- phase: {}\n\n", l.phase);
+            *s += &format!("- phase: {}\n\n", l.phase);
         }
+    }
+
+    /// Markdown section: Screening table, backward check and warnings.
+    fn md_screening(&self, s: &mut String) {
         if !self.screening.is_empty() {
-            s += "## Screening (all library effects)\n\n| Step | Effect | S⁺ | R² | absorb. ratio | identifiable | MDE | detectable | implied Δφ | max collinearity |\n|---|---|---|---|---|---|---|---|---|---|\n";
+            *s += "## Screening (all library effects)\n\n| Step | Effect | S⁺ | R² | absorb. ratio | identifiable | MDE | detectable | implied Δφ | max collinearity |\n|---|---|---|---|---|---|---|---|---|---|\n";
             for r in &self.screening {
-                s += &format!(
+                *s += &format!(
                     "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} {} |\n",
                     r.step,
                     r.effect,
@@ -477,28 +506,32 @@ impl CalibrationReport {
                     r.most_collinear_with.clone().unwrap_or_default()
                 );
             }
-            s += "\n";
+            *s += "\n";
         }
         if !self.backward_check.is_empty() {
-            s += "## Backward check\n\n";
+            *s += "## Backward check\n\n";
             for b in &self.backward_check {
-                s += &format!("- {b}\n");
+                *s += &format!("- {b}\n");
             }
-            s += "\n";
+            *s += "\n";
         }
         if !self.warnings.is_empty() {
-            s += "## Warnings\n\n";
+            *s += "## Warnings\n\n";
             for w in &self.warnings {
-                s += &format!("- {w}\n");
+                *s += &format!("- {w}\n");
             }
-            s += "\n";
+            *s += "\n";
         }
+    }
+
+    /// Markdown section: The data-only analysis (if any) and the audit.
+    fn md_audit(&self, s: &mut String) {
         if let Some(d) = &self.data_only {
-            s += &d.to_markdown();
+            *s += &d.to_markdown();
         }
         let a = &self.audit;
-        s += "## Audit\n\n";
-        s += &format!(
+        *s += "## Audit\n\n";
+        *s += &format!(
             "- engine {}, simulator: {}\n- campaign sha256 {}\n- seed {}, bootstrap B = {}, stability resamples {}\n- surrogate evaluations {}, fits {}\n- numerical gate: max |ΔL|/σ = {:.3} (threshold {}), {} [{}]\n",
             a.engine_version,
             a.simulator,
@@ -518,18 +551,22 @@ impl CalibrationReport {
             a.numerical_gate.settings_tested.join("; ")
         );
         for c in &a.spot_checks {
-            s += &format!(
+            *s += &format!(
                 "- spot check replicate {}: linearised T*max {:.2} vs full refit {:.2}\n",
                 c.replicate, c.linearised_t_max, c.full_refit_t_max
             );
         }
         if let Some(w) = a.wall_time_s {
-            s += &format!("- wall time {w:.2} s\n");
+            *s += &format!("- wall time {w:.2} s\n");
         }
+    }
+
+    /// Markdown section: Real-engine refits and the engine verdict.
+    fn md_engine(&self, s: &mut String) {
         if !self.engine_refits.is_empty() {
-            s += "\n## Real-engine refits (engine::growth::run)\n\n";
+            *s += "\n## Real-engine refits (engine::growth::run)\n\n";
             if let Some(b) = &self.engine_base {
-                s += &format!(
+                *s += &format!(
                     "Base recalibration on the engine: Archard k {:.3e} → {:.3e} (ln k/k0 = {}, {} prior σ{}); baseline χ²/n {} → {}, RMS {} → {} dB; k·N remap vs direct run {} dB.\n\n",
                     b.archard_k_scenario,
                     b.archard_k,
@@ -543,9 +580,9 @@ impl CalibrationReport {
                     f(b.remap_check_db, 3)
                 );
             }
-            s += "| effect | parameter | value | k (joint) | χ²/n before | χ²/n after | RMS before dB | RMS after dB | runs |\n|---|---|---|---|---|---|---|---|---|\n";
+            *s += "| effect | parameter | value | k (joint) | χ²/n before | χ²/n after | RMS before dB | RMS after dB | runs |\n|---|---|---|---|---|---|---|---|---|\n";
             for r in &self.engine_refits {
-                s += &format!(
+                *s += &format!(
                     "| {} | {} | {:.3e} | {:.3e} | {} | {} | {} | {} | {} |\n",
                     r.effect,
                     r.param,
@@ -559,10 +596,10 @@ impl CalibrationReport {
                 );
             }
             for k in &self.engine_skipped {
-                s += &format!("- not refitted: {k}\n");
+                *s += &format!("- not refitted: {k}\n");
             }
             if let Some(v) = &self.engine_verdict {
-                s += &format!(
+                *s += &format!(
                     "\n**Engine verdict: {}** {} — gap χ²/n {} → {}, RMS {} → {} dB; Δχ² {} (critical {}), ΔBIC {}, held-out gain {} dB; gates {}{}\n",
                     v.label,
                     v.effect.as_deref().unwrap_or("(no effect named)"),
@@ -586,10 +623,9 @@ impl CalibrationReport {
                         .map(|r| format!("; runner-up {r}"))
                         .unwrap_or_default()
                 );
-                s += "(wear coefficient recalibrated on the engine, before and jointly with each effect; friction and traffic as the scenario states)\n";
+                *s += "(wear coefficient recalibrated on the engine, before and jointly with each effect; friction and traffic as the scenario states)\n";
             }
         }
-        s
     }
 
     /// SVG figures: (file name, SVG text).
@@ -627,12 +663,6 @@ fn svg_open(title: &str) -> String {
         W / 2.0,
         esc(title)
     )
-}
-
-pub(crate) fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 fn heatmap_svg(fd: &FigureData, loc: Option<&Localisation>) -> String {

@@ -25,6 +25,9 @@
 //! rate of the band energy; phase is not modelled (no registered profiles).
 
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use super::error::CalibrationError;
 
 /// dB per neper of amplitude: 20/ln 10.
 pub const DB_PER_NEPER: f64 = 8.685_889_638_065_037;
@@ -590,10 +593,10 @@ impl Surrogate {
             Implementation::Library => normal_midpoint_rule(config.numerics.speed_nodes),
             // The truth is the library's own speed distribution (normal in v, the engine's
             // traffic_speed_spread), integrated with 4× the nodes: the inverse crime is avoided
-            // by finer numerics here, and by a different form for the contact filter. (It was a
+            // by finer numerics here, and by a different form for the contact filter. (Not a
             // uniform distribution: at equal variance a box flattens a resonance narrower than
             // the spread to 1/(2√3σ) of its area instead of 1/(√(2π)σ), so the normal library
-            // needed ~1.9× the CV² to mimic it and the fitted CV² was pinned at its bound.)
+            // would need ~1.9× the CV² to mimic it and the fitted CV² would pin at its bound.)
             Implementation::Alternative => {
                 normal_midpoint_rule(4 * config.numerics.speed_nodes.max(3))
             }
@@ -780,6 +783,48 @@ impl Surrogate {
         }
         out
     }
+}
+
+fn scen_err(field: &str, v: f64, allowed: &str) -> CalibrationError {
+    CalibrationError::Scenario {
+        field: field.into(),
+        message: format!("{v} is out of range"),
+        allowed: allowed.into(),
+    }
+}
+
+/// The surrogate configuration implied by a campaign's scenario (speed and radius; the rest
+/// from the Stockholm reference). Reads `speed_km_h` and `radius_m` / `curve.radius_m` at top
+/// level or under `overrides`.
+pub fn surrogate_config_from_scenario(
+    scenario: &Value,
+) -> Result<SurrogateConfig, CalibrationError> {
+    let mut c = SurrogateConfig::reference();
+    let get = |path: &[&str]| -> Option<f64> {
+        let mut v = scenario;
+        for p in path {
+            v = v.get(*p)?;
+        }
+        v.as_f64()
+    };
+    let speed = get(&["overrides", "speed_km_h"]).or_else(|| get(&["speed_km_h"]));
+    if let Some(s) = speed {
+        if !(5.0..=160.0).contains(&s) {
+            return Err(scen_err("scenario.speed_km_h", s, "5..=160 km/h"));
+        }
+        c.speed_m_s = s / 3.6;
+    }
+    let radius = get(&["overrides", "curve", "radius_m"])
+        .or_else(|| get(&["overrides", "radius_m"]))
+        .or_else(|| get(&["radius_m"]))
+        .or_else(|| get(&["curve", "radius_m"]));
+    if let Some(r) = radius {
+        if !(50.0..=5000.0).contains(&r) {
+            return Err(scen_err("scenario.curve.radius_m", r, "50..=5000 m"));
+        }
+        c.radius_m = r;
+    }
+    Ok(c)
 }
 
 #[cfg(test)]

@@ -1,4 +1,4 @@
-//! `corrugation calibrate` (issue 7): calibrate against a measured campaign, run the data-only
+//! `corrugation calibrate`: calibrate against a measured campaign, run the data-only
 //! analysis of field data, generate synthetic campaigns, or run the statistical self-test.
 //!
 //! - `calibrate CAMPAIGN.json [--out DIR]`: report.json, report.md and SVG figures in DIR.
@@ -15,19 +15,23 @@
 //!   (progress lines through the engine phase, which starts at
 //!   `calibration::ENGINE_PHASE_START`; the API's `options.engine` asks for the same).
 //! - `calibrate --engine-e2e [--seed N] [--noise-db S] [--engine library:EVALS] [--out DIR]`:
-//!   the issue-7 end-to-end case on the real engine (stockholm-r120-year with its amplitude
+//!   the end-to-end case on the real engine (stockholm-r120-year with its amplitude
 //!   saturation and its wear coefficient hidden, Stockholm-like in time,
 //!   [`stockholm_saturation_campaign`]): the truth's 4-14 cm growth, the engine base
 //!   recalibration of k, engine screening of the library (k refitted jointly), the gated
 //!   engine verdict, fitted vs true k and the before/after gap table; exit 1 unless
 //!   plastic_flow is named (EXPLAINED).
 
-use std::{path::PathBuf, process::ExitCode, time::Instant};
+use std::{
+    path::{Path, PathBuf},
+    process::ExitCode,
+    time::Instant,
+};
 
 use anyhow::Context;
 
 use crate::calibration::{
-    CalibrationOptions, Campaign, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EffectId, EngineCheck,
+    CalibrationOptions, CalibrationReport, Campaign, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EffectId, EngineCheck,
     MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
     engine_sim::{
@@ -35,7 +39,7 @@ use crate::calibration::{
         stockholm_saturation_campaign,
     },
     generate::{GenerateSpec, HiddenEffect, Strength, generate},
-    selftest::{Scenario, run_scenario, run_trial, trial_inputs},
+    selftest::{Scenario, ScenarioStats, run_scenario, run_trial, trial_inputs},
     surrogate::{BaseParams, Extras},
 };
 
@@ -87,8 +91,9 @@ pub struct CalibrateArgs {
     /// For --selftest: run only the scenarios whose id contains one of these substrings.
     #[arg(long = "only")]
     pub only: Vec<String>,
-    /// The end-to-end case on the real engine (issue 7): stockholm-r120-year with plastic flow
-    /// hidden; `--seed` is the noise seed (default 11 with this flag), `--engine` the screening.
+    /// The end-to-end case on the real engine (CALIBRATION.md §6.5): stockholm-r120-year with
+    /// plastic flow hidden; `--seed` is the noise seed (default 11 with this flag), `--engine`
+    /// the screening.
     #[arg(long = "engine-e2e")]
     pub engine_e2e: bool,
     /// Calibration and --selftest: AMBIGUOUS for a collinear rival the data do not reject
@@ -127,43 +132,7 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
         return engine_generate(&args);
     }
     if args.generate {
-        let mut spec = match &args.campaign {
-            Some(p) => serde_json::from_str::<GenerateSpec>(&std::fs::read_to_string(p)?)
-                .context("generate spec")?,
-            None => GenerateSpec::new("synthetic campaign", args.seed),
-        };
-        if args.campaign.is_none() {
-            spec.noise.sigma_db = args.noise_db;
-        }
-        for h in &args.hide {
-            let (name, strength) = h.split_once(':').unwrap_or((h, "3"));
-            let effect = EffectId::from_name(name).with_context(|| {
-                format!(
-                    "unknown effect `{name}` (known: {})",
-                    EffectId::ALL
-                        .iter()
-                        .map(|e| e.name())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?;
-            let s: f64 = strength
-                .parse()
-                .with_context(|| format!("strength `{strength}`"))?;
-            spec.hidden.push(HiddenEffect {
-                effect,
-                value: None,
-                strength_mde: Some(s),
-                onset_day: None,
-            });
-        }
-        let (campaign, _) = generate(&spec)?;
-        let text = serde_json::to_string_pretty(&campaign.to_wire())?;
-        match &args.out {
-            Some(p) => std::fs::write(p, text)?,
-            None => println!("{text}"),
-        }
-        return Ok(ExitCode::SUCCESS);
+        return generate_campaign(&args);
     }
     let path = args
         .campaign
@@ -178,24 +147,7 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
     let value: serde_json::Value = serde_json::from_str(&text).context("campaign JSON")?;
     let started = Instant::now();
     if value.get("series").is_some() {
-        let set = MeasuredSeriesSet::from_json_str(&text)?;
-        let rep = data_only::analyse(
-            &SeriesData::from_set(&set),
-            &DataOnlyOptions {
-                seed: args.seed,
-                ..Default::default()
-            },
-        );
-        let json = serde_json::to_string_pretty(&rep)?;
-        let md = rep.to_markdown();
-        write_report(&out, &json, &md, &rep.figures_svg())?;
-        println!("{md}");
-        println!(
-            "wall time {:.2} s; report in {}",
-            started.elapsed().as_secs_f64(),
-            out.display()
-        );
-        return Ok(ExitCode::SUCCESS);
+        return data_only_run(&args, &text, &out, started);
     }
     let campaign = Campaign::from_json_str(&text)?;
     let opts = CalibrationOptions {
@@ -224,6 +176,80 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
     let wall = started.elapsed().as_secs_f64();
     let json = serde_json::to_string_pretty(&report)?;
     write_report(&out, &json, &report.to_markdown(), &report.figures_svg())?;
+    print_report(&report, &campaign, wall, &out);
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--generate`: a synthetic campaign from a spec (or the default one with `--hide`).
+fn generate_campaign(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
+    let mut spec = match &args.campaign {
+        Some(p) => serde_json::from_str::<GenerateSpec>(&std::fs::read_to_string(p)?)
+            .context("generate spec")?,
+        None => GenerateSpec::new("synthetic campaign", args.seed),
+    };
+    if args.campaign.is_none() {
+        spec.noise.sigma_db = args.noise_db;
+    }
+    for h in &args.hide {
+        let (name, strength) = h.split_once(':').unwrap_or((h, "3"));
+        let effect = EffectId::from_name(name).with_context(|| {
+            format!(
+                "unknown effect `{name}` (known: {})",
+                EffectId::ALL
+                    .iter()
+                    .map(|e| e.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })?;
+        let s: f64 = strength
+            .parse()
+            .with_context(|| format!("strength `{strength}`"))?;
+        spec.hidden.push(HiddenEffect {
+            effect,
+            value: None,
+            strength_mde: Some(s),
+            onset_day: None,
+        });
+    }
+    let (campaign, _) = generate(&spec)?;
+    let text = serde_json::to_string_pretty(&campaign.to_wire())?;
+    match &args.out {
+        Some(p) => std::fs::write(p, text)?,
+        None => println!("{text}"),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A measured series set (field data without a scenario): the data-only analysis.
+fn data_only_run(
+    args: &CalibrateArgs,
+    text: &str,
+    out: &Path,
+    started: Instant,
+) -> anyhow::Result<ExitCode> {
+    let set = MeasuredSeriesSet::from_json_str(text)?;
+    let rep = data_only::analyse(
+        &SeriesData::from_set(&set),
+        &DataOnlyOptions {
+            seed: args.seed,
+            ..Default::default()
+        },
+    );
+    let json = serde_json::to_string_pretty(&rep)?;
+    let md = rep.to_markdown();
+    write_report(out, &json, &md, &rep.figures_svg())?;
+    println!("{md}");
+    println!(
+        "wall time {:.2} s; report in {}",
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The verdict, summary, gap table and engine refits on stdout.
+fn print_report(report: &CalibrationReport, campaign: &Campaign, wall: f64, out: &Path) {
     println!("verdict: {}", report.verdict.label());
     println!("{}", report.summary);
     println!("\n| model | chi2_red | RMS dB | holdout RMS dB |");
@@ -265,17 +291,11 @@ pub fn run(args: CalibrateArgs) -> anyhow::Result<ExitCode> {
         "\nwall time {wall:.2} s (not stored in report.json, which is byte-identical per input and seed); report in {}",
         out.display()
     );
-    Ok(ExitCode::SUCCESS)
 }
 
-fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
-    let opts = CalibrationOptions {
-        seed: args.seed,
-        bootstrap_replicates: args.bootstrap,
-        collinear_rival_test: args.collinear_rival_test,
-        ..Default::default()
-    };
-    let r = 0..args.seeds;
+/// The self-test matrix of CALIBRATION.md §6.2: every library effect alone, the null, base
+/// shifts (T2b), pairs (T4), out-of-library effects and leave-one-out libraries (T5).
+fn selftest_scenarios() -> Vec<Scenario> {
     let mut scenarios: Vec<Scenario> = EffectId::ALL
         .iter()
         .map(|&e| Scenario::single(e, 3.0))
@@ -342,6 +362,73 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
         s.expect = vec![];
         scenarios.push(s);
     }
+    scenarios
+}
+
+/// One row of the self-test table.
+fn print_selftest_row(sc: &Scenario, st: &ScenarioStats, wall_s: f64) {
+    let pct = |a: usize, b: usize| {
+        if b == 0 {
+            "-".to_string()
+        } else {
+            format!("{:.0} %", 100.0 * a as f64 / b as f64)
+        }
+    };
+    let reach = if sc.expect.is_empty() {
+        "-".to_string()
+    } else if st.reachable == 0 {
+        "none reachable".to_string()
+    } else {
+        format!(
+            "{} / {} / {} / {} (of {})",
+            pct(st.reachable_detected, st.reachable),
+            pct(st.reachable_correct, st.reachable),
+            pct(st.reachable_correct, st.reachable_detected),
+            st.reachable_median_gap_ratio
+                .map(|r| format!("{:.0} %", 100.0 * (1.0 - r)))
+                .unwrap_or_else(|| "-".into()),
+            st.reachable
+        )
+    };
+    println!(
+        "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {} | {} | {} | {:.1} s |",
+        st.id,
+        st.runs,
+        st.correct,
+        100.0 * st.correct as f64 / st.runs as f64,
+        st.wrong,
+        100.0 * st.wrong as f64 / st.runs as f64,
+        st.verdicts
+            .iter()
+            .map(|v| format!("{} {}", v.0, v.1))
+            .collect::<Vec<_>>()
+            .join(", "),
+        st.median_gap_ratio
+            .map(|v| format!("{v:.2}"))
+            .unwrap_or_else(|| "-".into()),
+        match (st.median_truth_signal_mde, st.min_truth_signal_mde) {
+            (Some(m), Some(lo)) => format!("{m:.2} ({lo:.2})"),
+            _ => "-".into(),
+        },
+        if sc.hidden.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{} of {}", st.runs - st.reachable, st.runs)
+        },
+        reach,
+        wall_s
+    );
+}
+
+fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
+    let opts = CalibrationOptions {
+        seed: args.seed,
+        bootstrap_replicates: args.bootstrap,
+        collinear_rival_test: args.collinear_rival_test,
+        ..Default::default()
+    };
+    let r = 0..args.seeds;
+    let mut scenarios = selftest_scenarios();
     println!(
         "| scenario | runs | correct | wrong name | verdicts | median held-out gap ratio | truth signal [MDE] median (min) | cannot be detected at this strength | reachable: power / top-1 / top-1 given detection / gap shrink | wall |\n|---|---|---|---|---|---|---|---|---|---|"
     );
@@ -366,57 +453,7 @@ fn selftest(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             r.clone()
         };
         let st = run_scenario(sc, seeds.clone(), &opts)?;
-        let pct = |a: usize, b: usize| {
-            if b == 0 {
-                "-".to_string()
-            } else {
-                format!("{:.0} %", 100.0 * a as f64 / b as f64)
-            }
-        };
-        let reach = if sc.expect.is_empty() {
-            "-".to_string()
-        } else if st.reachable == 0 {
-            "none reachable".to_string()
-        } else {
-            format!(
-                "{} / {} / {} / {} (of {})",
-                pct(st.reachable_detected, st.reachable),
-                pct(st.reachable_correct, st.reachable),
-                pct(st.reachable_correct, st.reachable_detected),
-                st.reachable_median_gap_ratio
-                    .map(|r| format!("{:.0} %", 100.0 * (1.0 - r)))
-                    .unwrap_or_else(|| "-".into()),
-                st.reachable
-            )
-        };
-        println!(
-            "| {} | {} | {} ({:.0} %) | {} ({:.0} %) | {} | {} | {} | {} | {} | {:.1} s |",
-            st.id,
-            st.runs,
-            st.correct,
-            100.0 * st.correct as f64 / st.runs as f64,
-            st.wrong,
-            100.0 * st.wrong as f64 / st.runs as f64,
-            st.verdicts
-                .iter()
-                .map(|v| format!("{} {}", v.0, v.1))
-                .collect::<Vec<_>>()
-                .join(", "),
-            st.median_gap_ratio
-                .map(|v| format!("{v:.2}"))
-                .unwrap_or_else(|| "-".into()),
-            match (st.median_truth_signal_mde, st.min_truth_signal_mde) {
-                (Some(m), Some(lo)) => format!("{m:.2} ({lo:.2})"),
-                _ => "-".into(),
-            },
-            if sc.hidden.is_empty() {
-                "-".to_string()
-            } else {
-                format!("{} of {}", st.runs - st.reachable, st.runs)
-            },
-            reach,
-            t0.elapsed().as_secs_f64()
-        );
+        print_selftest_row(sc, &st, t0.elapsed().as_secs_f64());
         if args.trials {
             for seed in seeds {
                 print_trial_diagnosis(sc, seed, &opts)?;
@@ -556,17 +593,13 @@ fn engine_generate(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `--engine-e2e`: CALIBRATION.md §6.5 / issue 7 must-show on the real engine.
-fn engine_e2e(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
-    // The default seed of the other modes is 7; the must-show campaign uses 11 (as the tests).
-    let seed = if args.seed == 7 { 11 } else { args.seed };
-    let started = Instant::now();
-    let c = stockholm_saturation_campaign(args.noise_db, seed)?;
-    let t_campaign = started.elapsed().as_secs_f64();
+/// The e2e campaign on stdout: the measured levels and the truth (its wear coefficient and
+/// the 4-14 cm level per day). Returns the truth's k and the preset's k0.
+fn print_e2e_campaign(c: &Campaign, noise_db: f64, seed: u64) -> anyhow::Result<(Option<f64>, f64)> {
     println!("campaign: {}", c.name);
     println!(
         "noise {:.1} dB (seed {seed}); cells measured {} of {} (floor {:.0} dB re 1 um)",
-        args.noise_db,
+        noise_db,
         c.levels_db.iter().flatten().filter(|v| v.is_some()).count(),
         c.levels_db.iter().map(|r| r.len()).sum::<usize>(),
         crate::calibration::engine_sim::MEASUREMENT_FLOOR_DB
@@ -627,37 +660,17 @@ fn engine_e2e(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let opts = CalibrationOptions {
-        seed: args.seed,
-        bootstrap_replicates: args.bootstrap.min(199),
-        stability_resamples: 40,
-        engine: match args.engine.as_deref() {
-            Some(_) => parse_engine(args.engine.as_deref())?,
-            None => EngineCheck::Library { evals: 8 },
-        },
-        ..Default::default()
-    };
-    let mut last = 0.0;
-    let rep = calibrate(&c, &opts, &mut |f| {
-        if f - last >= 0.05 || (f >= 1.0 && last < 1.0) {
-            eprintln!(
-                "progress {:.0} % ({:.0} s)",
-                100.0 * f,
-                started.elapsed().as_secs_f64()
-            );
-            last = f;
-        }
-        true
-    })?;
-    let wall = started.elapsed().as_secs_f64();
-    println!(
-        "\nsurrogate verdict {}: {}",
-        rep.verdict.label(),
-        rep.summary
-    );
-    if let Some(b) = &rep.engine_base {
-        println!("\n{}", b.summary_line());
-    }
+    Ok((k_truth, k0))
+}
+
+/// The engine refits of the e2e run on stdout: the table, the wear coefficient against the
+/// truth, the gap per band and the growth of the band with the largest gap.
+fn print_e2e_refits(
+    rep: &CalibrationReport,
+    c: &Campaign,
+    k_truth: Option<f64>,
+    k0: f64,
+) -> anyhow::Result<()> {
     println!("\nengine refits (engine::growth::run), best first, k refitted jointly:");
     println!(
         "| effect | parameter | value | k | ln k/k0 | chi2/n before | after | RMS dB before | after | held-out RMS dB before | after | remap check dB | runs |"
@@ -753,6 +766,49 @@ fn engine_e2e(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    Ok(())
+}
+
+/// `--engine-e2e`: the CALIBRATION.md §6.5 end-to-end case on the real engine.
+fn engine_e2e(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
+    // The default seed of the other modes is 7; the must-show campaign uses 11 (as the tests).
+    let seed = if args.seed == 7 { 11 } else { args.seed };
+    let started = Instant::now();
+    let c = stockholm_saturation_campaign(args.noise_db, seed)?;
+    let t_campaign = started.elapsed().as_secs_f64();
+    let (k_truth, k0) = print_e2e_campaign(&c, args.noise_db, seed)?;
+    let opts = CalibrationOptions {
+        seed: args.seed,
+        bootstrap_replicates: args.bootstrap.min(199),
+        stability_resamples: 40,
+        engine: match args.engine.as_deref() {
+            Some(_) => parse_engine(args.engine.as_deref())?,
+            None => EngineCheck::Library { evals: 8 },
+        },
+        ..Default::default()
+    };
+    let mut last = 0.0;
+    let rep = calibrate(&c, &opts, &mut |f| {
+        if f - last >= 0.05 || (f >= 1.0 && last < 1.0) {
+            eprintln!(
+                "progress {:.0} % ({:.0} s)",
+                100.0 * f,
+                started.elapsed().as_secs_f64()
+            );
+            last = f;
+        }
+        true
+    })?;
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "\nsurrogate verdict {}: {}",
+        rep.verdict.label(),
+        rep.summary
+    );
+    if let Some(b) = &rep.engine_base {
+        println!("\n{}", b.summary_line());
+    }
+    print_e2e_refits(&rep, &c, k_truth, k0)?;
     let pass = match &rep.engine_verdict {
         Some(v) => {
             println!("\n{}", v.summary_line());

@@ -64,7 +64,7 @@ fn wear_source(args: &GuidanceArgs) -> anyhow::Result<Option<guidance::WearSourc
                 .and_then(serde_json::Value::as_f64)
         })
         .unwrap_or(3500.0);
-    let mut anchor = guidance::wear::anchor_with(
+    let mut anchor = guidance::anchor::anchor_with(
         serde_json::json!({ "preset": args.preset }),
         ppd,
         guidance::InterventionLevel::default(),

@@ -1,4 +1,4 @@
-//! `corrugation simulate`, `corrugation validate` and `corrugation bench growth` (issue 5).
+//! `corrugation simulate`, `corrugation validate` and `corrugation bench growth`.
 //!
 //! simulate: resolve a scenario (file or preset), run the growth loop with a progress bar and
 //! ETA on stderr, write `scenario.json`, `result.json`, `levels.csv`, `transfer.csv`,
@@ -18,7 +18,9 @@ use serde_json::{Value, json};
 
 use crate::engine::growth::{self, IterationRecord, OutputAxes, Rail, RunOutcome};
 use crate::engine::observer::{CollectingObserver, Control, Observer, Progress};
+use crate::engine::passage::LinearPassage;
 use crate::engine::scenario::{self, Scenario, ScenarioRequest};
+use crate::plot::esc;
 
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
@@ -397,12 +399,6 @@ fn line_plot(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> St
     s
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 fn fmt_len(x: f64) -> String {
     if x >= 0.01 {
         format!("{:.0} cm", x * 100.0)
@@ -580,18 +576,18 @@ fn h_peaks(axes: &OutputAxes, mag: &[f64]) -> Vec<(f64, f64)> {
     p
 }
 
-/// Issue 5 physics: the chain of H at `freq_hz` at µ 0.6 (`low`, the base preset's low-rail
+/// The growth chain of H at `freq_hz` at µ 0.6 (`low`, the base preset's low-rail
 /// model) against µ 0.3 (`s03`), as growth rates −8.686e5·Re(term) [dB/1e5 passages]: the
 /// total, the creepage term, the normal-force + contact-point terms (µ-independent decay),
 /// the creepage term without the lateral creep-force modulation q_P (the µ-independent path),
 /// the total without the wheelset's vertical–lateral cross receptance, |P/r|, and the creep
 /// damper's loop gain.
 fn mu_chain(
-    low: &crate::engine::passage::LinearPassage,
+    low: &LinearPassage,
     s03: &Scenario,
     freq_hz: f64,
 ) -> anyhow::Result<String> {
-    use crate::engine::passage::{ChainSwitches, LinearPassage};
+    use crate::engine::passage::ChainSwitches;
     let low03 = LinearPassage::new(s03, Rail::Low)?;
     let v = s03.speed_m_s();
     let no_qp = ChainSwitches {
@@ -649,7 +645,7 @@ fn mu_chain(
 }
 
 /// The preset whose numerics the time-domain physics findings use: the one time-domain
-/// preset, sized for the issue-5 speed target (2 m of rail, 16 x 16 grid; its levels are
+/// preset, sized for the engine's speed target (2 m of rail, 16 x 16 grid; its levels are
 /// within 1 dB of a halved grid and time step, the numerics finding of `validate`).
 const TD_NUMERICS_PRESET: &str = "stockholm-r120-year-td";
 
@@ -787,7 +783,6 @@ fn band_rate_db_per_1e5(
 /// (3) the chosen time-domain model (non-Hertzian non-steady contact post-processed or
 /// online): (3) − (2) is that contact.
 fn passage_decomposition(s: &Scenario, rail: Rail) -> anyhow::Result<[Vec<(f64, f64)>; 4]> {
-    use crate::engine::passage::LinearPassage;
     use crate::engine::passage_td::{CreepLaw, TimeDomainPassage};
     let td = |e: crate::engine::passage_td::TimeDomainError| anyhow::anyhow!("{e}");
     let init = growth::initial_state(s)?;
@@ -876,9 +871,6 @@ fn comparison_run(
     Ok((what.to_string(), days, g, rate, bands))
 }
 
-/// Runs the comparison of one physics scenario (time-domain mode only): the linear runs with
-/// the preset numerics and with the time-domain numerics, and the passage decomposition; the
-/// time-domain run itself is passed in (it made the finding).
 /// A physics finding's run on the chosen passage (`extra` merged over the preset with the
 /// passage's numerics); on a time-domain passage also its comparison with the linear one for
 /// each of `rails` (printed after the table).
@@ -904,6 +896,9 @@ fn run_compared(
     Ok((s, recs))
 }
 
+/// The comparison of one physics scenario (time-domain mode only): the linear runs with
+/// the preset numerics and with the time-domain numerics, and the passage decomposition; the
+/// time-domain run itself is passed in (it made the finding).
 fn compare_scenario(
     pp: &PhysicsPassage,
     preset: &str,
@@ -983,19 +978,79 @@ fn print_comparisons(pp: &PhysicsPassage, comps: &[Comparison]) {
     }
 }
 
+/// The base run of the physics findings: stockholm-r120 on the chosen passage, both rails,
+/// with its output axes, speed and the linear passage models of its rails.
+struct BaseRun {
+    s: Scenario,
+    recs: Vec<IterationRecord>,
+    axes: OutputAxes,
+    v: f64,
+    models: Vec<LinearPassage>,
+}
+
+impl BaseRun {
+    fn low(&self) -> anyhow::Result<&LinearPassage> {
+        self.models
+            .iter()
+            .find(|m| m.rail() == Rail::Low)
+            .context("low rail model")
+    }
+}
+
+/// Where the base preset's dynamic normal force sits against the roughness (finding 2b):
+/// arg N/r at the 80 mm and 50 mm bands and the contact resonance above the bending modes.
+struct NormalForcePhase {
+    a80: f64,
+    a50: f64,
+    contact_peak_hz: f64,
+}
+
+/// The reproduced findings of the thesis and of the numerics requirements, one row each
+/// (finding, published, ours, pass), printed as a table; exit code 1 when any fails.
 pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let t0 = Instant::now();
-    let mut findings: Vec<Finding> = Vec::new();
     let pp = PhysicsPassage::new(&args.passage_model)?;
     // The TD-vs-linear comparison rows (time-domain models only).
     let mut comps: Vec<Comparison> = Vec::new();
     let base = "stockholm-r120";
     let (s, recs) = run_compared(&pp, &mut comps, base, json!({}), &[Rail::Low, Rail::High])?;
-    let axes = growth::output_axes(&s);
-    let v = s.speed_m_s();
+    let b = BaseRun {
+        axes: growth::output_axes(&s),
+        v: s.speed_m_s(),
+        models: growth::passage_models(&s)?,
+        s,
+        recs,
+    };
+    let mut findings: Vec<Finding> = Vec::new();
+    findings.push(r120_bands_finding(&b)?);
+    findings.push(transfer_peaks_finding(&b, &pp)?);
+    let (p2, phase) = p2_finding(&b, &pp)?;
+    findings.push(p2);
+    if !findings[0].pass {
+        explain_r120_failure(&b, &phase, &mut findings[0].ours)?;
+    }
+    findings.push(mu03_finding(&b, &phase, &pp, &mut comps)?);
+    findings.push(high_rail_finding(&b)?);
+    findings.push(radius_finding(&pp, &mut comps)?);
+    findings.push(soft_primary_finding(&b, &pp, &mut comps)?);
+    findings.extend(year_findings(&b)?);
+    findings.push(wheelset_mass_finding()?);
+    findings.extend(numerics_findings(&b, base, args.skip_year_td)?);
+    findings.push(curving_finding(base, &b.s)?);
+    print_findings(&findings);
+    let failed = findings.iter().filter(|f| !f.pass).count();
+    print_validate_footer(&pp, &comps, findings.len(), failed, t0);
+    Ok(if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
 
-    // 1. Low-rail growth with peaks at 4.5-5 cm and 7.5-8 cm.
-    let (g_low, _, per_band) = growth_db(&s, &recs, Rail::Low)?;
+/// Finding 1: low-rail growth with peaks at 4.5-5 cm and 7.5-8 cm.
+fn r120_bands_finding(b: &BaseRun) -> anyhow::Result<Finding> {
+    let axes = &b.axes;
+    let (g_low, _, per_band) = growth_db(&b.s, &b.recs, Rail::Low)?;
     let i50 = axes
         .band_centres_m
         .iter()
@@ -1008,50 +1063,49 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         .context("80 mm band")?;
     let is_peak =
         |i: usize| per_band[i] > 0.0 && per_band[i] >= per_band[i - 1].max(per_band[i + 1]) - 1e-9;
-    findings.push(Finding {
+    Ok(Finding {
         finding: "R120 30 km/h mu 0.6, low rail: growth, peaks in the 50 mm and 80 mm bands".into(),
         published: "growth at 4.5-5 cm and 7.5-8 cm (thesis)".into(),
         ours: format!(
             "4-14 cm {:+.1} dB after {:.0} d; bands {}",
             g_low,
-            recs.last().map(|r| r.days).unwrap_or(0.0),
-            fmt_bands(&axes, &per_band)
+            b.recs.last().map(|r| r.days).unwrap_or(0.0),
+            fmt_bands(axes, &per_band)
         ),
         pass: g_low > 0.0 && is_peak(i50) && is_peak(i80),
-    });
+    })
+}
 
-    // 2. |H| peaks near 180 Hz and 110 Hz, traced to the bending modes.
-    let models = growth::passage_models(&s)?;
-    let low = models
+/// The local maxima of the last iteration's low-rail |H|. The time-domain H is an H1
+/// estimate over the record's DFT bins: on 2 m some 1/24-octave bands hold no bin (reported
+/// 0), which would make every filled band a local maximum; peaks are sought over the filled
+/// bands.
+fn last_transfer_peaks(b: &BaseRun, pp: &PhysicsPassage) -> anyhow::Result<Vec<(f64, f64)>> {
+    let last_low = rail_of(b.recs.last().context("iterations")?, Rail::Low);
+    if pp.is_linear() {
+        return Ok(h_peaks(&b.axes, &last_low.transfer_magnitude));
+    }
+    let (lam, mag): (Vec<f64>, Vec<f64>) = b
+        .axes
+        .transfer_wavelengths_m
         .iter()
-        .find(|m| m.rail() == Rail::Low)
-        .context("low rail model")?;
-    let last_low = rail_of(recs.last().context("iterations")?, Rail::Low);
-    let peaks = if pp.is_linear() {
-        h_peaks(&axes, &last_low.transfer_magnitude)
-    } else {
-        // The time-domain H is an H1 estimate over the record's DFT bins: on 2 m some
-        // 1/24-octave bands hold no bin (reported 0), which would make every filled band a
-        // local maximum; peaks are sought over the filled bands.
-        let (lam, mag): (Vec<f64>, Vec<f64>) = axes
-            .transfer_wavelengths_m
-            .iter()
-            .zip(&last_low.transfer_magnitude)
-            .filter(|(_, m)| **m > 0.0)
-            .map(|(l, m)| (*l, *m))
-            .unzip();
-        let filled = OutputAxes {
-            band_centres_m: axes.band_centres_m.clone(),
-            transfer_wavelengths_m: lam,
-        };
-        h_peaks(&filled, &mag)
+        .zip(&last_low.transfer_magnitude)
+        .filter(|(_, m)| **m > 0.0)
+        .map(|(l, m)| (*l, *m))
+        .unzip();
+    let filled = OutputAxes {
+        band_centres_m: b.axes.band_centres_m.clone(),
+        transfer_wavelengths_m: lam,
     };
-    let near = |f: f64| {
-        peaks
-            .iter()
-            .find(|(l, _)| ((v / l) / f - 1.0).abs() < 0.15)
-            .copied()
-    };
+    Ok(h_peaks(&filled, &mag))
+}
+
+/// At the two bending modes: the chain (phase of the dynamic normal force against the
+/// irregularity, of the lateral creepage against the force, and of H) and the mode's share
+/// of |H| (FE wheelset: the FE modes nearby; modal wheelset: |H| without the mode).
+fn mode_participation(b: &BaseRun) -> anyhow::Result<String> {
+    let low = b.low()?;
+    let v = b.v;
     let mut participation = String::new();
     for (f, mode) in [
         (180.0, "first_antisymmetric_bending"),
@@ -1059,8 +1113,6 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     ] {
         let k = f / v;
         let h = low.transfer(k).norm();
-        // The chain at this frequency: phase of the dynamic normal force against the
-        // irregularity, of the lateral creepage against the force, and of H.
         if let Some(t) = low.transfer_terms(k).first() {
             let _ = write!(
                 participation,
@@ -1073,7 +1125,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             );
         }
         let fe = low.fe_modes_near(f, 0.15);
-        if s.spec().vehicle.wheelset_model == "fe_c20" {
+        if b.s.spec().vehicle.wheelset_model == "fe_c20" {
             let _ = write!(
                 participation,
                 "{f:.0} Hz: |H| {h:.2e}, FE wheelset modes within 15 %: {}; ",
@@ -1097,9 +1149,23 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             );
         }
     }
+    Ok(participation)
+}
+
+/// Finding 2: |H| peaks near 180 Hz and 110 Hz, traced to the bending modes.
+fn transfer_peaks_finding(b: &BaseRun, pp: &PhysicsPassage) -> anyhow::Result<Finding> {
+    let v = b.v;
+    let peaks = last_transfer_peaks(b, pp)?;
+    let near = |f: f64| {
+        peaks
+            .iter()
+            .find(|(l, _)| ((v / l) / f - 1.0).abs() < 0.15)
+            .copied()
+    };
+    let participation = mode_participation(b)?;
     let p180 = near(180.0);
     let p110 = near(110.0);
-    findings.push(Finding {
+    Ok(Finding {
         finding: "|H| peaks near 180 Hz and 110 Hz (1st antisym./sym. bending)".into(),
         published: "peaks at ≈180 Hz and ≈110 Hz (the C20-like geometry is calibrated to them)"
             .into(),
@@ -1130,35 +1196,51 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             )
         },
         pass: p180.is_some() && p110.is_some(),
-    });
+    })
+}
 
-    // 2b. P2 and the phase of the dynamic normal force at the bending modes: the link of the
-    // chain that the track sets (thesis: P2 ≈ 50 Hz; the growth mechanism needs N close to
-    // in phase with r at the bending modes, well above P2).
-    let normal = |f: f64| low.transfer_terms(f / v).first().map(|t| t.normal_force);
+/// The dynamic normal force per unit roughness N/r of the low rail's leading contact at
+/// `f` [Hz].
+fn normal_per_roughness(low: &LinearPassage, v: f64, f: f64) -> Option<Complex64> {
+    low.transfer_terms(f / v).first().map(|t| t.normal_force)
+}
+
+/// arg N/r at `f` [Hz] (NaN without a contact).
+fn arg_normal(low: &LinearPassage, v: f64, f: f64) -> f64 {
+    normal_per_roughness(low, v, f).map_or(f64::NAN, |c| c.arg())
+}
+
+/// Finding 2b: P2 and the phase of the dynamic normal force at the bending modes, the link
+/// of the chain that the track sets (thesis: P2 ≈ 50 Hz; the growth mechanism needs N close
+/// to in phase with r at the bending modes, well above P2).
+fn p2_finding(b: &BaseRun, pp: &PhysicsPassage) -> anyhow::Result<(Finding, NormalForcePhase)> {
+    let low = b.low()?;
+    let v = b.v;
     let scan: Vec<(f64, f64)> = (0..=200)
         .map(|i| {
             let f = 20.0 + 0.5 * i as f64;
-            (f, normal(f).map_or(0.0, |c| c.norm()))
+            (f, normal_per_roughness(low, v, f).map_or(0.0, |c| c.norm()))
         })
         .collect();
     let p2 = (1..scan.len() - 1)
         .find(|&i| scan[i].1 > scan[i - 1].1 && scan[i].1 >= scan[i + 1].1)
         .map(|i| scan[i].0);
-    let arg_nr = |f: f64| normal(f).map_or(f64::NAN, |c| c.arg());
     // The peak of |N/r| above the bending modes (100-400 Hz): the wheel-rail contact resonance.
-    let norm_nr = |f: f64| normal(f).map_or(0.0, |c| c.norm());
+    let norm_nr = |f: f64| normal_per_roughness(low, v, f).map_or(0.0, |c| c.norm());
     let contact_peak_hz = (0..=300)
         .map(|i| 100.0 + i as f64)
         .max_by(|a, b| norm_nr(*a).total_cmp(&norm_nr(*b)))
         .unwrap_or(f64::NAN);
-    let (a104, a167) = (arg_nr(0.08_f64.recip() * v), arg_nr(0.05_f64.recip() * v));
-    findings.push(Finding {
+    let (a80, a50) = (
+        arg_normal(low, v, 0.08_f64.recip() * v),
+        arg_normal(low, v, 0.05_f64.recip() * v),
+    );
+    let finding = Finding {
         finding: "P2 resonance near 50 Hz (leading wheelset on the low rail)".into(),
         published: "P2 ≈ 50 Hz (thesis)".into(),
         ours: format!(
-            "first peak of |N/r| at {}; arg N/r {a104:+.2} rad at 80 mm ({:.0} Hz), \
-             {a167:+.2} rad at 50 mm ({:.0} Hz) (BV50 preset track: full-track resonance \
+            "first peak of |N/r| at {}; arg N/r {a80:+.2} rad at 80 mm ({:.0} Hz), \
+             {a50:+.2} rad at 50 mm ({:.0} Hz) (BV50 preset track: full-track resonance \
              ≈ 79 Hz; the FE track reproduces a published analytic track within 0.4 %, \
              tests/structures_track.rs)",
             p2.map_or("none below 120 Hz".to_string(), |f| format!("{f:.1} Hz")),
@@ -1171,127 +1253,150 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
              same FE track and wheelset and reports wear, not forces)"
         },
         pass: p2.is_some_and(|f| (45.0..=55.0).contains(&f)),
-    });
-    // Why finding 1 fails, with the evidence of this link.
-    if !findings[0].pass {
+    };
+    let phase = NormalForcePhase {
+        a80,
+        a50,
+        contact_peak_hz,
+    };
+    Ok((finding, phase))
+}
+
+/// |arg H| / π over a 1/3-octave band (25 points) of the low rail, and the wavelengths [mm]
+/// where it lies between the thesis's growth bound 3π/8 and ours π/2, as "a-b mm" or "none".
+fn arg_h_band(low: &LinearPassage, centre_m: f64) -> (f64, f64, String) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut between = Vec::new();
+    for j in 0..=24 {
+        let lam = centre_m * 2f64.powf((f64::from(j) / 24.0 - 0.5) / 3.0);
+        let a = low.transfer(1.0 / lam).arg().abs() / std::f64::consts::PI;
+        lo = lo.min(a);
+        hi = hi.max(a);
+        if (0.375..0.5).contains(&a) {
+            between.push(lam * 1e3);
+        }
+    }
+    let span = match (
+        between.iter().copied().reduce(f64::min),
+        between.iter().copied().reduce(f64::max),
+    ) {
+        (Some(a), Some(b)) => format!("{a:.0}-{b:.0} mm"),
+        _ => "none".into(),
+    };
+    (lo, hi, span)
+}
+
+/// Why finding 1 fails, with the evidence of the normal-force link and of the growth
+/// criterion. Per passage the update is r' = r − H·r, so over many passages a wavenumber
+/// grows iff Re H < 0, i.e. |arg H| > π/2 (what the exact per-wavenumber update integrates).
+/// thesis-facts.md gives the thesis's growth range as 3π/8 < |arg H| ≤ π: an explicit update
+/// r ← r − s·H·r with s passages per step grows iff cos(arg H) < s|H|/2, so a range opening
+/// at 3π/8 is that of a step with s|H| ≈ 2 cos(3π/8) ≈ 0.77. Where our |arg H| lies between
+/// the two bounds the band grows by the thesis's criterion and decays here.
+fn explain_r120_failure(
+    b: &BaseRun,
+    phase: &NormalForcePhase,
+    ours: &mut String,
+) -> anyhow::Result<()> {
+    let (a104, a167) = (phase.a80, phase.a50);
+    let _ = write!(
+        ours,
+        "; not reproduced: N leads r by {a104:+.2} rad at 80 mm and {a167:+.2} rad at 50 \
+         mm (growth needs it near 0), so the growth shifts above the modes; of the \
+         tracks in the documented ranges (pad 80-200, ballast 40-100 MN/m, half sleeper \
+         100-160 kg, viscous or hysteretic, Zhai ballast mass) none with P2 45-55 Hz \
+         brings N within 0.8 rad of r at 80 mm (tests/structures_track.rs \
+         normal_force_phase_across_documented_tracks)"
+    );
+    let low = b.low()?;
+    let (l80, h80, s80) = arg_h_band(low, 0.08);
+    let (l50, h50, s50) = arg_h_band(low, 0.05);
+    let _ = write!(
+        ours,
+        "; |arg H| over the 80 mm band {l80:.2}-{h80:.2} pi, over the 50 mm band \
+         {l50:.2}-{h50:.2} pi: growth here needs > 0.5 pi (exact per-passage update), the \
+         thesis's range starts at 3pi/8 (an explicit wear step with s|H| ~ 0.77); \
+         between the two: {s80} (80 mm band), {s50} (50 mm band)"
+    );
+    Ok(())
+}
+
+/// The largest per-band growth [dB] in the corrugation band (4-14 cm).
+fn max_corrugation_band(axes: &OutputAxes, per_band: &[f64]) -> f64 {
+    corrugation_bands(axes)
+        .iter()
+        .map(|&i| per_band[i])
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Finding 3: at mu 0.3 the initial roughness is worn off; where a band still grows, the
+/// phase of N there and the chain at µ 0.6 against 0.3.
+fn mu03_finding(
+    b: &BaseRun,
+    phase: &NormalForcePhase,
+    pp: &PhysicsPassage,
+    comps: &mut Vec<Comparison>,
+) -> anyhow::Result<Finding> {
+    let (axes, v) = (&b.axes, b.v);
+    let low = b.low()?;
+    let (s03, r03) = run_compared(pp, comps, "stockholm-r120-mu03", json!({}), &[Rail::Low])?;
+    let (g03, _, pb03) = growth_db(&s03, &r03, Rail::Low)?;
+    let max03 = max_corrugation_band(axes, &pb03);
+    let mut o = format!("4-14 cm {g03:+.1} dB, max band {max03:+.1} dB");
+    // Where it grows and the phase of N there: the 40 mm band sits near the
+    // wheel-on-contact-spring resonance, not at a track resonance.
+    if max03 > 0.0
+        && let Some(&i) = corrugation_bands(axes)
+            .iter()
+            .max_by(|&&a, &&b| pb03[a].total_cmp(&pb03[b]))
+    {
+        let lam = axes.band_centres_m[i];
         let _ = write!(
-            findings[0].ours,
-            "; not reproduced: N leads r by {a104:+.2} rad at 80 mm and {a167:+.2} rad at 50 \
-             mm (growth needs it near 0), so the growth shifts above the modes; of the \
-             tracks in the documented ranges (pad 80-200, ballast 40-100 MN/m, half sleeper \
-             100-160 kg, viscous or hysteretic, Zhai ballast mass) none with P2 45-55 Hz \
-             brings N within 0.8 rad of r at 80 mm (tests/structures_track.rs \
-             normal_force_phase_across_documented_tracks)"
+            o,
+            "; not reproduced: the growth is at {:.0} mm ({:.0} Hz), arg N/r there \
+             {:+.2} rad at mu 0.6; |N/r| peaks above 100 Hz at {:.0} Hz, the wheel \
+             mass on the Hertz spring (the track is dashpot-like there), not a \
+             bending mode",
+            lam * 1e3,
+            v / lam,
+            arg_normal(low, v, v / lam),
+            phase.contact_peak_hz
         );
-        // The growth criterion itself. Per passage the update is r' = r − H·r, so over many
-        // passages a wavenumber grows iff Re H < 0, i.e. |arg H| > π/2 (what the exact
-        // per-wavenumber update integrates). thesis-facts.md gives the thesis's growth range
-        // as 3π/8 < |arg H| ≤ π: an explicit update r ← r − s·H·r with s passages per step
-        // grows iff cos(arg H) < s|H|/2, so a range opening at 3π/8 is that of a step with
-        // s|H| ≈ 2 cos(3π/8) ≈ 0.77. Where our |arg H| lies between the two bounds the band
-        // grows by the thesis's criterion and decays here.
-        let band = |centre_m: f64| {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            let mut between = Vec::new();
-            for j in 0..=24 {
-                let lam = centre_m * 2f64.powf((f64::from(j) / 24.0 - 0.5) / 3.0);
-                let a = low.transfer(1.0 / lam).arg().abs() / std::f64::consts::PI;
-                lo = lo.min(a);
-                hi = hi.max(a);
-                if (0.375..0.5).contains(&a) {
-                    between.push(lam * 1e3);
-                }
-            }
-            let span = match (
-                between.iter().copied().reduce(f64::min),
-                between.iter().copied().reduce(f64::max),
-            ) {
-                (Some(a), Some(b)) => format!("{a:.0}-{b:.0} mm"),
-                _ => "none".into(),
-            };
-            (lo, hi, span)
-        };
-        let (l80, h80, s80) = band(0.08);
-        let (l50, h50, s50) = band(0.05);
+        let _ = write!(o, "; {}", mu_chain(low, &s03, v / lam)?);
+        // The 50 mm band's 180 Hz, where the lead's probe had mu 0.3 above 0.6.
+        if ((v / lam) / 180.0 - 1.0).abs() > 0.05 {
+            let _ = write!(o, "; {}", mu_chain(low, &s03, 180.0)?);
+        }
         let _ = write!(
-            findings[0].ours,
-            "; |arg H| over the 80 mm band {l80:.2}-{h80:.2} pi, over the 50 mm band \
-             {l50:.2}-{h50:.2} pi: growth here needs > 0.5 pi (exact per-passage update), the \
-             thesis's range starts at 3pi/8 (an explicit wear step with s|H| ~ 0.77); \
-             between the two: {s80} (80 mm band), {s50} (50 mm band)"
+            o,
+            "; where the ratio with the cross receptance exceeds the one without, \
+             the lateral creep force's feedback on the normal force (wheelset \
+             bending modes at 196/197 Hz, high-rail flange tie) keeps the growth \
+             from falling with mu"
         );
     }
-
-    // 3. mu = 0.3: roughness worn off.
-    let (s03, r03) = run_compared(
-        &pp,
-        &mut comps,
-        "stockholm-r120-mu03",
-        json!({}),
-        &[Rail::Low],
-    )?;
-    let (g03, _, pb03) = growth_db(&s03, &r03, Rail::Low)?;
-    let max03 = corrugation_bands(&axes)
-        .iter()
-        .map(|&i| pb03[i])
-        .fold(f64::NEG_INFINITY, f64::max);
-    findings.push(Finding {
+    Ok(Finding {
         finding: "mu 0.3: the initial roughness is worn off (low rail)".into(),
         published: "no growth; roughness worn off".into(),
-        ours: {
-            let mut o = format!("4-14 cm {g03:+.1} dB, max band {max03:+.1} dB");
-            if max03 > 0.0 {
-                // Where it grows and the phase of N there: the 40 mm band sits near the
-                // wheel-on-contact-spring resonance, not at a track resonance.
-                if let Some(&i) = corrugation_bands(&axes)
-                    .iter()
-                    .max_by(|&&a, &&b| pb03[a].total_cmp(&pb03[b]))
-                {
-                    let lam = axes.band_centres_m[i];
-                    let _ = write!(
-                        o,
-                        "; not reproduced: the growth is at {:.0} mm ({:.0} Hz), arg N/r there \
-                         {:+.2} rad at mu 0.6; |N/r| peaks above 100 Hz at {:.0} Hz, the wheel \
-                         mass on the Hertz spring (the track is dashpot-like there), not a \
-                         bending mode",
-                        lam * 1e3,
-                        v / lam,
-                        arg_nr(v / lam),
-                        contact_peak_hz
-                    );
-                    let _ = write!(o, "; {}", mu_chain(low, &s03, v / lam)?);
-                    // The 50 mm band's 180 Hz, where the lead's probe had mu 0.3 above 0.6.
-                    if ((v / lam) / 180.0 - 1.0).abs() > 0.05 {
-                        let _ = write!(o, "; {}", mu_chain(low, &s03, 180.0)?);
-                    }
-                    let _ = write!(
-                        o,
-                        "; where the ratio with the cross receptance exceeds the one without, \
-                         the lateral creep force's feedback on the normal force (wheelset \
-                         bending modes at 196/197 Hz, high-rail flange tie) keeps the growth \
-                         from falling with mu"
-                    );
-                }
-            }
-            o
-        },
+        ours: o,
         pass: max03 <= 0.0,
-    });
+    })
+}
 
-    // 4. High rail: no growth.
-    let (g_high, _, pbh) = growth_db(&s, &recs, Rail::High)?;
-    let maxh = corrugation_bands(&axes)
-        .iter()
-        .map(|&i| pbh[i])
-        .fold(f64::NEG_INFINITY, f64::max);
-    findings.push(Finding {
+/// Finding 4: no growth on the high rail.
+fn high_rail_finding(b: &BaseRun) -> anyhow::Result<Finding> {
+    let (g_high, _, pbh) = growth_db(&b.s, &b.recs, Rail::High)?;
+    let maxh = max_corrugation_band(&b.axes, &pbh);
+    Ok(Finding {
         finding: "high rail: no growth (mu 0.6)".into(),
         published: "no growth on the high rail".into(),
         ours: format!("4-14 cm {g_high:+.1} dB, max band {maxh:+.1} dB"),
         pass: maxh <= 0.0,
-    });
+    })
+}
 
-    // 5. Radius dependence.
+/// Finding 5: the radius dependence of the low-rail growth rate.
+fn radius_finding(pp: &PhysicsPassage, comps: &mut Vec<Comparison>) -> anyhow::Result<Finding> {
     let mut rates = Vec::new();
     for (preset, r) in [
         ("stockholm-r100", 100.0),
@@ -1301,7 +1406,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         ("stockholm-r300", 300.0),
     ] {
         let low_only = json!({ "evaluate": { "rails": ["low"] } });
-        let (sr, rr) = run_compared(&pp, &mut comps, preset, low_only, &[Rail::Low])?;
+        let (sr, rr) = run_compared(pp, comps, preset, low_only, &[Rail::Low])?;
         let (_, rate, _) = growth_db(&sr, &rr, Rail::Low)?;
         rates.push((r, rate));
     }
@@ -1310,7 +1415,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|x| x.1)
         .fold(f64::NEG_INFINITY, f64::max);
-    findings.push(Finding {
+    Ok(Finding {
         finding: "growth at R 100/125 m clearly exceeds R >= 150 m".into(),
         // "Clearly": the thesis has the wavelength-fixing mechanisms generate "much less
         // wear" above 150 m (thesis-facts.md, "Radius guidance"); read here as every rate
@@ -1324,37 +1429,37 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             .collect::<Vec<_>>()
             .join(", "),
         pass: small > 0.0 && large < 0.5 * small,
-    });
+    })
+}
 
-    // 6. Soft primary suspension: no growth.
+/// Finding 6: no growth with the soft primary suspension.
+fn soft_primary_finding(
+    b: &BaseRun,
+    pp: &PhysicsPassage,
+    comps: &mut Vec<Comparison>,
+) -> anyhow::Result<Finding> {
     let soft_ov = json!({ "evaluate": { "rails": ["low"] } });
-    let (ss, rs) = run_compared(
-        &pp,
-        &mut comps,
-        "stockholm-r120-soft",
-        soft_ov,
-        &[Rail::Low],
-    )?;
+    let (ss, rs) = run_compared(pp, comps, "stockholm-r120-soft", soft_ov, &[Rail::Low])?;
     let (gs, _, pbs) = growth_db(&ss, &rs, Rail::Low)?;
-    let maxs = corrugation_bands(&axes)
-        .iter()
-        .map(|&i| pbs[i])
-        .fold(f64::NEG_INFINITY, f64::max);
-    findings.push(Finding {
+    let maxs = max_corrugation_band(&b.axes, &pbs);
+    Ok(Finding {
         finding: "soft primary (kx x 0.01): no growth".into(),
         published: "no corrugation growth at any radius".into(),
         ours: format!("4-14 cm {gs:+.1} dB, max band {maxs:+.1} dB"),
         pass: maxs <= 0.0,
-    });
+    })
+}
 
-    // 7. Grinding interval: amplitude and slowing growth.
+/// Findings 7: over a grinding interval (one year), the peak-to-peak amplitude and the
+/// slowing growth.
+fn year_findings(b: &BaseRun) -> anyhow::Result<[Finding; 2]> {
     let (sy, ry) = run_preset(
         "stockholm-r120-year",
         json!({ "evaluate": { "rails": ["low"] } }),
     )?;
     let last = ry.last().context("year run")?;
     let p2p = rail_of(last, Rail::Low).wear.irregularity_peak_to_peak_m;
-    let idx = corrugation_bands(&axes);
+    let idx = corrugation_bands(&b.axes);
     // Growth rate of the fastest corrugation band over a window of the year, from the stored
     // levels (ΔL / Δpassages), not from one iteration's rate: the last iteration is a step
     // truncated to day 365, and a single step's rate carries that step's splitting error
@@ -1377,65 +1482,82 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let year_days = last.days;
     let early = window_rate(0.0, 0.25 * year_days)?;
     let late = window_rate(0.75 * year_days, year_days)?;
-    findings.push(Finding {
-        finding: "one year: peak-to-peak 0.1-0.2 mm".into(),
-        published: "max peak-to-peak ≈ 0.15 mm".into(),
-        ours: format!(
-            "{:.3} mm after {:.0} d (amplitude bounded by the plastic_flow shakedown amplitude \
-             {:.3} mm, set from the field maximum: a calibration, not a prediction)",
-            p2p * 1e3,
-            last.days,
-            sy.effect("plastic_flow")
-                .map(|e| e.get("saturation_amplitude_m") * 1e3)
-                .unwrap_or(f64::NAN)
-        ),
-        pass: (0.1e-3..=0.2e-3).contains(&p2p),
-    });
-    findings.push(Finding {
-        finding: "growth slows over the year as arg H falls".into(),
-        published: "growth slows, then translation at constant amplitude".into(),
-        ours: format!(
-            "fastest 4-14 cm band, level change per 1e5 passages: first quarter of the year \
-             {early:+.2}, last quarter {late:+.2} dB/1e5 (linear model: H fixed, arg H does not \
-             fall; the slowdown is the plastic_flow saturation)"
-        ),
-        pass: late < 0.5 * early,
-    });
-
-    // Wheelset vertical point mass at the contact (issue 5 follow-up): the FE model against
-    // its rigid-body limit 1/(1/M + d²/J_x); tests/structures_wheelset.rs checks the bands.
-    {
-        use crate::engine::wheelset::{WheelDirection, WheelsetModel};
-        let ws = WheelsetModel::c20_like()?;
-        let rigid = ws.rigid_contact_mass_kg(0)?;
-        let v = (0, WheelDirection::Vertical);
-        let meff = |f: f64| -> anyhow::Result<f64> {
-            let a = ws.receptance(v, v, f)?;
-            let om = std::f64::consts::TAU * f;
-            Ok(-1.0 / (om * om * a.re))
-        };
-        let (m60, m167, m212) = (meff(60.0)?, meff(167.0)?, meff(212.0)?);
-        findings.push(Finding {
-            finding: "wheelset vertical point mass at the contact (FE) vs rigid limit".into(),
-            published: "rigid body 1/(1/M + d^2/J_x) below the 1st bending mode".into(),
+    Ok([
+        Finding {
+            finding: "one year: peak-to-peak 0.1-0.2 mm".into(),
+            published: "max peak-to-peak ≈ 0.15 mm".into(),
             ours: format!(
-                "M {:.0} kg, J_x {:.0} kg m2 -> rigid {rigid:.0} kg; FE 60 Hz {m60:.0}, \
-                 167 Hz {m167:.0}, 212 Hz {m212:.0} kg (half the wheelset, not one wheel)",
-                ws.total_mass_kg(),
-                ws.roll_inertia_kg_m2()
+                "{:.3} mm after {:.0} d (amplitude bounded by the plastic_flow shakedown \
+                 amplitude {:.3} mm, set from the field maximum: a calibration, not a \
+                 prediction)",
+                p2p * 1e3,
+                last.days,
+                sy.effect("plastic_flow")
+                    .map(|e| e.get("saturation_amplitude_m") * 1e3)
+                    .unwrap_or(f64::NAN)
             ),
-            pass: (m60 / rigid - 1.0).abs() < 0.06
-                && [m167, m212]
-                    .iter()
-                    .all(|m| (0.75..=1.15).contains(&(m / rigid))),
-        });
-    }
+            pass: (0.1e-3..=0.2e-3).contains(&p2p),
+        },
+        Finding {
+            finding: "growth slows over the year as arg H falls".into(),
+            published: "growth slows, then translation at constant amplitude".into(),
+            ours: format!(
+                "fastest 4-14 cm band, level change per 1e5 passages: first quarter of the \
+                 year {early:+.2}, last quarter {late:+.2} dB/1e5 (linear model: H fixed, arg \
+                 H does not fall; the slowdown is the plastic_flow saturation)"
+            ),
+            pass: late < 0.5 * early,
+        },
+    ])
+}
 
-    // 8. Numerics.
+/// The wheelset's vertical point mass at the contact: the FE model against its rigid-body
+/// limit 1/(1/M + d²/J_x); tests/structures_wheelset.rs checks the bands.
+fn wheelset_mass_finding() -> anyhow::Result<Finding> {
+    use crate::engine::wheelset::{WheelDirection, WheelsetModel};
+    let ws = WheelsetModel::c20_like()?;
+    let rigid = ws.rigid_contact_mass_kg(0)?;
+    let v = (0, WheelDirection::Vertical);
+    let meff = |f: f64| -> anyhow::Result<f64> {
+        let a = ws.receptance(v, v, f)?;
+        let om = std::f64::consts::TAU * f;
+        Ok(-1.0 / (om * om * a.re))
+    };
+    let (m60, m167, m212) = (meff(60.0)?, meff(167.0)?, meff(212.0)?);
+    Ok(Finding {
+        finding: "wheelset vertical point mass at the contact (FE) vs rigid limit".into(),
+        published: "rigid body 1/(1/M + d^2/J_x) below the 1st bending mode".into(),
+        ours: format!(
+            "M {:.0} kg, J_x {:.0} kg m2 -> rigid {rigid:.0} kg; FE 60 Hz {m60:.0}, \
+             167 Hz {m167:.0}, 212 Hz {m212:.0} kg (half the wheelset, not one wheel)",
+            ws.total_mass_kg(),
+            ws.roll_inertia_kg_m2()
+        ),
+        pass: (m60 / rigid - 1.0).abs() < 0.06
+            && [m167, m212]
+                .iter()
+                .all(|m| (0.75..=1.15).contains(&(m / rigid))),
+    })
+}
+
+/// The largest change [dB] of the corrugation-band levels between two low-rail runs.
+fn max_level_change(idx: &[usize], a: &[f64], b: &[f64]) -> f64 {
+    idx.iter().map(|&i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}
+
+/// Findings 8, the numerics on the base preset (60 days, 12 wear steps, low rail): halving
+/// the wear step and the sample spacing, the time step and contact grid, the time-domain
+/// grinding interval (unless skipped), determinism and resume.
+fn numerics_findings(
+    b: &BaseRun,
+    base: &str,
+    skip_year_td: bool,
+) -> anyhow::Result<Vec<Finding>> {
     let steps = 12;
     let base_ov = json!({ "max_wear_steps": steps, "evaluate": { "rails": ["low"] },
                           "iterations": { "days": 60.0 } });
     let (sa, ra) = run_preset(base, base_ov.clone())?;
+    let idx = corrugation_bands(&b.axes);
     let la = rail_of(ra.last().context("a")?, Rail::Low)
         .roughness_level_db
         .clone();
@@ -1444,48 +1566,57 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     ov["max_wear_steps"] = json!(steps * 2);
     let (_, rb) = run_preset(base, ov)?;
     let lb = &rail_of(rb.last().context("b")?, Rail::Low).roughness_level_db;
-    let dmax = idx
-        .iter()
-        .map(|&i| (la[i] - lb[i]).abs())
-        .fold(0.0, f64::max);
-    findings.push(Finding {
+    let dmax = max_level_change(&idx, &la, lb);
+    let mut out = vec![Finding {
         finding: "halving the wear step: < 1 dB in 4-14 cm".into(),
         published: "< 1 dB (issue 5 numerics)".into(),
         ours: format!("max change {dmax:.3} dB (exact per-wavenumber update)"),
         pass: dmax < 1.0,
-    });
+    }];
     let mut ov = base_ov.clone();
     ov["numerics"] = json!({ "dx_m": sa.spec().numerics.dx_m / 2.0 });
     let (_, rc) = run_preset(base, ov)?;
     let lc = &rail_of(rc.last().context("c")?, Rail::Low).roughness_level_db;
-    let dmax_dx = idx
-        .iter()
-        .map(|&i| (la[i] - lc[i]).abs())
-        .fold(0.0, f64::max);
-    findings.push(Finding {
+    let dmax_dx = max_level_change(&idx, &la, lc);
+    out.push(Finding {
         finding: "halving the sample spacing: < 1 dB in 4-14 cm".into(),
         published: "< 1 dB (issue 5 numerics)".into(),
         ours: format!("max change {dmax_dx:.3} dB"),
         pass: dmax_dx < 1.0,
     });
-    findings.push(time_step_and_grid_finding(base)?);
-    if args.skip_year_td {
+    out.push(time_step_and_grid_finding(base)?);
+    if skip_year_td {
         eprintln!("skipped: the time-domain grinding-interval finding (--skip-year-td)");
     } else {
-        findings.push(year_time_domain_finding()?);
+        out.push(year_time_domain_finding()?);
     }
+    out.push(same_seed_finding(base, &base_ov, &ra)?);
+    out.push(resume_finding(&sa, &ra)?);
+    Ok(out)
+}
+
+/// The same seed gives bit-identical iterations.
+fn same_seed_finding(
+    base: &str,
+    base_ov: &Value,
+    ra: &[IterationRecord],
+) -> anyhow::Result<Finding> {
     let (_, rd) = run_preset(base, base_ov.clone())?;
-    findings.push(Finding {
+    Ok(Finding {
         finding: "same seed: bit-identical".into(),
         published: "required".into(),
         ours: (if rd == ra { "identical" } else { "DIFFERENT" }).to_string(),
         pass: rd == ra,
-    });
+    })
+}
+
+/// A run resumed from a stored iteration equals the uninterrupted run.
+fn resume_finding(sa: &Scenario, ra: &[IterationRecord]) -> anyhow::Result<Finding> {
     let k = ra.len() / 2;
     let mut obs = CollectingObserver::default();
-    growth::run(&sa, Some(ra[k - 1].state.clone()), &mut obs)?;
+    growth::run(sa, Some(ra[k - 1].state.clone()), &mut obs)?;
     let resumed_ok = obs.iterations == ra[k..].to_vec();
-    findings.push(Finding {
+    Ok(Finding {
         finding: "resume from a stored iteration = uninterrupted".into(),
         published: "required".into(),
         ours: format!(
@@ -1493,15 +1624,18 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             if resumed_ok { "identical" } else { "DIFFERENT" }
         ),
         pass: resumed_ok,
-    });
+    })
+}
 
-    // 9. The curving pillar's equilibrium as the operating point (R 120 m).
+/// Finding 9: the curving pillar's equilibrium as the operating point (R 120 m), against the
+/// preset's operating point of the base run `s`.
+fn curving_finding(base: &str, s: &Scenario) -> anyhow::Result<Finding> {
     let curving = resolve_or_explain(&ScenarioRequest {
         preset: Some(base.into()),
         overrides: Some(json!({ "numerics": { "steady_state": "curving_solver" } })),
         outputs: None,
     })?;
-    let kin = crate::engine::passage::steady_contacts(&s, Rail::Low);
+    let kin = crate::engine::passage::steady_contacts(s, Rail::Low);
     let cur = crate::engine::passage::curving_steady_contacts(&curving, Rail::Low);
     let describe = |r: &Result<Vec<_>, crate::engine::passage::PassageError>| match r {
         Ok(v) => v
@@ -1525,7 +1659,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             .join("; "),
         Err(e) => format!("error: {e}"),
     };
-    findings.push(Finding {
+    Ok(Finding {
         finding: "leading low-rail contact from the curving solver (R120)".into(),
         published: "full sliding at the low rail for R < 150 m".into(),
         ours: format!(
@@ -1534,9 +1668,11 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             describe(&kin)
         ),
         pass: matches!(&cur, Ok(v) if v.iter().all(|(_, c)| c.full_sliding)),
-    });
+    })
+}
 
-    // Print the table.
+/// The findings table: finding | published | pass | ours.
+fn print_findings(findings: &[Finding]) {
     let w0 = findings.iter().map(|f| f.finding.len()).max().unwrap_or(10);
     let w1 = findings
         .iter()
@@ -1548,7 +1684,7 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
         "finding", "published", "pass"
     );
     println!("{}", "-".repeat(w0 + w1 + 20));
-    for f in &findings {
+    for f in findings {
         println!(
             "{:<w0$} | {:<w1$} | {:<4} | {}",
             f.finding,
@@ -1557,38 +1693,43 @@ pub fn validate(args: ValidateArgs) -> anyhow::Result<ExitCode> {
             f.ours
         );
     }
-    let failed = findings.iter().filter(|f| !f.pass).count();
+}
+
+/// The count of reproduced findings and the passage model they ran on (time-domain models:
+/// after the band-by-band comparison with the linear passage).
+fn print_validate_footer(
+    pp: &PhysicsPassage,
+    comps: &[Comparison],
+    total: usize,
+    failed: usize,
+    t0: Instant,
+) {
     if pp.is_linear() {
         println!(
             "\n{} of {} findings reproduced ({:.1} s). Passage model: linear frequency-domain \
              about the curving equilibrium (kinematic estimate where it does not converge), \
              both wheels of the wheelset coupled to their rails; see the growth report for why \
              a finding fails.",
-            findings.len() - failed,
-            findings.len(),
+            total - failed,
+            total,
             t0.elapsed().as_secs_f64()
         );
     } else {
-        print_comparisons(&pp, &comps);
+        print_comparisons(pp, comps);
         println!(
             "\n{} of {} findings reproduced ({:.1} s). Passage model of the physics findings \
              (R120 bands, |H| peaks, mu 0.3, high rail, radius, soft primary): {}; the other \
              findings as in the default table.",
-            findings.len() - failed,
-            findings.len(),
+            total - failed,
+            total,
             t0.elapsed().as_secs_f64(),
             pp.describe()
         );
     }
-    Ok(if failed == 0 {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
 }
 
-/// Issue 5 numerics, "halving the time step and the contact grid size changes the predicted
-/// levels by less than 1 dB in the corrugation band": one time-domain passage
+/// The numerics requirement "halving the time step and the contact grid size changes the
+/// predicted levels by less than 1 dB in the corrugation band": one time-domain passage
 /// (`time_domain`: Hertz + Polach online, post-processed non-Hertzian non-steady contact) of
 /// the leading wheelset over the ISO 3095 roughness of the low rail, 2 m of rail, at
 /// dt 2e-5 s with a 20 × 20 grid and at dt 1e-5 s with 40 × 40; compared: the 1/3-octave
@@ -1636,8 +1777,8 @@ fn time_step_and_grid_finding(base: &str) -> anyhow::Result<Finding> {
     })
 }
 
-/// Issue 5, "over a grinding interval (a year of traffic) ... peak-to-peak amplitude of order
-/// 0.1–0.2 mm", with the time-domain passage: the preset `stockholm-r120-year-td`
+/// The requirement "over a grinding interval (a year of traffic) ... peak-to-peak amplitude
+/// of order 0.1–0.2 mm", with the time-domain passage: the preset `stockholm-r120-year-td`
 /// (post-processed non-Hertzian non-steady contact, low rail) against the same scenario with
 /// the linear frequency-domain passage. Reports wall-clock-free facts: days reached, the
 /// corrugation-band (4–14 cm) level growth and final levels of both, the final peak-to-peak

@@ -1,4 +1,4 @@
-//! Curve-radius guidance for maintenance planners (DESIGN.md §4, issue 6).
+//! Curve-radius guidance for maintenance planners (DESIGN.md §4).
 //!
 //! Owns: the sweep definition (radius × speed × friction × suspension variants), the per-case
 //! summary of one engine passage (growth rate in the corrugation band, dominant wavelengths and
@@ -11,6 +11,7 @@
 //! caller-supplied evaluator ([`CaseEvaluator`]) so the sweep logic is testable on its own and
 //! the service decides where the CPU work runs.
 
+pub mod anchor;
 pub mod engine;
 pub mod plot;
 pub mod sweep;

@@ -47,7 +47,7 @@ pub struct Variant {
 #[serde(deny_unknown_fields)]
 pub struct InterventionLevel {
     /// Rise over the initial (ISO 3095 limit) level that calls for grinding [dB]; default 10
-    /// (issue 6: "+10 dB over the ISO 3095 limit in the 4–14 cm band").
+    /// (the guidance requirement: "+10 dB over the ISO 3095 limit in the 4–14 cm band").
     pub margin_db: f64,
     /// Corrugation band, shortest wavelength [m]; default 0.04 (thesis-facts: raised
     /// roughness over 4–14 cm).

@@ -1,4 +1,4 @@
-//! The wear coefficient of a guidance sweep and where it came from (issue 6 with issue 7):
+//! The wear coefficient of a guidance sweep and where it came from:
 //! the preset's Archard k ([U], Jendel's mild-range midpoint), a hand-written
 //! `overrides.wear.archard_k`, or the k a field calibration fitted.
 //!
@@ -19,8 +19,8 @@
 //!   recalibration's wear scale `base_parameters[ln_wear]` (`final_value`), the same verdict rule. The
 //!   surrogate's nominal (ln_wear = 0) is NOT the engine at k0: its peak growth is set to the
 //!   Stockholm field (0.13 dB/day at R 120 m, surrogate.rs `SurrogateConfig`), ≈ 1/15 of the
-//!   engine's at the preset k. So the scale is anchored by growth rate ([`surrogate_anchor`]):
-//!   g_s = the surrogate's largest 1/3-octave growth rate in the intervention band at the
+//!   engine's at the preset k. So the scale is anchored by growth rate
+//!   ([`super::anchor::surrogate_anchor`]): g_s = the surrogate's largest 1/3-octave growth rate in the intervention band at the
 //!   campaign scenario with (ln_wear, ln_friction = ln_traffic = 0) and no effect [dB/day];
 //!   g_e = the engine's (one guidance case of the campaign scenario at k0, [dB per 1e5
 //!   passages] × the campaign's passages per day / 1e5); k = k0 · g_s / g_e, the k at which
@@ -30,7 +30,7 @@
 //!   the fastest band, so it is the maxima that are matched. Refused when the engine does not
 //!   grow the band at the campaign scenario (g_e ≤ 0: nothing to anchor to). At
 //!   stockholm-r120 the surrogate's nominal (the Stockholm field) anchors to k/k0 = 0.036
-//!   (test `days_to_intervention_preset_versus_calibrated_k`); issue 7's real-engine refit of
+//!   (test `days_to_intervention_preset_versus_calibrated_k`); the real-engine refit of
 //!   the Stockholm-like campaign gave k/k0 ≈ 0.08 (with plastic flow).
 //! - any other verdict (AMBIGUOUS, UNEXPLAINED, INCONCLUSIVE, NUMERICAL_SENSITIVITY), a
 //!   data-only report or one without a wear fit: refused — the fitted k then absorbs a gap
@@ -181,7 +181,7 @@ pub struct CalibratedWear {
     pub effect: Option<String>,
 }
 
-fn num(v: &Value, path: &str) -> Option<f64> {
+pub(super) fn num(v: &Value, path: &str) -> Option<f64> {
     v.pointer(path)
         .and_then(Value::as_f64)
         .filter(|x| x.is_finite())
@@ -190,100 +190,9 @@ fn num(v: &Value, path: &str) -> Option<f64> {
 /// Bounds the scenario validation puts on `wear.archard_k` (engine/scenario.rs).
 const K_RANGE: (f64, f64) = (1e-7, 1e-1);
 
-/// How a surrogate wear scale became k (see the module doc).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SurrogateAnchor {
-    pub archard_k: f64,
-    /// Campaign scenario's k0 [-], surrogate and engine band growth at k0 [dB/day].
-    pub k0: f64,
-    pub surrogate_db_per_day: f64,
-    pub engine_db_per_day_at_k0: f64,
-    pub peak_band_m: f64,
-}
-
-/// Anchor the surrogate wear scale `ln_wear` of a calibration of `campaign_scenario` (its
-/// wire form, `{preset, overrides}`) at `passages_per_day` to the engine's k (module doc).
-pub fn surrogate_anchor(
-    campaign_scenario: &Value,
-    passages_per_day: f64,
-    ln_wear: f64,
-    iv: &super::InterventionLevel,
-) -> Result<SurrogateAnchor, String> {
-    use crate::calibration::pipeline::surrogate_config_from_scenario;
-    use crate::calibration::surrogate::{BaseParams, Surrogate, null_effects};
-    let request: crate::engine::scenario::ScenarioRequest =
-        serde_json::from_value(campaign_scenario.clone())
-            .map_err(|e| format!("its campaign scenario is not a scenario request: {e}"))?;
-    let resolved = crate::engine::scenario::resolve(&request)
-        .map_err(|e| format!("its campaign scenario does not resolve: {e}"))?
-        .resolved_json();
-    let k0 = num(&resolved, "/wear/archard_k").ok_or("its scenario has no wear.archard_k")?;
-    let config = surrogate_config_from_scenario(campaign_scenario)
-        .map_err(|e| format!("the surrogate cannot model its scenario: {e}"))?;
-    let bands = crate::engine::spectrum::third_octave_centres_m();
-    let sur = Surrogate::new(config, bands.clone());
-    let rates = sur.growth_rate_db_per_day(
-        &BaseParams {
-            ln_wear,
-            ln_friction: 0.0,
-            ln_traffic: 0.0,
-        },
-        &null_effects(),
-    );
-    let (peak_band_m, g_s) = bands
-        .iter()
-        .zip(&rates)
-        .filter(|(c, g)| {
-            **c >= iv.band_min_m * 0.999 && **c <= iv.band_max_m * 1.001 && g.is_finite()
-        })
-        .map(|(c, g)| (*c, *g))
-        .reduce(|a, b| if b.1 > a.1 { b } else { a })
-        .ok_or("the surrogate has no band inside the intervention band")?;
-    let g_e = super::engine::band_rate_of_resolved(&resolved, iv)
-        .map_err(|e| format!("the engine could not evaluate its scenario: {e}"))?
-        * passages_per_day
-        / 1e5;
-    if !(g_e > 0.0 && g_s > 0.0) {
-        return Err(format!(
-            "its wear scale cannot be anchored to the engine: at the campaign scenario the \
-             engine grows the {}–{} m band at {g_e:.4} dB/day and the calibrated surrogate at \
-             {g_s:.4} dB/day (both must be > 0)",
-            iv.band_min_m, iv.band_max_m
-        ));
-    }
-    Ok(SurrogateAnchor {
-        archard_k: k0 * g_s / g_e,
-        k0,
-        surrogate_db_per_day: g_s,
-        engine_db_per_day_at_k0: g_e,
-        peak_band_m,
-    })
-}
-
-/// [`surrogate_anchor`] as the `anchor` of [`wear_from_calibration`], with its numbers in
-/// the `fit` text.
-pub fn anchor_with(
-    campaign_scenario: Value,
-    passages_per_day: f64,
-    iv: super::InterventionLevel,
-) -> impl FnMut(f64) -> Result<(f64, String), String> {
-    move |ln_wear| {
-        let a = surrogate_anchor(&campaign_scenario, passages_per_day, ln_wear, &iv)?;
-        Ok((
-            a.archard_k,
-            format!(
-                "anchored to the engine by growth rate: k = k0·g_s/g_e = {:.3e} × {:.4}/{:.4} \
-                 (dB/day in the {:.3} m band at the campaign scenario, {passages_per_day} \
-                 passages/day: calibrated surrogate / engine at k0)",
-                a.k0, a.surrogate_db_per_day, a.engine_db_per_day_at_k0, a.peak_band_m
-            ),
-        ))
-    }
-}
-
 /// The wear coefficient a calibration fitted (see the module doc for the rule). `anchor`
-/// maps a surrogate-only report's `ln_wear` to (k, how) — [`surrogate_anchor`] in the
-/// service.
+/// maps a surrogate-only report's `ln_wear` to (k, how) —
+/// [`super::anchor::surrogate_anchor`] in the service.
 pub fn wear_from_calibration(
     report: &Value,
     anchor: &mut dyn FnMut(f64) -> Result<(f64, String), String>,
@@ -514,38 +423,6 @@ mod tests {
             wear_from_calibration(&none, &mut |_| Ok((1e-4, String::new())))
                 .unwrap_err()
                 .contains("no wear-coefficient fit")
-        );
-    }
-
-    #[test]
-    fn the_anchored_k_grows_the_band_as_fast_as_the_surrogate() {
-        // Module doc: k = k0·g_s/g_e makes the engine's band growth [dB/day] at the campaign
-        // scenario equal the calibrated surrogate's; the engine's rate is ∝ k (Archard), so
-        // the re-evaluated engine at k matches g_s within 5e-3 relative (the rate is one
-        // finite wear step's band-level change; measured 1.3e-3).
-        // ci-small at R = 150 m (the band grows there; coarse numerics, milliseconds).
-        let scenario = json!({ "preset": "ci-small", "overrides": { "radius_m": 150.0 } });
-        let iv = crate::guidance::InterventionLevel::default();
-        let a = surrogate_anchor(&scenario, 3500.0, -0.5, &iv).expect("anchor");
-        let b = surrogate_anchor(&scenario, 3500.0, -1.5, &iv).expect("anchor");
-        assert!(
-            (b.archard_k / a.archard_k - (-1.0f64).exp()).abs() < 1e-9,
-            "k ∝ exp(ln_wear): {} vs {}",
-            b.archard_k / a.archard_k,
-            (-1.0f64).exp()
-        );
-        let mut resolved =
-            crate::engine::scenario::resolve(&serde_json::from_value(scenario.clone()).unwrap())
-                .unwrap()
-                .resolved_json();
-        resolved["wear"]["archard_k"] = json!(a.archard_k);
-        let g =
-            crate::guidance::engine::band_rate_of_resolved(&resolved, &iv).unwrap() * 3500.0 / 1e5;
-        assert!(
-            (g / a.surrogate_db_per_day - 1.0).abs() < 5e-3,
-            "engine at the anchored k {:e}: {g} dB/day vs surrogate {} dB/day (5e-3)",
-            a.archard_k,
-            a.surrogate_db_per_day
         );
     }
 }

@@ -9,6 +9,7 @@
 //!
 //! Must not: know HTTP, or write SQL (that is `store`).
 
+mod heartbeat;
 mod tasks;
 mod worker;
 

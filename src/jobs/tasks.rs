@@ -1,4 +1,4 @@
-//! Guidance sweeps (issue 6) and calibrations (issue 7) as jobs: what their stored `resolved`
+//! Guidance sweeps and calibrations as jobs: what their stored `resolved`
 //! input looks like, and how a worker executes one (heartbeat, fenced progress, results
 //! written in the same fenced transaction that marks the job succeeded).
 //!
@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tokio::runtime::Handle;
 
-use super::worker::{panic_message, spawn_heartbeat};
+use super::heartbeat::{panic_message, spawn_heartbeat};
 use super::{Jobs, RunEvent, RunFlags, lease_until, now_ms};
 use crate::calibration::{
     self, CalibrationError, CalibrationOptions, Campaign, DEFAULT_ENGINE_EVALS, EngineCheck,

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 use tokio::runtime::Handle;
 
+use super::heartbeat::{panic_message, spawn_heartbeat};
 use super::{Jobs, RunEvent, RunFlags, lease_until, now_ms};
 use crate::engine::growth::{IterationRecord, TerminationReason};
 use crate::engine::observer::{Control, Observer, Progress};
@@ -50,16 +51,6 @@ pub(super) fn worker_loop(jobs: Arc<Jobs>, rt: Handle, k: usize) {
         }
     }
     tracing::info!(worker = %owner, "worker stopped");
-}
-
-pub(super) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_owned()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "non-string panic payload".to_owned()
-    }
 }
 
 /// Storing observer: each iteration is written in its own fenced transaction before the
@@ -143,39 +134,6 @@ impl Observer for StoringObserver<'_> {
     }
 }
 
-/// Renew the lease every `lease/3` until aborted; learn of cancellation; flag a lost lease.
-pub(super) fn spawn_heartbeat(
-    jobs: &Arc<Jobs>,
-    rt: &Handle,
-    fence: &Fence,
-    flags: &Arc<RunFlags>,
-) -> tokio::task::JoinHandle<()> {
-    let jobs = Arc::clone(jobs);
-    let fence = fence.clone();
-    let flags = Arc::clone(flags);
-    rt.spawn(async move {
-        loop {
-            tokio::time::sleep(jobs.config.heartbeat()).await;
-            let now = now_ms();
-            match jobs
-                .store
-                .heartbeat(&fence, now, lease_until(&jobs, now))
-                .await
-            {
-                Ok(cancel) => {
-                    if cancel {
-                        flags.cancel.store(true, Ordering::SeqCst);
-                    }
-                }
-                Err(StoreError::Fenced { .. }) => {
-                    flags.lease_lost.store(true, Ordering::SeqCst);
-                    break;
-                }
-                Err(e) => tracing::warn!(job_id = %fence.id, error = %e, "heartbeat failed"),
-            }
-        }
-    })
-}
 
 /// How a claimed run ends, decided once from everything the worker saw.
 enum Ending {
