@@ -28,8 +28,8 @@ use serde::Serialize;
 use serde_json::{Value, json};
 
 use super::campaign::Campaign;
-use super::fit::Normals;
 use super::error::CalibrationError;
+use super::fit::Normals;
 use super::surrogate::BASE_PRIORS;
 use crate::engine::effects;
 use crate::engine::growth::{self, IterationRecord, Rail, TerminationReason};

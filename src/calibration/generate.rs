@@ -11,8 +11,8 @@ use serde_json::{Value, json};
 
 use super::campaign::Campaign;
 use super::data_only::iso3095_limit_db;
-use super::fit::{Design, ModelSpec, Normals, Problem, norm, orth_basis, project_out};
 use super::error::CalibrationError;
+use super::fit::{Design, ModelSpec, Normals, Problem, norm, orth_basis, project_out};
 use super::surrogate::{
     BASE_PRIORS, BaseParams, EffectId, Extras, Implementation, ModelParams, Numerics,
     REGIME_ONSET_SLOT, Surrogate, null_effects, surrogate_config_from_scenario,
@@ -659,7 +659,6 @@ pub fn generate(spec: &GenerateSpec) -> Result<(Campaign, GeneratedTruth), Calib
         ln_friction: BASE_PRIORS[1].mean + 0.3 * BASE_PRIORS[1].sd * rng.normal(),
         ln_traffic: BASE_PRIORS[2].mean + BASE_PRIORS[2].sd * rng.normal(),
     });
-    let nb = spec.band_centres_m.len();
     // A freshly ground rail: 3 dB below the ISO 3095 limit, ±1.5 dB per band (own realisation).
     let l0: Vec<f64> = spec
         .band_centres_m

@@ -38,8 +38,8 @@ pub mod surrogate;
 pub use campaign::{Campaign, CampaignError, MeasuredSeriesSet};
 pub use error::CalibrationError;
 pub use pipeline::{
-    CalibrationOptions, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EngineCheck,
-    calibrate, check_engine_campaign,
+    CalibrationOptions, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EngineCheck, calibrate,
+    check_engine_campaign,
 };
 pub use report::{CalibrationReport, Verdict};
 pub use surrogate::EffectId;

@@ -36,8 +36,8 @@ use serde_json::Value;
 use sha2::Digest;
 
 use super::campaign::Campaign;
-use super::error::CalibrationError;
 use super::data_only::{self, DataOnlyOptions, SeriesData};
+use super::error::CalibrationError;
 use super::fit::{
     self, Design, FitResult, ModelSpec, Normals, Problem, dot, norm, normal_cdf, orth_basis,
     project_out, unpack,
@@ -1185,9 +1185,14 @@ pub fn calibrate(
     let summary = summary(&verdict, &sel.gap_table, p_adequacy, &gate);
     let figures = figure_data(&ctx, &base, &sel, hold_base_pred);
     let mut aud = audit(campaign, opts, gate, ctx.evals, ctx.fits, sel.spot);
-    let engine = engine_phase(campaign, opts, &verdict, &sel.screening, &mut aud, &mut |f| {
-        progress_all(share + (1.0 - share) * f)
-    })?;
+    let engine = engine_phase(
+        campaign,
+        opts,
+        &verdict,
+        &sel.screening,
+        &mut aud,
+        &mut |f| progress_all(share + (1.0 - share) * f),
+    )?;
     check(progress_all, 1.0)?;
     Ok(CalibrationReport {
         campaign: campaign.name.clone(),
@@ -1238,8 +1243,7 @@ fn data_only_report(
     Ok(CalibrationReport {
         campaign: campaign.name.clone(),
         verdict: Verdict::Inconclusive {
-            reason: "no scenario given: data-only analysis, no physical effect can be named"
-                .into(),
+            reason: "no scenario given: data-only analysis, no physical effect can be named".into(),
         },
         summary: format!(
             "No scenario was given, so only the data-only analysis ran. {}",
@@ -1575,7 +1579,13 @@ fn forward_selection(
         )?;
         let cols_now = columns(ctx, &sel.current, library);
         let p_now = p_value(
-            &bootstrap(ctx, &sel.current, &unit_columns(&cols_now), opts.seed ^ 0xade9).chi2,
+            &bootstrap(
+                ctx,
+                &sel.current,
+                &unit_columns(&cols_now),
+                opts.seed ^ 0xade9,
+            )
+            .chi2,
             sel.current.fit.chi2,
         );
         if p_now >= opts.adequacy_alpha {
@@ -2312,7 +2322,9 @@ fn figure_data(
     let design = ctx.design;
     let nb = design.nb;
     let base_all = ctx.problem(&base.spec).predict_all(&base.fit.x);
-    let fin_all = ctx.problem(&sel.current.spec).predict_all(&sel.current.fit.x);
+    let fin_all = ctx
+        .problem(&sel.current.spec)
+        .predict_all(&sel.current.fit.x);
     let nd = design.days.len();
     let mut obs = vec![vec![None; nb]; nd];
     let mut sig = vec![vec![f64::NAN; nb]; nd];

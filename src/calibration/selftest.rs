@@ -7,8 +7,8 @@
 
 use serde::Serialize;
 
-use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, MDE_FACTOR, Strength, generate};
 use super::error::CalibrationError;
+use super::generate::{GenerateSpec, GeneratedTruth, HiddenEffect, MDE_FACTOR, Strength, generate};
 use super::pipeline::{CalibrationOptions, calibrate};
 use super::report::{CalibrationReport, Verdict};
 use super::surrogate::{BaseParams, EffectId, Extras};

@@ -31,8 +31,8 @@ use std::{
 use anyhow::Context;
 
 use crate::calibration::{
-    CalibrationOptions, CalibrationReport, Campaign, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START, EffectId, EngineCheck,
-    MeasuredSeriesSet, calibrate,
+    CalibrationOptions, CalibrationReport, Campaign, DEFAULT_ENGINE_EVALS, ENGINE_PHASE_START,
+    EffectId, EngineCheck, MeasuredSeriesSet, calibrate,
     data_only::{self, DataOnlyOptions, SeriesData},
     engine_sim::{
         EngineEffect, FIELD_RISE_139_300_DB, combined_level_db, engine_campaign,
@@ -106,12 +106,7 @@ pub struct CalibrateArgs {
     pub trials: bool,
 }
 
-fn write_report(
-    dir: &std::path::Path,
-    json: &str,
-    md: &str,
-    svgs: &[(String, String)],
-) -> anyhow::Result<()> {
+fn write_report(dir: &Path, json: &str, md: &str, svgs: &[(String, String)]) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     std::fs::write(dir.join("report.json"), json)?;
     std::fs::write(dir.join("report.md"), md)?;
@@ -595,7 +590,11 @@ fn engine_generate(args: &CalibrateArgs) -> anyhow::Result<ExitCode> {
 
 /// The e2e campaign on stdout: the measured levels and the truth (its wear coefficient and
 /// the 4-14 cm level per day). Returns the truth's k and the preset's k0.
-fn print_e2e_campaign(c: &Campaign, noise_db: f64, seed: u64) -> anyhow::Result<(Option<f64>, f64)> {
+fn print_e2e_campaign(
+    c: &Campaign,
+    noise_db: f64,
+    seed: u64,
+) -> anyhow::Result<(Option<f64>, f64)> {
     println!("campaign: {}", c.name);
     println!(
         "noise {:.1} dB (seed {seed}); cells measured {} of {} (floor {:.0} dB re 1 um)",
@@ -635,7 +634,7 @@ fn print_e2e_campaign(c: &Campaign, noise_db: f64, seed: u64) -> anyhow::Result<
         .truth
         .as_ref()
         .and_then(|t| t["truth_overrides"]["wear"]["archard_k"].as_f64());
-    let k0 = crate::calibration::engine_sim::campaign_simulator(&c)?.archard_k();
+    let k0 = crate::calibration::engine_sim::campaign_simulator(c)?.archard_k();
     if let Some(kt) = k_truth {
         println!(
             "\ntruth: plastic_flow 7.5e-5 m, Archard k {kt:.3e} = k_preset {k0:.1e} x {:.4} (ln {:.2}; rule: the 4-14 cm level rises {FIELD_RISE_139_300_DB} dB from day 139 to 300, then stops)",
@@ -738,7 +737,7 @@ fn print_e2e_refits(
         let b = (0..c.band_centres_m.len())
             .max_by(|&i, &j| best.rms_before_db[i].total_cmp(&best.rms_before_db[j]))
             .unwrap_or(0);
-        let mut sim = crate::calibration::engine_sim::campaign_simulator(&c)?;
+        let mut sim = crate::calibration::engine_sim::campaign_simulator(c)?;
         let before = sim.levels_direct(&[], best.ln_wear_before)?;
         let after = sim.levels_direct(
             &[EngineEffect {

@@ -582,11 +582,7 @@ fn h_peaks(axes: &OutputAxes, mag: &[f64]) -> Vec<(f64, f64)> {
 /// the creepage term without the lateral creep-force modulation q_P (the µ-independent path),
 /// the total without the wheelset's vertical–lateral cross receptance, |P/r|, and the creep
 /// damper's loop gain.
-fn mu_chain(
-    low: &LinearPassage,
-    s03: &Scenario,
-    freq_hz: f64,
-) -> anyhow::Result<String> {
+fn mu_chain(low: &LinearPassage, s03: &Scenario, freq_hz: f64) -> anyhow::Result<String> {
     use crate::engine::passage::ChainSwitches;
     let low03 = LinearPassage::new(s03, Rail::Low)?;
     let v = s03.speed_m_s();
@@ -1548,11 +1544,7 @@ fn max_level_change(idx: &[usize], a: &[f64], b: &[f64]) -> f64 {
 /// Findings 8, the numerics on the base preset (60 days, 12 wear steps, low rail): halving
 /// the wear step and the sample spacing, the time step and contact grid, the time-domain
 /// grinding interval (unless skipped), determinism and resume.
-fn numerics_findings(
-    b: &BaseRun,
-    base: &str,
-    skip_year_td: bool,
-) -> anyhow::Result<Vec<Finding>> {
+fn numerics_findings(b: &BaseRun, base: &str, skip_year_td: bool) -> anyhow::Result<Vec<Finding>> {
     let steps = 12;
     let base_ov = json!({ "max_wear_steps": steps, "evaluate": { "rails": ["low"] },
                           "iterations": { "days": 60.0 } });

@@ -134,7 +134,6 @@ impl Observer for StoringObserver<'_> {
     }
 }
 
-
 /// How a claimed run ends, decided once from everything the worker saw.
 enum Ending {
     Finish(JobStatus, Option<String>),
