@@ -1,7 +1,7 @@
 //! Named presets: fully resolved scenarios as data, each number with its source.
 //!
-//! Sources: `../shared/reference/presets.md` (§7 recommended preset; tags [V] read in a source,
-//! [C] computed, [U] estimate) and `thesis-facts.md` (the reference curve). Every [U] value is
+//! Sources: `reference/presets.md` (§7 recommended preset; tags [V] read in a source,
+//! [C] computed, [U] estimate) and `docs/thesis-facts.md` (the reference curve). Every [U] value is
 //! an estimate chosen to reproduce the thesis' decisive figures (wheelset bending modes near 110
 //! and 180 Hz, P2 near 50 Hz). Owns data only: no computation, no IO.
 

@@ -17,7 +17,7 @@ pub struct RawProfile {
 }
 
 /// Parse a SIMPACK rail-wheel profile (`.prw` wheel or `.prr` rail), as in
-/// ../shared/reference/contact-bank/MBench_*_v3.pr?: `key = value ! comment` header lines,
+/// reference/contact-bank/MBench_*_v3.pr?: `key = value ! comment` header lines,
 /// then `point.begin` … `point.end` with "y z [weight]" rows; lines starting with `!` are
 /// comments (the S1002 file comments out its first point). `units.len.f` is the number of file
 /// length units per metre (1000 for mm).

@@ -4,7 +4,7 @@
 //! wheelset placement (that is [`super::WheelProfile`]'s and the geometry module's job).
 //!
 //! Source: the piecewise definition "courtesy of Dr. H. Netter, DLR Oberpfaffenhofen", as
-//! tabulated in ../shared/reference/published-tables.md §2.6 (sections A–H and coefficients).
+//! tabulated in reference/published-tables.md §2.6 (sections A–H and coefficients).
 //! S in mm from the taping line (flange back at S = −70), F(S) in mm, positive toward the
 //! flange tip (i.e. a larger rolling radius).
 
