@@ -734,7 +734,7 @@ fn days_to_intervention_preset_versus_calibrated_k() {
             days.push(r.days_to_intervention);
         }
         let [Some(d0), Some(d1), Some(d2)] = days[..] else {
-            panic!("R {radius_m} m grows at every k (thesis-facts.md: severe at 120 m): {days:?}");
+            panic!("R {radius_m} m grows at every k (thesis-facts: severe at 120 m): {days:?}");
         };
         for (d, want) in [(d1, 12.5), (d2, 1e-4 / a.archard_k)] {
             assert!(

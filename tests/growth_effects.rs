@@ -186,7 +186,7 @@ fn halving_the_wear_step_changes_levels_by_less_than_1_db() {
     }
 }
 
-/// STYLE.md habit 4: non-convergence is returned as data, never silently. The soft bogie's curving
+/// STYLE: non-convergence is returned as data, never silently. The soft bogie's curving
 /// equilibrium does not converge in this build (bogie::curving residual in the trailing roll
 /// moment); with `curving_solver_or_estimate` the kinematic estimate is used and the solver's
 /// error is recorded in every steady contact; with `curving_solver` it is an error.

@@ -16,7 +16,7 @@ use crate::engine::observer::{Control, Observer};
 use crate::engine::scenario::{Scenario, merge_patch};
 use crate::engine::{growth::IterationRecord, presets};
 
-/// The default sweep (issue 6, thesis-facts.md "Curving of the C20 bogie"): R = 100–300 m in
+/// The default sweep (issue 6, thesis-facts "Curving of the C20 bogie"): R = 100–300 m in
 /// 25 m steps paired with 30–50 km/h, dry friction 0.6 versus a top-of-rail friction modifier
 /// (the engine effect `friction_modifier`: friction rising with the sliding velocity to its
 /// design value 0.35, ≈ 0.3 at the curving slip of R 120 m — thesis-facts.md: "0.3 (a modifier

@@ -49,7 +49,7 @@ pub struct InterventionLevel {
     /// Rise over the initial (ISO 3095 limit) level that calls for grinding [dB]; default 10
     /// (issue 6: "+10 dB over the ISO 3095 limit in the 4–14 cm band").
     pub margin_db: f64,
-    /// Corrugation band, shortest wavelength [m]; default 0.04 (thesis-facts.md: raised
+    /// Corrugation band, shortest wavelength [m]; default 0.04 (thesis-facts: raised
     /// roughness over 4–14 cm).
     pub band_min_m: f64,
     /// Corrugation band, longest wavelength [m]; default 0.14.
@@ -772,7 +772,7 @@ mod tests {
     }
 
     /// A synthetic evaluator with growth inversely proportional to radius for the dry,
-    /// nominal case (the Tokyo field observation, thesis-facts.md "Radius guidance").
+    /// nominal case (the Tokyo field observation, thesis-facts "Radius guidance").
     fn synthetic(c: &CaseSpec) -> Result<CaseOutcome, String> {
         let base = 300.0 / c.radius_m - 1.5;
         let factor = if c.friction.name == "fm" { -1.0 } else { 1.0 }

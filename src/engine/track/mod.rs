@@ -215,7 +215,7 @@ impl TrackParams {
     ///   ballast 50 MN/m / 50 kN·s/m per rail seat [U, analogues V]. Lateral pad 50 MN/m /
     ///   20 kN·s/m and lateral ballast 35 MN/m / 40 kN·s/m per rail seat are ESTIMATES [U]
     ///   (lateral pad stiffness is typically 30–50 % of vertical; no source for SL).
-    /// - `60e1-ballasted`: railFE defaults (`CyprienHoelzl/railFE`, published-tables.md §2.7
+    /// - `60e1-ballasted`: railFE defaults (`CyprienHoelzl/railFE`, published-tables §2.7
     ///   [V]): 60E1, 0.6 m, B70 sleeper 280 kg, pad 200 MN/m / 28 kN·s/m, ballast
     ///   40 MN/m / 47 kN·s/m; lateral values as for BV50 [U].
     ///
