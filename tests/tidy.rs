@@ -72,7 +72,12 @@ fn citing_files() -> Vec<std::path::PathBuf> {
     let mut files = Vec::new();
     rust_files(&root.join("src"), &mut files);
     rust_files(&root.join("tests"), &mut files);
-    for name in ["README.md", "ARCHITECTURE.md", "BENCHMARKS.md", "openapi.yaml"] {
+    for name in [
+        "README.md",
+        "ARCHITECTURE.md",
+        "BENCHMARKS.md",
+        "openapi.yaml",
+    ] {
         if root.join(name).is_file() {
             files.push(root.join(name));
         }
@@ -107,6 +112,9 @@ struct Citation {
     line: usize,
     target: String,
     sections: Vec<String>,
+    /// A phrase quoted right after the citation (`thesis-facts.md, "Simulated"`): a heading
+    /// or words of the document.
+    quote: Option<String>,
 }
 
 fn is_path_char(c: char) -> bool {
@@ -121,7 +129,9 @@ fn citations_in(file: &Path, text: &str) -> Vec<Citation> {
     let mut i = 0;
     while i + 3 <= chars.len() {
         let is_md = chars[i..i + 3] == ['.', 'm', 'd']
-            && chars.get(i + 3).is_none_or(|c| !c.is_ascii_alphanumeric() && *c != '_');
+            && chars
+                .get(i + 3)
+                .is_none_or(|c| !c.is_ascii_alphanumeric() && *c != '_');
         if !is_md {
             i += 1;
             continue;
@@ -141,6 +151,7 @@ fn citations_in(file: &Path, text: &str) -> Vec<Citation> {
                 line,
                 target,
                 sections,
+                quote: quote_after(&chars, end),
             });
         }
         i = end;
@@ -204,6 +215,35 @@ fn sections_after(chars: &[char], end: usize) -> Vec<String> {
     sections
 }
 
+/// The phrase in double quotes after `, ` or a space right behind a citation, on its line.
+fn quote_after(chars: &[char], end: usize) -> Option<String> {
+    let mut k = end;
+    if chars.get(k) == Some(&',') {
+        k += 1;
+    }
+    if chars.get(k) != Some(&' ') {
+        return None;
+    }
+    k += 1;
+    if chars.get(k) != Some(&'"') {
+        return None;
+    }
+    let phrase: String = chars[k + 1..]
+        .iter()
+        .take_while(|c| **c != '"' && **c != '\n')
+        .collect();
+    let closed = chars.get(k + 1 + phrase.chars().count()) == Some(&'"');
+    (closed && !phrase.is_empty()).then_some(phrase)
+}
+
+/// Lower case with every run of whitespace one space, for comparing quoted phrases.
+fn normalised(text: &str) -> String {
+    text.split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .to_lowercase()
+}
+
 /// The section numbers of a Markdown document: each heading line `#… N(.N)*[.] title`.
 fn headings(text: &str) -> std::collections::BTreeSet<String> {
     text.lines()
@@ -223,7 +263,11 @@ fn resolve(citation: &Citation, docs: &[std::path::PathBuf]) -> Option<std::path
     let root = repo_root();
     let target = citation.target.trim_start_matches('/');
     if target.contains('/') && !target.starts_with("../shared/") {
-        let here = citation.file.parent().expect("file in a folder").join(target);
+        let here = citation
+            .file
+            .parent()
+            .expect("file in a folder")
+            .join(target);
         for candidate in [here, root.join(target)] {
             if let Ok(found) = candidate.canonicalize()
                 && found.starts_with(root.canonicalize().ok()?)
@@ -253,11 +297,15 @@ fn all_citations() -> Vec<Citation> {
 }
 
 fn relative(p: &Path) -> String {
-    p.strip_prefix(repo_root()).unwrap_or(p).display().to_string()
+    p.strip_prefix(repo_root())
+        .unwrap_or(p)
+        .display()
+        .to_string()
 }
 
 /// Every document that the code, the tests and the docs cite exists inside the repository,
-/// and every section they cite (`DESIGN.md §3.7`) is a numbered heading of that document.
+/// every section they cite (`DESIGN.md §3.7`) is a numbered heading of that document, and a
+/// heading or phrase they quote (`thesis-facts.md, "Simulated"`) is in it.
 #[test]
 fn cited_documents_and_sections_exist() {
     let root = repo_root();
@@ -267,13 +315,21 @@ fn cited_documents_and_sections_exist() {
     let citations = all_citations();
     let mut broken = Vec::new();
     let mut sections_checked = 0;
+    let mut quotes_checked = 0;
     for c in &citations {
         let at = format!("{}:{}", relative(&c.file), c.line);
         let Some(doc) = resolve(c, &docs) else {
             broken.push(format!("{at}: `{}` is not in the repository", c.target));
             continue;
         };
-        let known = headings(&std::fs::read_to_string(&doc).expect("read doc"));
+        let text = std::fs::read_to_string(&doc).expect("read doc");
+        let known = headings(&text);
+        if let Some(q) = &c.quote {
+            quotes_checked += 1;
+            if !normalised(&text).contains(&normalised(q)) {
+                broken.push(format!("{at}: `{}` does not contain \"{q}\"", c.target));
+            }
+        }
         for s in &c.sections {
             sections_checked += 1;
             if !known.contains(s) {
@@ -282,11 +338,16 @@ fn cited_documents_and_sections_exist() {
         }
     }
     eprintln!(
-        "{} citations of documents checked, {sections_checked} of them name a section",
+        "{} citations of documents checked: {sections_checked} sections, {quotes_checked} \
+         quoted headings or phrases",
         citations.len()
     );
     // The scanner finds the citations at all (guards against a parser that matches nothing).
-    assert!(citations.len() > 200, "only {} citations found", citations.len());
+    assert!(
+        citations.len() > 200,
+        "only {} citations found",
+        citations.len()
+    );
     assert!(
         broken.is_empty(),
         "{} broken citations:\n{}",
