@@ -105,6 +105,20 @@ fn markdown_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
 /// File names ending in `.md` that name an output the program writes, not a document.
 const OUTPUT_NAMES: [&str; 1] = ["report.md"];
 
+/// Where the lines of a text begin, to turn a character index into a line number.
+struct Lines(Vec<usize>);
+
+impl Lines {
+    fn of(chars: &[char]) -> Lines {
+        Lines((0..chars.len()).filter(|&k| chars[k] == '\n').collect())
+    }
+
+    /// The 1-based line of character `k`.
+    fn line_of(&self, k: usize) -> usize {
+        self.0.partition_point(|&newline| newline < k) + 1
+    }
+}
+
 /// One citation of a document: where it stands, the path as written, the sections it names.
 #[derive(Debug)]
 struct Citation {
@@ -125,6 +139,7 @@ fn is_path_char(c: char) -> bool {
 /// (`§5/§7`, `§3 and §7`, `§5.3–§5.7`, `§1–2`, `§2.3(d)`, across a comment line break).
 fn citations_in(file: &Path, text: &str) -> Vec<Citation> {
     let chars: Vec<char> = text.chars().collect();
+    let lines = Lines::of(&chars);
     let mut out = Vec::new();
     let mut i = 0;
     while i + 3 <= chars.len() {
@@ -144,7 +159,7 @@ fn citations_in(file: &Path, text: &str) -> Vec<Citation> {
         let target: String = chars[start..end].iter().collect();
         let name = target.rsplit('/').next().unwrap_or(&target);
         if name.len() > 3 && !OUTPUT_NAMES.contains(&name) {
-            let line = chars[..start].iter().filter(|c| **c == '\n').count() + 1;
+            let line = lines.line_of(start);
             let sections = sections_after(&chars, end);
             out.push(Citation {
                 file: file.to_path_buf(),
@@ -385,4 +400,432 @@ fn leaves_repository(citation: &Citation) -> bool {
         .join(&citation.target)
         .canonicalize()
         .is_ok_and(|found| found.starts_with(root) && found.is_file())
+}
+
+/// `text` with every comment and every string or character literal blanked out (newlines
+/// kept, so line numbers stay), for checks that read code only.
+fn code_only(text: &str) -> String {
+    let c: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len());
+    let blank = |out: &mut String, ch: char| out.push(if ch == '\n' { '\n' } else { ' ' });
+    let mut i = 0;
+    while i < c.len() {
+        let next = c.get(i + 1).copied();
+        if c[i] == '/' && next == Some('/') {
+            while i < c.len() && c[i] != '\n' {
+                blank(&mut out, c[i]);
+                i += 1;
+            }
+        } else if c[i] == '/' && next == Some('*') {
+            let mut depth = 0;
+            loop {
+                if i + 1 < c.len() && c[i] == '/' && c[i + 1] == '*' {
+                    depth += 1;
+                    out.push_str("  ");
+                    i += 2;
+                } else if i + 1 < c.len() && c[i] == '*' && c[i + 1] == '/' {
+                    depth -= 1;
+                    out.push_str("  ");
+                    i += 2;
+                    if depth == 0 {
+                        break;
+                    }
+                } else if i < c.len() {
+                    blank(&mut out, c[i]);
+                    i += 1;
+                } else {
+                    break;
+                }
+            }
+        } else if let Some(len) = raw_string_len(&c, i) {
+            c[i..i + len].iter().for_each(|ch| blank(&mut out, *ch));
+            i += len;
+        } else if c[i] == '"' {
+            blank(&mut out, c[i]);
+            i += 1;
+            while i < c.len() && c[i] != '"' {
+                let step = if c[i] == '\\' { 2 } else { 1 };
+                c[i..(i + step).min(c.len())]
+                    .iter()
+                    .for_each(|ch| blank(&mut out, *ch));
+                i += step;
+            }
+            if i < c.len() {
+                blank(&mut out, c[i]);
+                i += 1;
+            }
+        } else if c[i] == '\'' && is_char_literal(&c, i) {
+            let mut j = i + 1;
+            if c[j] == '\\' {
+                j += 2;
+            }
+            while j < c.len() && c[j] != '\'' {
+                j += 1;
+            }
+            c[i..=j.min(c.len() - 1)]
+                .iter()
+                .for_each(|ch| blank(&mut out, *ch));
+            i = j + 1;
+        } else {
+            out.push(c[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Length of a raw string literal (`r"…"`, `r#"…"#`, `br"…"`) starting at `i`, if one does.
+fn raw_string_len(c: &[char], i: usize) -> Option<usize> {
+    let prev_is_ident = i > 0 && (c[i - 1].is_alphanumeric() || c[i - 1] == '_');
+    let mut j = i;
+    if c.get(j) == Some(&'b') {
+        j += 1;
+    }
+    if prev_is_ident || c.get(j) != Some(&'r') {
+        return None;
+    }
+    j += 1;
+    let hashes = c[j..].iter().take_while(|ch| **ch == '#').count();
+    j += hashes;
+    if c.get(j) != Some(&'"') {
+        return None;
+    }
+    j += 1;
+    while j < c.len() {
+        if c[j] == '"'
+            && c[j + 1..]
+                .iter()
+                .take(hashes)
+                .filter(|ch| **ch == '#')
+                .count()
+                == hashes
+        {
+            return Some(j + 1 + hashes - i);
+        }
+        j += 1;
+    }
+    Some(c.len() - i)
+}
+
+/// A `'` that opens a character literal (`'a'`, `'\n'`, `'{'`), not a lifetime (`'a`).
+fn is_char_literal(c: &[char], i: usize) -> bool {
+    match c.get(i + 1) {
+        Some('\\') => true,
+        Some(_) => c.get(i + 2) == Some(&'\''),
+        None => false,
+    }
+}
+
+/// The production part of a source file's code: everything before its `#[cfg(test)]`.
+fn production_code(path: &Path) -> String {
+    let code = code_only(&std::fs::read_to_string(path).expect("read"));
+    match code.find("#[cfg(test)]") {
+        Some(at) => code[..at].to_string(),
+        None => code,
+    }
+}
+
+/// The module path of a source file: `src/engine/fem/system.rs` is `engine::fem::system`,
+/// `src/engine/fem/mod.rs` is `engine::fem`, `src/lib.rs` the crate root.
+fn module_path(file: &Path) -> Vec<String> {
+    let rel = file
+        .strip_prefix(repo_root().join("src"))
+        .expect("under src");
+    let mut parts: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    let last = parts.pop().expect("file name");
+    let stem = last.trim_end_matches(".rs");
+    if !matches!(stem, "mod" | "lib" | "main") {
+        parts.push(stem.to_string());
+    }
+    parts
+}
+
+fn is_ident_char(ch: char) -> bool {
+    ch.is_alphanumeric() || ch == '_'
+}
+
+/// Parses a use-tree or path after `prefix::` at `k` into every path it names
+/// (`{a, b::{c, D}}` gives `a`, `b::c`, `b::D`).
+fn path_tree(c: &[char], mut k: usize, prefix: &[String], out: &mut Vec<Vec<String>>) -> usize {
+    while k < c.len() && c[k].is_whitespace() {
+        k += 1;
+    }
+    if c.get(k) == Some(&'{') {
+        k += 1;
+        loop {
+            while k < c.len() && (c[k].is_whitespace() || c[k] == ',') {
+                k += 1;
+            }
+            if k >= c.len() || c[k] == '}' {
+                return k + 1;
+            }
+            let before = k;
+            k = path_tree(c, k, prefix, out);
+            if k == before {
+                k += 1;
+            }
+        }
+    }
+    let start = k;
+    while k < c.len() && is_ident_char(c[k]) {
+        k += 1;
+    }
+    if k == start {
+        return k;
+    }
+    let mut path = prefix.to_vec();
+    path.push(c[start..k].iter().collect());
+    if c.get(k) == Some(&':') && c.get(k + 1) == Some(&':') {
+        return path_tree(c, k + 2, &path, out);
+    }
+    out.push(path);
+    k
+}
+
+/// Every module path a file's production code names through `crate::`, `corrugation::`,
+/// `super::` or `self::`, made absolute, with the line it stands on.
+fn referenced_paths(file: &Path) -> Vec<(usize, Vec<String>)> {
+    let code: Vec<char> = production_code(file).chars().collect();
+    let lines = Lines::of(&code);
+    let own = module_path(file);
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < code.len() {
+        if i > 0 && (is_ident_char(code[i - 1]) || code[i - 1] == ':' || code[i - 1] == '$') {
+            i += 1;
+            continue;
+        }
+        let starts = |k: usize, word: &str| {
+            word.chars()
+                .enumerate()
+                .all(|(n, w)| code.get(k + n) == Some(&w))
+        };
+        let (base, len) = if starts(i, "crate::") {
+            (Vec::new(), 7)
+        } else if starts(i, "corrugation::") {
+            (Vec::new(), 13)
+        } else if starts(i, "self::") {
+            (own.clone(), 6)
+        } else if starts(i, "super::") {
+            // `super` is the parent module, for a `mod.rs` as for any other file.
+            let mut k = i;
+            while starts(k, "super::") {
+                k += 7;
+            }
+            let ups = (k - i) / 7;
+            (own[..own.len().saturating_sub(ups)].to_vec(), k - i)
+        } else {
+            i += 1;
+            continue;
+        };
+        let line = lines.line_of(i);
+        let mut paths = Vec::new();
+        let end = path_tree(&code, i + len, &base, &mut paths);
+        out.extend(paths.into_iter().map(|p| (line, p)));
+        i = end.max(i + len);
+    }
+    out
+}
+
+/// One import between two modules of a folder: the importing file, its line and the path.
+struct Import {
+    from: String,
+    to: String,
+    at: String,
+}
+
+/// The imports among the child modules of every folder of `src/` (a child is a `.rs` file
+/// or a sub-folder; a sub-folder's files count as that child), keyed by folder.
+fn folder_imports() -> std::collections::BTreeMap<Vec<String>, Vec<Import>> {
+    let mut files = Vec::new();
+    rust_files(&repo_root().join("src"), &mut files);
+    let modules: std::collections::BTreeSet<Vec<String>> =
+        files.iter().map(|f| module_path(f)).collect();
+    let mut by_folder: std::collections::BTreeMap<Vec<String>, Vec<Import>> = Default::default();
+    for file in &files {
+        let own = module_path(file);
+        for (line, path) in referenced_paths(file) {
+            for depth in 0..own.len() {
+                let folder = &own[..depth];
+                let (from, to) = (&own[depth], path.get(depth));
+                let Some(to) = to else { continue };
+                let mut child = folder.to_vec();
+                child.push(to.clone());
+                if path[..depth] != *folder || to == from || !modules.contains(&child) {
+                    continue;
+                }
+                by_folder.entry(folder.to_vec()).or_default().push(Import {
+                    from: from.clone(),
+                    to: to.clone(),
+                    at: format!("{}:{line} `{}`", relative(file), path.join("::")),
+                });
+            }
+        }
+    }
+    by_folder
+}
+
+/// The import circles of one folder: each set of children that reach one another, with the
+/// imports inside it.
+fn circles(imports: &[Import]) -> Vec<(Vec<String>, Vec<&Import>)> {
+    let nodes: Vec<&String> = imports
+        .iter()
+        .flat_map(|i| [&i.from, &i.to])
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let n = nodes.len();
+    let index = |name: &String| nodes.iter().position(|x| *x == name).expect("node");
+    let mut reach = vec![vec![false; n]; n];
+    for i in imports {
+        reach[index(&i.from)][index(&i.to)] = true;
+    }
+    // Transitive closure (Warshall): a row that reaches k reaches all that k reaches.
+    for k in 0..n {
+        let via = reach[k].clone();
+        for row in reach.iter_mut().filter(|row| row[k]) {
+            row.iter_mut().zip(&via).for_each(|(cell, v)| *cell |= *v);
+        }
+    }
+    let mut seen = vec![false; n];
+    let mut out = Vec::new();
+    for (a, row) in reach.iter().enumerate() {
+        if seen[a] || !row[a] {
+            continue;
+        }
+        let members: Vec<usize> = (0..n).filter(|&b| row[b] && reach[b][a]).collect();
+        members.iter().for_each(|&m| seen[m] = true);
+        let names: Vec<String> = members.iter().map(|&m| nodes[m].clone()).collect();
+        let inside: Vec<&Import> = imports
+            .iter()
+            .filter(|i| names.contains(&i.from) && names.contains(&i.to))
+            .collect();
+        out.push((names, inside));
+    }
+    out
+}
+
+/// No import circle among the files of a folder: when `a.rs` uses something of `b.rs`, `b.rs`
+/// uses nothing of `a.rs`, directly or through other files of the folder (production code,
+/// before `#[cfg(test)]`). Shared types go to a file both can take them from.
+#[test]
+#[ignore = "circles remain in engine, engine/fem, calibration, guidance and jobs until the splits land"]
+fn no_import_circles_within_a_folder() {
+    let mut report = Vec::new();
+    for (folder, imports) in folder_imports() {
+        for (names, inside) in circles(&imports) {
+            let folder = if folder.is_empty() {
+                "src".into()
+            } else {
+                format!("src/{}", folder.join("/"))
+            };
+            report.push(format!("{folder}/{{{}}}:", names.join(", ")));
+            // One line per importing pair: its first import and how many more there are.
+            let mut pairs: std::collections::BTreeMap<(&str, &str), Vec<&str>> = Default::default();
+            for i in inside {
+                pairs.entry((&i.from, &i.to)).or_default().push(&i.at);
+            }
+            for ((from, to), at) in pairs {
+                let more = match at.len() {
+                    1 => String::new(),
+                    n => format!(" (+{} more)", n - 1),
+                };
+                report.push(format!("    {from} -> {to}: {}{more}", at[0]));
+            }
+        }
+    }
+    assert!(report.is_empty(), "import circles:\n{}", report.join("\n"));
+}
+
+/// Every `fn` of a production source file with its name, first line and length in lines.
+fn function_lengths(file: &Path) -> Vec<(String, usize, usize)> {
+    let code: Vec<char> = production_code(file).chars().collect();
+    let lines = Lines::of(&code);
+    let line_of = |k: usize| lines.line_of(k);
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 3 < code.len() {
+        let is_fn = code[i..i + 3] == ['f', 'n', ' '] && (i == 0 || !is_ident_char(code[i - 1]));
+        if !is_fn {
+            i += 1;
+            continue;
+        }
+        let name_start = i + 3;
+        let mut k = name_start;
+        while k < code.len() && is_ident_char(code[k]) {
+            k += 1;
+        }
+        let name: String = code[name_start..k].iter().collect();
+        // The body opens at the first `{` outside the signature's brackets; a `;` there
+        // means a declaration without a body.
+        let mut nesting = 0i32;
+        while k < code.len() {
+            match code[k] {
+                '(' | '[' => nesting += 1,
+                ')' | ']' => nesting -= 1,
+                '{' | ';' if nesting == 0 => break,
+                _ => {}
+            }
+            k += 1;
+        }
+        if name.is_empty() || k >= code.len() || code[k] == ';' {
+            i = k.max(i + 3);
+            continue;
+        }
+        let open = k;
+        let mut depth = 0;
+        while k < code.len() {
+            match code[k] {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+        out.push((
+            name,
+            line_of(i),
+            line_of(k.min(code.len() - 1)) - line_of(i) + 1,
+        ));
+        i = open + 1;
+    }
+    out
+}
+
+/// No function outside the tests is longer than 150 lines (signature to closing brace):
+/// a long algorithm reads as one function per stage.
+#[test]
+#[ignore = "the time loop, calibrate, validate and others are over 150 lines until the splits land"]
+fn no_function_over_150_lines() {
+    const MAX_LINES: usize = 150;
+    let mut files = Vec::new();
+    rust_files(&repo_root().join("src"), &mut files);
+    let mut long: Vec<(usize, String)> = files
+        .iter()
+        .flat_map(|f| {
+            function_lengths(f)
+                .into_iter()
+                .filter(|(_, _, lines)| *lines > MAX_LINES)
+                .map(|(name, line, lines)| (lines, format!("{}:{line} `{name}`", relative(f))))
+        })
+        .collect();
+    long.sort_by_key(|(lines, _)| std::cmp::Reverse(*lines));
+    let report: Vec<String> = long
+        .iter()
+        .map(|(n, at)| format!("{n:>5} lines  {at}"))
+        .collect();
+    assert!(
+        report.is_empty(),
+        "{} functions over {MAX_LINES} lines:\n{}",
+        report.len(),
+        report.join("\n")
+    );
 }
