@@ -16,10 +16,15 @@ COPY src ./src
 COPY migrations ./migrations
 # SQLite is compiled in (libsqlite3-sys bundled): the binary needs only glibc and libgcc.
 RUN touch src/main.rs src/lib.rs && cargo build --release --locked \
-    && cp target/release/corrugation /corrugation
+    && cp target/release/corrugation /corrugation \
+    && mkdir /data
 
 FROM gcr.io/distroless/cc-debian12:nonroot
 COPY --from=build /corrugation /usr/local/bin/corrugation
+# The runtime image has no shell, so /data comes from the build stage, owned by nonroot
+# (65532) before VOLUME: a fresh named volume copies this directory's owner and mode, so
+# the server can create its database without a root-owned mount or an fsGroup workaround.
+COPY --from=build --chown=65532:65532 /data /data
 ENV CORRUGATION_BIND=0.0.0.0:8080 \
     CORRUGATION_DATABASE=/data/corrugation.db \
     CORRUGATION_LOG_JSON=true
