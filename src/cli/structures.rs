@@ -1,5 +1,5 @@
 //! `corrugation receptance`, `corrugation modes` and `corrugation bench structures`
-//! (issue 4). Prints tables, writes a hand-written SVG plot; all physics is in
+//! (issue 4). Prints tables, and a hand-written SVG plot when asked (`--svg`); all physics is in
 //! `engine::{fem, track, wheelset}`.
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -32,8 +32,8 @@ pub struct ReceptanceArgs {
     /// FE model (valid below the modal cutoff, 2500 Hz for the presets).
     #[arg(long)]
     pub reduced: bool,
-    /// SVG output path (default receptance-PRESET.svg).
-    #[arg(long)]
+    /// Also write a log-log SVG plot of |H| to this path (nothing is written without it).
+    #[arg(long, value_name = "PATH")]
     pub svg: Option<PathBuf>,
 }
 
@@ -179,12 +179,10 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
         writeln!(out)?;
     }
     print!("{out}");
-    let preset = args.track.or(args.wheelset).unwrap_or_default();
-    let path = args
-        .svg
-        .unwrap_or_else(|| PathBuf::from(format!("receptance-{preset}.svg")));
-    std::fs::write(&path, svg_plot(&title, &freqs, &curves))?;
-    eprintln!("wrote {}", path.display());
+    if let Some(path) = args.svg {
+        std::fs::write(&path, svg_plot(&title, &freqs, &curves))?;
+        eprintln!("wrote {}", path.display());
+    }
     Ok(ExitCode::SUCCESS)
 }
 
