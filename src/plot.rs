@@ -111,6 +111,35 @@ const PALETTE: [&str; 8] = [
     "#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000",
 ];
 
+/// Text sizes in SVG px: every label is at least FONT, so a chart drawn at 3/4 of its width
+/// (two side by side on a 1280 px page) still shows 10 px text.
+const FONT: f64 = 14.0;
+const TITLE_FONT: f64 = 16.0;
+const TITLE_LINE: f64 = 21.0;
+const TITLE_X: f64 = 16.0;
+/// Typical advance of one Helvetica character: 0.55 em at FONT, 0.6 em bold at TITLE_FONT.
+const CHAR_W: f64 = 0.55 * FONT;
+const TITLE_CHAR_W: f64 = 0.6 * TITLE_FONT;
+
+/// The title broken at spaces into lines that fit `width_px` (a word longer than a line
+/// stays whole).
+fn wrap_title(title: &str, width_px: f64) -> Vec<String> {
+    let per_line = ((width_px / TITLE_CHAR_W).floor() as usize).max(10);
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in title.split(' ') {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > per_line {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    lines.push(line);
+    lines
+}
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -199,15 +228,17 @@ impl Chart {
     /// Render the chart as a standalone SVG document.
     pub fn to_svg(&self) -> String {
         let (w, h) = (self.width, self.height);
-        // Right margin fits the longest legend entry (≈ 6.6 px per character at 12 px).
+        // Right margin fits the longest legend entry.
         let longest = self
             .series
             .iter()
             .map(|s| s.name.chars().count())
             .max()
             .unwrap_or(0);
-        let mr = (50.0 + 6.6 * longest as f64).clamp(170.0, 0.45 * w);
-        let (ml, mt, mb) = (72.0, 44.0, 56.0);
+        let mr = (50.0 + CHAR_W * longest as f64).clamp(170.0, 0.45 * w);
+        let title = wrap_title(&self.title, w - 2.0 * TITLE_X);
+        let mt = 22.0 + TITLE_LINE * title.len() as f64;
+        let (ml, mb) = (78.0, 60.0);
         let pw = w - ml - mr;
         let ph = h - mt - mb;
         let pts: Vec<(f64, f64)> = self
@@ -256,26 +287,31 @@ impl Chart {
         let sx = |x: f64| ml + (x - x0) / (x1 - x0) * pw;
         let sy = |y: f64| mt + ph - (y - y0) / (y1 - y0) * ph;
         let mut s = format!(
-            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="Helvetica, Arial, sans-serif" font-size="12">
+            r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="Helvetica, Arial, sans-serif" font-size="{FONT}">
 <rect width="100%" height="100%" fill="white"/>
-<text x="{}" y="24" font-size="15" font-weight="bold" fill="#222">{}</text>
-"##,
-            ml,
-            esc(&self.title)
+"##
         );
+        for (k, line) in title.iter().enumerate() {
+            s.push_str(&format!(
+                r##"<text x="{TITLE_X}" y="{:.1}" font-size="{TITLE_FONT}" font-weight="bold" fill="#222">{}</text>
+"##,
+                22.0 + TITLE_LINE * k as f64,
+                esc(line)
+            ));
+        }
         for b in &self.bands {
             let (ya, yb) = (
                 sy(Self::tf(self.y_scale, b.y_from).clamp(y0, y1)),
                 sy(Self::tf(self.y_scale, b.y_to).clamp(y0, y1)),
             );
             s.push_str(&format!(
-                r#"<rect x="{ml:.1}" y="{:.1}" width="{pw:.1}" height="{:.1}" fill="{}" fill-opacity="0.12"/><text x="{:.1}" y="{:.1}" fill="{}" font-size="11" text-anchor="end">{}</text>
+                r#"<rect x="{ml:.1}" y="{:.1}" width="{pw:.1}" height="{:.1}" fill="{}" fill-opacity="0.12"/><text x="{:.1}" y="{:.1}" fill="{}" text-anchor="end">{}</text>
 "#,
                 ya.min(yb),
                 (ya - yb).abs(),
                 b.colour,
                 ml + pw - 4.0,
-                ya.min(yb) + 13.0,
+                ya.min(yb) + FONT + 2.0,
                 b.colour,
                 esc(&b.label)
             ));
@@ -286,7 +322,7 @@ impl Chart {
                 r##"<line x1="{x:.1}" y1="{mt}" x2="{x:.1}" y2="{:.1}" stroke="#e4e4e4"/><text x="{x:.1}" y="{:.1}" text-anchor="middle" fill="#444">{}</text>
 "##,
                 mt + ph,
-                mt + ph + 16.0,
+                mt + ph + FONT + 4.0,
                 fmt_tick(t)
             ));
         }
@@ -307,7 +343,7 @@ impl Chart {
 <text transform="translate(18,{:.1}) rotate(-90)" text-anchor="middle" fill="#222">{}</text>
 "##,
             ml + pw / 2.0,
-            h - 14.0,
+            h - 12.0,
             esc(&self.x_label),
             mt + ph / 2.0,
             esc(&self.y_label)
@@ -361,7 +397,7 @@ impl Chart {
             if se.name.is_empty() {
                 continue;
             }
-            let ly = mt + 10.0 + 18.0 * legend_row as f64;
+            let ly = mt + 10.0 + (FONT + 6.0) * legend_row as f64;
             legend_row += 1;
             let lx = ml + pw + 14.0;
             s.push_str(&format!(
@@ -369,7 +405,7 @@ impl Chart {
 "##,
                 lx + 22.0,
                 lx + 28.0,
-                ly + 4.0,
+                ly + 5.0,
                 esc(&se.name)
             ));
         }
@@ -394,6 +430,25 @@ mod tests {
         assert!(svg.contains("a &lt; b") && svg.contains("s&amp;1"));
         // NaN breaks the line: two move-to commands.
         assert_eq!(svg.matches('M').count() - svg.matches("M ").count(), 2);
+    }
+
+    #[test]
+    fn long_titles_wrap_inside_the_chart() {
+        // A title of 150 characters on a 760 px chart: every line fits the width at the
+        // bold advance (0.6 em), and the plot area moves down by one line per extra line.
+        let long = "Corrugation growth rate vs curve radius (wear coefficient k = 1.23e-9 \
+                    calibrated by calibration 0123abcd on campaign Stockholm 2024, 95 % interval)";
+        let lines = wrap_title(long, 760.0 - 2.0 * TITLE_X);
+        assert!(lines.len() >= 2, "{lines:?}");
+        for l in &lines {
+            assert!(
+                l.chars().count() as f64 * TITLE_CHAR_W <= 760.0 - 2.0 * TITLE_X,
+                "line too long: {l}"
+            );
+        }
+        assert_eq!(lines.join(" "), long, "no word lost");
+        let svg = Chart::new(long, "x", "y").to_svg();
+        assert_eq!(svg.matches("font-weight=\"bold\"").count(), lines.len());
     }
 
     #[test]

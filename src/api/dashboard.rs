@@ -1,8 +1,9 @@
 //! `GET /`: the dashboard, one self-contained HTML page (no external assets, no framework;
-//! a little vanilla JS reads `/v1/runs`, `/v1/guidance`, `/v1/calibrations`
-//! and `/v1/presets`, and posts a calibration cancel). The page itself
-//! holds no data, so it is served without a token; its requests carry the token the user
-//! enters (kept in the browser's localStorage).
+//! a little vanilla JS pages through `/v1/runs`, `/v1/guidance` and `/v1/calibrations` with
+//! a status filter, cancels and deletes jobs, draws their SVG plots inline and lists
+//! `/v1/presets`). The page itself holds no data, so it is served without a token; when the
+//! API answers 401 it asks for one, keeps it in the tab's sessionStorage and sends it as an
+//! `Authorization` header, never in a URL.
 
 use axum::http::header;
 use axum::response::{IntoResponse, Response};

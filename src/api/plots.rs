@@ -31,13 +31,42 @@ fn rail_param(params: &HashMap<String, String>) -> Result<Option<String>, ApiErr
     }
 }
 
-/// The rail to draw: asked for, else the first one stored.
+/// The rail to draw: asked for, else the low rail when it is stored (openapi.yaml's
+/// default; the store returns rails in alphabetical order, high first), else the first
+/// rail stored.
 fn pick_rail(h: &History, asked: Option<String>) -> Option<String> {
     asked.or_else(|| {
-        h.iterations
-            .iter()
-            .find_map(|it| it.rails.first().map(|r| r.rail.clone()))
+        default_rail(
+            h.iterations
+                .iter()
+                .flat_map(|it| it.rails.iter().map(|r| r.rail.as_str())),
+        )
     })
+}
+
+fn default_rail<'a>(mut stored: impl Iterator<Item = &'a str>) -> Option<String> {
+    let first = stored.next()?;
+    Some(if first == "low" || stored.any(|r| r == "low") {
+        "low".to_owned()
+    } else {
+        first.to_owned()
+    })
+}
+
+/// Legend label of a stored iteration: its index and the traffic it represents, in days
+/// when that is at least 0.1 d, else in passages (a short run's iterations all round to
+/// "0 d").
+fn iteration_label(index: u32, days: f64, passages: f64) -> String {
+    let traffic = if days >= 10.0 {
+        format!("{days:.0} d")
+    } else if days >= 0.1 {
+        format!("{days:.1} d")
+    } else if passages >= 1e4 {
+        format!("{:.0} k passages", passages / 1e3)
+    } else {
+        format!("{passages:.0} passages")
+    };
+    format!("it. {index} ({traffic})")
 }
 
 fn values<'a>(h: &'a History, idx: usize, rail: &str, quantity: &str) -> Option<&'a [f64]> {
@@ -88,7 +117,7 @@ pub fn roughness_chart(h: &History, rail: &str) -> Chart {
         };
         let mut s = Series::new(
             if i == 0 || i + 1 == n {
-                format!("it. {} ({:.0} d)", it.index, it.days)
+                iteration_label(it.index, it.days, it.passages)
             } else {
                 String::new()
             },
@@ -180,6 +209,29 @@ pub(super) async fn transfer_function_svg(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn low_rail_is_the_default_whatever_the_stored_order() {
+        // openapi.yaml: `rail` defaults to low; the store lists rails alphabetically.
+        assert_eq!(
+            default_rail(["high", "low"].into_iter()).as_deref(),
+            Some("low")
+        );
+        assert_eq!(
+            default_rail(["low", "high"].into_iter()).as_deref(),
+            Some("low")
+        );
+        assert_eq!(default_rail(["high"].into_iter()).as_deref(), Some("high"));
+        assert_eq!(default_rail([].into_iter()), None);
+    }
+
+    #[test]
+    fn iteration_labels_tell_short_runs_apart() {
+        assert_eq!(iteration_label(1, 0.004, 120.0), "it. 1 (120 passages)");
+        assert_eq!(iteration_label(2, 0.02, 24_000.0), "it. 2 (24 k passages)");
+        assert_eq!(iteration_label(3, 2.44, 1e6), "it. 3 (2.4 d)");
+        assert_eq!(iteration_label(40, 365.2, 1e8), "it. 40 (365 d)");
+    }
 
     #[test]
     fn iso_limit_is_placed_on_the_matching_bands_only() {

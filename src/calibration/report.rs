@@ -643,6 +643,11 @@ fn heatmap_svg(fd: &FigureData, loc: Option<&Localisation>) -> String {
     let (x0, y0, w, h) = (90.0, 40.0, W - 140.0, H - 90.0);
     let cw = w / nb as f64;
     let ch = h / nd.max(1) as f64;
+    // Labels at 13 px, thinned so that neighbours do not overlap (rows ≥ 1.3 em apart,
+    // columns ≥ 3.5 em apart).
+    const LABEL: f64 = 13.0;
+    let day_step = (1.3 * LABEL / ch).ceil().max(1.0) as usize;
+    let band_step = (3.5 * LABEL / cw).ceil().max(1.0) as usize;
     for k in 0..nd {
         for b in 0..nb {
             let (x, y) = (x0 + b as f64 * cw, y0 + k as f64 * ch);
@@ -662,12 +667,14 @@ fn heatmap_svg(fd: &FigureData, loc: Option<&Localisation>) -> String {
                 "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cw:.1}\" height=\"{ch:.1}\" fill=\"{fill}\"/>\n"
             );
         }
-        s += &format!(
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">day {:.0}</text>\n",
-            x0 - 4.0,
-            y0 + (k as f64 + 0.6) * ch,
-            fd.days[k]
-        );
+        if k % day_step == 0 {
+            s += &format!(
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" font-size=\"{LABEL}\">day {:.0}</text>\n",
+                x0 - 4.0,
+                y0 + (k as f64 + 0.5) * ch + 0.35 * LABEL,
+                fd.days[k]
+            );
+        }
     }
     if let Some(l) = loc {
         for c in &l.flagged_cells {
@@ -678,18 +685,18 @@ fn heatmap_svg(fd: &FigureData, loc: Option<&Localisation>) -> String {
             );
         }
     }
-    for b in (0..nb).step_by(2) {
+    for b in (0..nb).step_by(band_step) {
         s += &format!(
-            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{:.1}</text>\n",
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"{LABEL}\">{:.1}</text>\n",
             x0 + (b as f64 + 0.5) * cw,
-            y0 + h + 14.0,
+            y0 + h + 16.0,
             fd.band_centres_m[b] * 1e3
         );
     }
     s += &format!(
-        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">band centre wavelength [mm]; colour: z from −4 (blue) to +4 (red)</text>\n</svg>\n",
+        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"{LABEL}\">band centre wavelength [mm]; colour: z from −4 (blue) to +4 (red)</text>\n</svg>\n",
         x0 + w / 2.0,
-        y0 + h + 32.0
+        y0 + h + 36.0
     );
     s
 }

@@ -55,9 +55,11 @@ pub struct CurvingArgs {
     /// Driving moment on each wheelset (kN·m); negative brakes.
     #[arg(long, default_value_t = 0.0)]
     pub traction_moment_knm: f64,
-    /// Cant (mm). Default: equilibrium 31 km/h at R = 125 m (thesis).
-    #[arg(long, default_value_t = 91.0)]
-    pub cant_mm: f64,
+    /// Cant (mm). Default: the `stockholm-r120` growth preset's, 60 mm (presets.md §7 [U]),
+    /// so a curving case and a growth run of the same curve agree; the thesis's curving
+    /// figures used the equilibrium cant of 31 km/h at R = 125 m, 91 mm.
+    #[arg(long)]
+    pub cant_mm: Option<f64>,
     /// Rail profile: bv50 (thesis) or 60e1.
     #[arg(long, default_value = "bv50")]
     pub rail: String,
@@ -88,7 +90,9 @@ pub struct CurvingArgs {
     /// Write an SVG curving diagram (normalised creep forces in the friction circle).
     #[arg(long)]
     pub svg: Option<std::path::PathBuf>,
-    /// With --sweep: also print every solution as JSON lines.
+    /// Print JSON for machines instead of the table: one case as a pretty JSON document,
+    /// a sweep as one JSON line per case (a failed case as `{"radius_m", "speed_km_h",
+    /// "error"}`).
     #[arg(long)]
     pub json: bool,
     /// Joint consistency search (issue 3): a Latin hypercube of --sets parameter sets over
@@ -141,7 +145,7 @@ fn reference(args: &CurvingArgs) -> anyhow::Result<Bogie> {
 
 fn case(args: &CurvingArgs, radius_m: f64, speed_km_h: f64) -> anyhow::Result<CurvingCase> {
     let mut c = CurvingCase::new(radius_m, speed_km_h / 3.6);
-    c.cant_m = args.cant_mm * 1e-3;
+    c.cant_m = cant_mm(args)? * 1e-3;
     c.friction = FrictionZones {
         high_rail_gauge_face: args.gauge_face_friction,
         gauge_face_min_contact_angle_rad: args.gauge_face_min_contact_angle_rad,
@@ -160,6 +164,20 @@ fn case(args: &CurvingArgs, radius_m: f64, speed_km_h: f64) -> anyhow::Result<Cu
     Ok(c)
 }
 
+/// The cant asked for, else the `stockholm-r120` preset's (read from the preset itself).
+fn cant_mm(args: &CurvingArgs) -> anyhow::Result<f64> {
+    let cant = match args.cant_mm {
+        Some(c) => c,
+        None => crate::engine::presets::resolve_preset("stockholm-r120")
+            .and_then(|p| p["cant_mm"].as_f64())
+            .context("the stockholm-r120 preset has no cant_mm")?,
+    };
+    if !(0.0..=200.0).contains(&cant) {
+        bail!("--cant-mm must be in 0..=200 (got {cant})");
+    }
+    Ok(cant)
+}
+
 pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
     if args.consistency {
         return consistency(&args);
@@ -172,7 +190,11 @@ pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
             &case(&args, args.radius_m, args.speed_km_h)?,
             &reference(&args)?,
         )?;
-        println!("{}", serde_json::to_string_pretty(&sol)?);
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&sol)?);
+        } else {
+            print!("{}", case_report(&sol));
+        }
         if let Some(path) = &args.svg {
             std::fs::write(path, curving_diagram_svg(std::slice::from_ref(&sol)))
                 .with_context(|| format!("write {}", path.display()))?;
@@ -195,25 +217,144 @@ pub fn run(args: CurvingArgs) -> anyhow::Result<ExitCode> {
     }
     let results = sweep(&bogie, &geometry, &cases, &reference(&args)?);
     let mut sols = Vec::new();
-    println!("{}", table_header());
+    if !args.json {
+        println!("{}", table_header());
+    }
     for (c, res) in cases.iter().zip(results) {
-        match res {
-            Ok(sol) => {
-                println!("{}", table_row(&sol));
-                if args.json {
+        match (res, args.json) {
+            (Ok(sol), json) => {
+                if json {
                     println!("{}", serde_json::to_string(&sol)?);
+                } else {
+                    println!("{}", table_row(&sol));
                 }
                 sols.push(sol);
             }
-            Err(e) => println!("{:6.0} {:6.1}  failed: {e}", c.radius_m, c.speed_m_s * 3.6),
+            (Err(e), true) => println!(
+                "{}",
+                serde_json::json!({
+                    "radius_m": c.radius_m,
+                    "speed_km_h": c.speed_m_s * 3.6,
+                    "error": e.to_string(),
+                })
+            ),
+            (Err(e), false) => {
+                println!("{:6.0} {:6.1}  failed: {e}", c.radius_m, c.speed_m_s * 3.6)
+            }
         }
     }
     if let Some(path) = &args.svg {
         std::fs::write(path, curving_diagram_svg(&sols))
             .with_context(|| format!("write {}", path.display()))?;
-        println!("wrote {}", path.display());
+        eprintln!("wrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// One case for a person: the case, the bogie's position, and a table of the contacts
+/// (wheelset, rail, zone, contact angle, normal and creep forces, traction ratio, direction,
+/// stick fraction, sliding state). `--json` gives every field.
+pub fn case_report(sol: &CurvingSolution) -> String {
+    let c = &sol.case;
+    let f = &c.friction;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "Steady curving: R {:.0} m, {:.1} km/h, cant {:.0} mm, gauge {:.0} mm, \
+         µ {} (high-rail gauge face {})",
+        c.radius_m,
+        c.speed_m_s * 3.6,
+        c.cant_m * 1e3,
+        sol.gauge_m * 1e3,
+        f.low_rail,
+        f.high_rail_gauge_face
+    );
+    let _ = writeln!(
+        s,
+        "unbalanced lateral acceleration {:+.3} m/s² (equilibrium speed {:.1} km/h); \
+         {} iterations, residual {:.1e}",
+        sol.unbalanced_lateral_acceleration_m_s2,
+        sol.equilibrium_speed_m_s * 3.6,
+        sol.iterations,
+        sol.residual
+    );
+    let _ = writeln!(
+        s,
+        "frame: lateral {:+.2} mm, yaw {:+.2} mrad\n",
+        sol.frame_lateral_m * 1e3,
+        sol.frame_yaw_rad * 1e3
+    );
+    let _ = writeln!(
+        s,
+        "{:<9} {:>8} {:>8} {:>9} {:>10} {:>10}",
+        "wheelset", "y [mm]", "AoA", "roll", "Fy high", "Fy low"
+    );
+    let _ = writeln!(
+        s,
+        "{:<9} {:>8} {:>8} {:>9} {:>10} {:>10}",
+        "", "(+ high)", "[mrad]", "[mrad]", "[kN]", "[kN]"
+    );
+    for w in &sol.wheelsets {
+        let _ = writeln!(
+            s,
+            "{:<9} {:>+8.2} {:>+8.2} {:>+9.3} {:>+10.2} {:>+10.2}",
+            position_name(w.position),
+            w.lateral_m * 1e3,
+            w.angle_of_attack_rad * 1e3,
+            w.roll_rad * 1e3,
+            w.lateral_force_high_n * 1e-3,
+            w.lateral_force_low_n * 1e-3
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{:<9} {:<4} {:<10} {:>6} {:>7} {:>8} {:>8} {:>5} {:>6} {:>6} {:>6}  state",
+        "wheelset",
+        "rail",
+        "zone",
+        "γ[°]",
+        "N[kN]",
+        "Fξ[kN]",
+        "Fη[kN]",
+        "µ",
+        "F/N",
+        "θ[°]",
+        "stick"
+    );
+    for w in &sol.wheelsets {
+        for k in &w.contacts {
+            let _ = writeln!(
+                s,
+                "{:<9} {:<4} {:<10} {:>6.1} {:>7.2} {:>+8.2} {:>+8.2} {:>5.2} {:>6.3} {:>+6.0} {:>6.2}  {}",
+                position_name(w.position),
+                match k.rail {
+                    RailSide::High => "high",
+                    RailSide::Low => "low",
+                },
+                match k.zone {
+                    crate::engine::bogie::curving::Zone::Crown => "crown",
+                    crate::engine::bogie::curving::Zone::GaugeFace => "gauge face",
+                },
+                k.contact_angle_rad.to_degrees(),
+                k.normal_force_n * 1e-3,
+                k.force_longitudinal_n * 1e-3,
+                k.force_lateral_n * 1e-3,
+                k.friction,
+                k.traction_ratio,
+                k.phase_rad.to_degrees(),
+                k.adhesion_fraction,
+                if k.sliding { "sliding" } else { "adhesion" }
+            );
+        }
+    }
+    s
+}
+
+fn position_name(p: Position) -> &'static str {
+    match p {
+        Position::Leading => "leading",
+        Position::Trailing => "trailing",
+    }
 }
 
 fn table_header() -> String {
@@ -427,7 +568,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
         gauge_mm: None,
         curve_gauge_table: false,
         traction_moment_knm: 0.0,
-        cant_mm: 91.0,
+        cant_mm: Some(91.0), // the thesis curving case, so figures stay comparable
         rail: "bv50".into(),
         rail_inclination_one_in: 40.0,
         creep_law: "fastsim".into(),

@@ -7,18 +7,32 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;
 
+use anyhow::Context as _;
+
 use crate::engine::fem::system::{RailLoad, StructureSystem, WheelLoad};
-use crate::engine::track::{TRACK_PRESETS, TrackDirection, TrackModel};
-use crate::engine::wheelset::{WHEELSET_PRESETS, WheelDirection, WheelsetModel};
+use crate::engine::scenario::{self, Scenario, ScenarioError, ScenarioRequest};
+use crate::engine::track::{TRACK_PRESETS, TrackDirection, TrackModel, TrackParams};
+use crate::engine::wheelset::{WHEELSET_PRESETS, WheelDirection, WheelsetModel, WheelsetParams};
 
 #[derive(Debug, clap::Args)]
 pub struct ReceptanceArgs {
-    /// Track preset (bv50-ballasted-metro, 60e1-ballasted).
-    #[arg(long)]
+    /// Track: a preset (bv50-ballasted-metro, 60e1-ballasted) or a JSON file with a scenario
+    /// in its wire form (`{"preset": …, "overrides": {"track": {…}}}`, as POST /v1/runs
+    /// takes), whose track is built as the time-domain passage builds it.
+    #[arg(long, value_name = "PRESET|FILE")]
     pub track: Option<String>,
-    /// Wheelset preset (c20-like).
-    #[arg(long)]
+    /// Wheelset: a preset (c20-like) or a scenario JSON file (as --track).
+    #[arg(long, value_name = "PRESET|FILE")]
     pub wheelset: Option<String>,
+    /// Track: hysteretic rail-pad damping, loss factor η in 0–2 (k(1 + iη) instead of the
+    /// viscous pad damper; ≈ 0.25 for pads, Thompson 2024 §3). Full FE model only: it is not
+    /// causal, so --reduced (the time-stepping model) refuses it.
+    #[arg(long, value_name = "ETA")]
+    pub pad_loss_factor: Option<f64>,
+    /// Track: hysteretic ballast (and subgrade) damping, loss factor η in 0–2 (≈ 1 for
+    /// ballast); as --pad-loss-factor.
+    #[arg(long, value_name = "ETA")]
+    pub ballast_loss_factor: Option<f64>,
     /// Lowest frequency, Hz.
     #[arg(long, default_value_t = 10.0)]
     pub from_hz: f64,
@@ -39,8 +53,9 @@ pub struct ReceptanceArgs {
 
 #[derive(Debug, clap::Args)]
 pub struct ModesArgs {
-    /// Wheelset preset (c20-like).
-    #[arg(long)]
+    /// Wheelset: a preset (c20-like) or a JSON file with a scenario in its wire form, whose
+    /// wheelset is built as the time-domain passage builds it.
+    #[arg(long, value_name = "PRESET|FILE")]
     pub wheelset: String,
     /// Highest frequency listed, Hz.
     #[arg(long, default_value_t = 1500.0)]
@@ -67,11 +82,74 @@ fn log_freqs(from: f64, to: f64, per_decade: usize) -> anyhow::Result<Vec<f64>> 
         .collect())
 }
 
+/// A scenario request in wire form read from `path`, resolved (every field ranged).
+fn load_scenario(path: &std::path::Path) -> anyhow::Result<Scenario> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let req: ScenarioRequest = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not a scenario in wire form ({{\"preset\", \"overrides\", \"outputs\"}})",
+            path.display()
+        )
+    })?;
+    scenario::resolve(&req).map_err(|e| match e {
+        ScenarioError::Invalid(fields) => {
+            let lines: Vec<String> = fields
+                .iter()
+                .map(|f| match &f.allowed {
+                    Some(a) => format!("  {}: {} (allowed: {a})", f.field, f.message),
+                    None => format!("  {}: {}", f.field, f.message),
+                })
+                .collect();
+            anyhow::anyhow!(
+                "{}: invalid scenario:\n{}",
+                path.display(),
+                lines.join("\n")
+            )
+        }
+        other => anyhow::anyhow!("{}: {other}", path.display()),
+    })
+}
+
+/// The track named by --track (preset or scenario file) with the loss factors asked for.
+fn track_model(arg: &str, args: &ReceptanceArgs) -> anyhow::Result<TrackModel> {
+    let path = std::path::Path::new(arg);
+    let mut params = if path.is_file() {
+        crate::engine::passage_td::track_params(&load_scenario(path)?)?
+    } else {
+        TrackParams::preset(arg)?
+    };
+    params.pad_loss_factor = args.pad_loss_factor;
+    params.ballast_loss_factor = args.ballast_loss_factor;
+    Ok(TrackModel::new(params)?)
+}
+
+/// The wheelset named by --wheelset: a preset, or a scenario file's wheelset as the
+/// time-domain passage builds it (the C20-like FE wheelset, rotating at the scenario's speed
+/// times the `wheel_rotation` effect's gyroscopic factor when that effect is on).
+fn wheelset_model(arg: &str) -> anyhow::Result<WheelsetModel> {
+    let path = std::path::Path::new(arg);
+    if !path.is_file() {
+        return Ok(WheelsetModel::from_preset(arg)?);
+    }
+    let s = load_scenario(path)?;
+    let mut p = WheelsetParams::c20_like();
+    if let Some(e) = s.effect("wheel_rotation") {
+        p.rolling_speed_m_s = (s.speed_m_s() * e.get("gyroscopic_factor")).clamp(0.0, 100.0);
+    }
+    Ok(WheelsetModel::new(p)?)
+}
+
 pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
     let freqs = log_freqs(args.from_hz, args.to_hz, args.per_decade)?;
+    if args.wheelset.is_some()
+        && (args.pad_loss_factor.is_some() || args.ballast_loss_factor.is_some())
+    {
+        anyhow::bail!("--pad-loss-factor and --ballast-loss-factor apply to a --track");
+    }
     let (title, curves) = match (&args.track, &args.wheelset) {
         (Some(name), None) => {
-            let t = TrackModel::from_preset(name)?;
+            let t = track_model(name, &args)?;
             let mid = t.rail_point(0, t.middle_midspan_x_m())?;
             let sl = t.rail_point(0, t.middle_sleeper_x_m())?;
             let mut curves = Vec::new();
@@ -98,10 +176,14 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
                     });
                 }
             }
-            let model = if args.reduced {
-                "reduced modal model"
-            } else {
-                "full FE model"
+            let model = match (args.reduced, args.pad_loss_factor, args.ballast_loss_factor) {
+                (true, ..) => "reduced modal model".to_string(),
+                (false, None, None) => "full FE model".to_string(),
+                (false, pad, ballast) => format!(
+                    "full FE model, loss factors pad {} / ballast {}",
+                    pad.map_or("viscous".into(), |e| e.to_string()),
+                    ballast.map_or("viscous".into(), |e| e.to_string())
+                ),
             };
             (
                 format!("track {name}: rail 0 receptance (m/N), {model}"),
@@ -109,7 +191,7 @@ pub fn receptance(args: ReceptanceArgs) -> anyhow::Result<ExitCode> {
             )
         }
         (None, Some(name)) => {
-            let w = WheelsetModel::from_preset(name)?;
+            let w = wheelset_model(name)?;
             let mut curves = Vec::new();
             for (label, a, b) in [
                 (
@@ -322,7 +404,7 @@ fn svg_plot(title: &str, freqs: &[f64], curves: &[Curve]) -> String {
 }
 
 pub fn modes(args: ModesArgs) -> anyhow::Result<ExitCode> {
-    let w = WheelsetModel::from_preset(&args.wheelset)?;
+    let w = wheelset_model(&args.wheelset)?;
     println!(
         "# wheelset {}: modes of the suspended wheelset (mass {:.0} kg); descriptions derived from the shapes",
         args.wheelset,

@@ -19,16 +19,31 @@ pub struct BandedSystem {
     k: Vec<f64>,
     m: Vec<f64>,
     c: Vec<f64>,
+    /// Imaginary (hysteretic, loss-factor) stiffness H, N/m: Z = K − ω²M + i(ωC + H).
+    h: Vec<f64>,
 }
 
 impl BandedSystem {
     /// Extracts the band of dense symmetric K, M, C (half-width found from the nonzeros).
     pub fn from_dense(k: &Mat<f64>, m: &Mat<f64>, c: &Mat<f64>) -> BandedSystem {
+        Self::from_dense_hysteretic(k, m, c, None)
+    }
+
+    /// As [`Self::from_dense`], plus a frequency-independent imaginary stiffness `h`
+    /// (hysteretic damping, η k per layer): frequency domain only, it has no causal
+    /// time-domain counterpart.
+    pub fn from_dense_hysteretic(
+        k: &Mat<f64>,
+        m: &Mat<f64>,
+        c: &Mat<f64>,
+        h: Option<&Mat<f64>>,
+    ) -> BandedSystem {
         let n = k.nrows();
+        let hv = |i: usize, j: usize| h.map_or(0.0, |h| h[(i, j)]);
         let mut bw = 0;
         for i in 0..n {
             for j in i..n {
-                if k[(i, j)] != 0.0 || m[(i, j)] != 0.0 || c[(i, j)] != 0.0 {
+                if k[(i, j)] != 0.0 || m[(i, j)] != 0.0 || c[(i, j)] != 0.0 || hv(i, j) != 0.0 {
                     bw = bw.max(j - i);
                 }
             }
@@ -37,6 +52,7 @@ impl BandedSystem {
         let mut kb = vec![0.0; n * w];
         let mut mb = vec![0.0; n * w];
         let mut cb = vec![0.0; n * w];
+        let mut hb = vec![0.0; n * w];
         for i in 0..n {
             let lo = i.saturating_sub(bw);
             let hi = (i + bw).min(n - 1);
@@ -45,6 +61,7 @@ impl BandedSystem {
                 kb[idx] = k[(i, j)];
                 mb[idx] = m[(i, j)];
                 cb[idx] = c[(i, j)];
+                hb[idx] = hv(i, j);
             }
         }
         BandedSystem {
@@ -53,6 +70,7 @@ impl BandedSystem {
             k: kb,
             m: mb,
             c: cb,
+            h: hb,
         }
     }
 
@@ -73,7 +91,7 @@ impl BandedSystem {
         let w = 2 * bw + 1;
         let om = 2.0 * std::f64::consts::PI * freq_hz;
         let mut z: Vec<c64> = (0..n * w)
-            .map(|i| c64::new(self.k[i] - om * om * self.m[i], om * self.c[i]))
+            .map(|i| c64::new(self.k[i] - om * om * self.m[i], om * self.c[i] + self.h[i]))
             .collect();
         let mut diag_max: f64 = 0.0;
         for i in 0..n {

@@ -120,6 +120,7 @@ impl StructureSystem {
         wheelsets: &[Arc<WheelsetModel>],
         dt_s: f64,
     ) -> Result<StructureSystem, SystemError> {
+        track.params().time_stepping_check()?;
         let mk = |d, p| ModalStepper::new(track.half(d, p).modal.clone(), dt_s);
         let rails = [
             [

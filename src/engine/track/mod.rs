@@ -48,6 +48,12 @@ pub enum TrackError {
         min: usize,
         max: usize,
     },
+    #[error(
+        "{field} = {value}: hysteretic (loss-factor) damping is not causal, so a track with it \
+         has no time-domain model; use it in the frequency domain (full FE receptance) or \
+         give viscous damping (N·s/m) for time stepping"
+    )]
+    NotCausal { field: &'static str, value: f64 },
     #[error(transparent)]
     Fem(#[from] FemError),
 }
@@ -202,6 +208,16 @@ pub struct TrackParams {
     /// receptances within 0.4 dB of the full model up to 1 kHz (1500 Hz: 1.5 dB, 3000 Hz:
     /// 0.15 dB; tests/structures_track.rs), at a step cost proportional to the mode count.
     pub modal_cutoff_hz: f64,
+    /// Hysteretic damping of the rail pads, loss factor η; range 0–2 (pads η ≈ 0.25,
+    /// Thompson 2024 §3). Set, the pads' dynamic stiffness is k(1 + iη), frequency
+    /// independent, in place of their viscous dampers (vertical and lateral). Frequency
+    /// domain only: it is not causal, so time stepping refuses it ([`TrackError::NotCausal`]).
+    /// None: viscous (`pad_*_ns_m`).
+    pub pad_loss_factor: Option<f64>,
+    /// Hysteretic damping of the ballast (and of the subgrade under a ballast mass), loss
+    /// factor η; range 0–2 (ballast η ≈ 1, Thompson 2024 §3). As `pad_loss_factor`, in place
+    /// of `ballast_*_ns_m` and `subgrade_ns_m`.
+    pub ballast_loss_factor: Option<f64>,
 }
 
 /// Names of the track presets.
@@ -262,6 +278,8 @@ impl TrackParams {
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
                 modal_cutoff_hz: 2500.0,
+                pad_loss_factor: None,
+                ballast_loss_factor: None,
             }),
             "60e1-ballasted" => Ok(TrackParams {
                 rail: RailSection::uic60(),
@@ -284,6 +302,8 @@ impl TrackParams {
                 ballast_lateral_ns_m: 40e3,
                 rail_damping_ref_hz: 500.0,
                 modal_cutoff_hz: 2500.0,
+                pad_loss_factor: None,
+                ballast_loss_factor: None,
             }),
             _ => Err(TrackError::UnknownPreset {
                 name: name.to_string(),
@@ -349,6 +369,27 @@ impl TrackParams {
             5000.0,
         )?;
         check_range("modal_cutoff_hz", self.modal_cutoff_hz, 200.0, 20000.0)?;
+        for (field, eta) in [
+            ("pad_loss_factor", self.pad_loss_factor),
+            ("ballast_loss_factor", self.ballast_loss_factor),
+        ] {
+            if let Some(eta) = eta {
+                check_range(field, eta, 0.0, 2.0)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Ok when the track can be stepped in time: every damper viscous.
+    pub fn time_stepping_check(&self) -> Result<(), TrackError> {
+        for (field, eta) in [
+            ("pad_loss_factor", self.pad_loss_factor),
+            ("ballast_loss_factor", self.ballast_loss_factor),
+        ] {
+            if let Some(value) = eta {
+                return Err(TrackError::NotCausal { field, value });
+            }
+        }
         Ok(())
     }
 
@@ -384,6 +425,9 @@ pub struct TrackFe {
     pub m: Mat<f64>,
     /// Damping, N·s/m.
     pub c: Mat<f64>,
+    /// Hysteretic (imaginary) stiffness η k of the layers with a loss factor, N/m; zero
+    /// without one.
+    pub h: Mat<f64>,
     /// For each rail node 0..=n_el: index of its (w, θ) DOF pair, or None at the clamped
     /// ends.
     pub rail_dof: Vec<Option<usize>>,
@@ -456,6 +500,7 @@ impl TrackFe {
         let mut k = Mat::<f64>::zeros(n, n);
         let mut m = Mat::<f64>::zeros(n, n);
         let mut c = Mat::<f64>::zeros(n, n);
+        let mut hy = Mat::<f64>::zeros(n, n);
         let ke = beam::timoshenko_stiffness(&sec, h);
         let me = beam::timoshenko_mass(&sec, h);
         let beta = p.rail.loss_factor / (2.0 * std::f64::consts::PI * p.rail_damping_ref_hz);
@@ -481,19 +526,31 @@ impl TrackFe {
                 p.ballast_lateral_ns_m,
             ),
         };
+        // A layer's damping: viscous into C, or with a loss factor η k into H.
+        let mut damp =
+            |a: Option<usize>, b: Option<usize>, eta: Option<f64>, kv: f64, cv: f64| match eta {
+                Some(eta) => add_link(&mut hy, a, b, eta * kv),
+                None => add_link(&mut c, a, b, cv),
+            };
         for node in (ne..n_el).step_by(ne) {
             let seat = seat_dof[node];
             add_link(&mut k, rail_dof[node], seat, kp);
-            add_link(&mut c, rail_dof[node], seat, cp);
+            damp(rail_dof[node], seat, p.pad_loss_factor, kp, cp);
             if let (Some(sd), Some(ms)) = (seat, seat_mass) {
                 let bd = ballast_dof[node];
                 add_link(&mut k, Some(sd), bd, kb);
-                add_link(&mut c, Some(sd), bd, cb);
+                damp(Some(sd), bd, p.ballast_loss_factor, kb, cb);
                 m[(sd, sd)] += ms;
                 if let Some(b) = bd {
                     m[(b, b)] += p.ballast_mass_kg;
                     add_link(&mut k, Some(b), None, p.subgrade_n_m);
-                    add_link(&mut c, Some(b), None, p.subgrade_ns_m);
+                    damp(
+                        Some(b),
+                        None,
+                        p.ballast_loss_factor,
+                        p.subgrade_n_m,
+                        p.subgrade_ns_m,
+                    );
                 }
             }
         }
@@ -501,6 +558,7 @@ impl TrackFe {
             k,
             m,
             c,
+            h: hy,
             rail_dof,
             element_m: h,
             phi: sec.phi(h),
@@ -616,7 +674,7 @@ impl TrackModel {
             let fe = TrackFe::assemble(&params, dir, phase);
             let modes = generalized_modes(&fe.k, &fe.m)?.truncate_hz(params.modal_cutoff_hz);
             let modal = ComplexModalModel::new(&modes, &fe.c, &[], Some(&fe.k))?;
-            let band = BandedSystem::from_dense(&fe.k, &fe.m, &fe.c);
+            let band = BandedSystem::from_dense_hysteretic(&fe.k, &fe.m, &fe.c, Some(&fe.h));
             Ok(TrackHalf {
                 kept_freq_hz: modes.freq_hz(),
                 band,
@@ -703,6 +761,7 @@ impl TrackModel {
         excitation: &RailPoint,
         freq_hz: f64,
     ) -> Result<c64, TrackError> {
+        self.params.time_stepping_check()?;
         let mut h = c64::new(0.0, 0.0);
         for ph in PHASES {
             let s = response.phase_sign(ph) * excitation.phase_sign(ph);
