@@ -17,6 +17,8 @@ services:
       CORRUGATION_TOKENS: ${CORRUGATION_TOKENS:?set CORRUGATION_TOKENS (see the comment at the top)}
       CORRUGATION_WORKERS: ${CORRUGATION_WORKERS:-2}
       CORRUGATION_SHUTDOWN_GRACE_SECS: "30"
+    # A fresh named volume takes the owner of the image's /data (nonroot, 65532), so the
+    # server can create its database there; a host bind mount must be writable by 65532.
     volumes:
       - corrugation-data:/data
     # Longer than the drain grace so running iterations can finish before SIGKILL.

@@ -117,9 +117,10 @@ const FONT: f64 = 14.0;
 const TITLE_FONT: f64 = 16.0;
 const TITLE_LINE: f64 = 21.0;
 const TITLE_X: f64 = 16.0;
-/// Typical advance of one Helvetica character: 0.55 em at FONT, 0.6 em bold at TITLE_FONT.
-const CHAR_W: f64 = 0.55 * FONT;
-const TITLE_CHAR_W: f64 = 0.6 * TITLE_FONT;
+/// Generous advance of one Helvetica (Arial, Liberation Sans) character: 0.6 em at FONT,
+/// 0.65 em bold at TITLE_FONT.
+const CHAR_W: f64 = 0.6 * FONT;
+const TITLE_CHAR_W: f64 = 0.65 * TITLE_FONT;
 
 /// The title broken at spaces into lines that fit `width_px` (a word longer than a line
 /// stays whole).
@@ -435,7 +436,7 @@ mod tests {
     #[test]
     fn long_titles_wrap_inside_the_chart() {
         // A title of 150 characters on a 760 px chart: every line fits the width at the
-        // bold advance (0.6 em), and the plot area moves down by one line per extra line.
+        // bold advance (0.65 em), and the plot area moves down by one line per extra line.
         let long = "Corrugation growth rate vs curve radius (wear coefficient k = 1.23e-9 \
                     calibrated by calibration 0123abcd on campaign Stockholm 2024, 95 % interval)";
         let lines = wrap_title(long, 760.0 - 2.0 * TITLE_X);

@@ -172,6 +172,25 @@ impl Driver {
         }
     }
 
+    /// With `DASHBOARD_SCREENSHOT=PATH` set, the whole page (1280 px wide) as base64 PNG
+    /// text into PATH (for a person to look at; `base64 -d PATH > page.png`).
+    async fn screenshot_if_asked(&self) {
+        let Some(path) = std::env::var_os("DASHBOARD_SCREENSHOT") else {
+            return;
+        };
+        let h = self
+            .eval("return document.documentElement.scrollHeight;")
+            .await;
+        let rect = format!("/session/{}/window/rect", self.session);
+        self.call("POST", &rect, json!({ "width": 1280, "height": h }))
+            .await;
+        let shot = format!("/session/{}/screenshot", self.session);
+        let png = self.call("GET", &shot, Value::Null).await;
+        std::fs::write(path, png.as_str().expect("base64 PNG")).expect("write screenshot");
+        self.call("POST", &rect, json!({ "width": 1280, "height": 900 }))
+            .await;
+    }
+
     async fn quit(&mut self) {
         let path = format!("/session/{}", self.session);
         self.call("DELETE", &path, Value::Null).await;
@@ -290,6 +309,7 @@ async fn plots_are_readable_unclipped_and_the_lists_page_filter_and_ask_for_a_to
     assert_eq!(row[5], "1", "attempt column: {row}");
     assert!(row[4].as_str().unwrap().ends_with(" s"), "duration: {row}");
     assert_eq!(row[8], "Delete", "actions: {row}");
+    d.screenshot_if_asked().await;
 
     // Paging: ten more runs (queued behind the workers) push the first one to page 2.
     for _ in 0..10 {

@@ -115,7 +115,12 @@ fn sweep(args: &GuidanceArgs) -> anyhow::Result<(SweepResult, f64)> {
     spec.validate()?;
     let preset = spec.preset.clone();
     let start = Instant::now();
+    // The bar redraws one line with `\r`: only on a terminal, never into a pipe or file.
+    let tty = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let mut progress = |done: usize, total: usize| {
+        if !tty {
+            return true;
+        }
         let el = start.elapsed().as_secs_f64();
         let eta = if done > 0 {
             el / done as f64 * (total - done) as f64
@@ -141,7 +146,9 @@ fn sweep(args: &GuidanceArgs) -> anyhow::Result<(SweepResult, f64)> {
         &mut |c| engine::evaluate(&preset, c, None),
         &mut progress,
     )?;
-    eprintln!();
+    if tty {
+        eprintln!();
+    }
     Ok((result, start.elapsed().as_secs_f64()))
 }
 
