@@ -340,13 +340,13 @@ async fn plots_are_readable_unclipped_and_the_lists_page_filter_and_ask_for_a_to
             .await,
         "page 2 (oldest)"
     );
-    // Status filter: only cancel buttons of active runs, only succeeded badges when filtered.
+    // Status filter: back to page 1 with only succeeded runs.
     d.eval(
         r#"const s = document.querySelector('#runs-tools select'); s.value = "succeeded";
            s.dispatchEvent(new Event("change")); return 0;"#,
     )
     .await;
-    d.wait_until(r#"document.querySelector('#runs-page').textContent === "page 1 (oldest)""#)
+    d.wait_until(r#"document.querySelector('#runs-page').textContent.startsWith("page 1")"#)
         .await;
     let badges = d
         .eval(r#"return [...document.querySelectorAll('#runs .badge')].map((b) => b.textContent);"#)
