@@ -660,6 +660,33 @@ paths:
                     items: { $ref: '#/components/schemas/Preset' }
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
+  /v1/presets/{name}:
+    get:
+      tags: [catalogue]
+      operationId: getPreset
+      summary: One preset with its resolved scenario and its uncertain-input range table
+      parameters:
+        - { name: name, in: path, required: true, schema: { type: string } }
+      responses:
+        '200':
+          description: The preset, the fully resolved scenario and every [U] input with its value, range, distribution, target (scenario path, curving-consistency parameter or engine constant) and reasoning.
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties: false
+                required: [name, description, source, resolved, uncertain_inputs]
+                properties:
+                  name: { type: string }
+                  description: { type: string }
+                  source: { type: string }
+                  resolved: { type: object }
+                  uncertain_inputs:
+                    type: array
+                    items: { $ref: '#/components/schemas/UncertainInput' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
   /healthz:
     get:
       tags: [operations]
@@ -963,6 +990,33 @@ components:
         name: { type: string }
         description: { type: string }
         source: { type: string }
+    UncertainInput:
+      type: object
+      additionalProperties: false
+      required: [name, target, unit, nominal, distribution, tag, reasoning]
+      properties:
+        name: { type: string }
+        target:
+          type: object
+          required: [kind]
+          properties:
+            kind: { enum: [scenario, curving, engine_constant] }
+            path: { type: string, description: 'Dotted path of the resolved scenario (kind scenario).' }
+            parameter: { type: string, description: 'engine::bogie::consistency parameter (kind curving).' }
+            location: { type: string, description: 'Where the constant lives (kind engine_constant).' }
+        unit: { type: string }
+        nominal: { type: number }
+        distribution:
+          type: object
+          required: [kind, low, high]
+          properties:
+            kind: { enum: [uniform, log_uniform, truncated_normal] }
+            low: { type: number }
+            high: { type: number }
+            mean: { type: number }
+            sd: { type: number }
+        tag: { type: string }
+        reasoning: { type: string }
     Progress:
       type: object
       additionalProperties: false

@@ -2,7 +2,7 @@
 //!
 //! Layers (see ARCHITECTURE.md):
 //! - [`engine`]: pure, synchronous, deterministic physics. No IO, no async, no SQL, no clocks.
-//! - [`guidance`], [`calibration`]: pure computations on top of the engine.
+//! - [`guidance`], [`calibration`], [`uncertainty`]: pure computations on top of the engine.
 //! - [`store`]: the only module that writes SQL.
 //! - [`jobs`]: run lifecycle, queue claim with lease/heartbeat, worker threads.
 //! - [`api`]: HTTP (axum) mapping to jobs and store; problem+json errors.
@@ -18,3 +18,4 @@ pub mod jobs;
 pub mod plot;
 pub mod store;
 pub mod telemetry;
+pub mod uncertainty;

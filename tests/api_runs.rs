@@ -155,6 +155,18 @@ async fn every_route_answers_as_openapi_yaml_says() {
         assert_eq!(r.status, 200, "{path}");
         api.check("get", path, &r);
     }
+    // One preset with its range table; an unknown name is a 404.
+    for (name, status) in [("stockholm-r120", 200), ("no-such-preset", 404)] {
+        let r = app.get(&format!("/v1/presets/{name}")).await;
+        assert_eq!(r.status, status, "{name}: {}", r.text);
+        api.check("get", "/v1/presets/{name}", &r);
+    }
+    let table = app.get("/v1/presets/stockholm-r120").await.json();
+    assert!(
+        table["uncertain_inputs"]
+            .as_array()
+            .is_some_and(|a| a.len() >= 20)
+    );
     // Error responses are documented too.
     let r = app
         .get("/v1/runs/00000000-0000-0000-0000-000000000000")

@@ -1,5 +1,5 @@
 //! Tidy checks that keep the architecture's invariants true (STYLE.md habit 1).
-//! The pure modules (engine, guidance, calibration) never touch IO, async, SQL, clocks,
+//! The pure modules (engine, guidance, calibration, uncertainty) never touch IO, async, SQL, clocks,
 //! environment or a global RNG.
 
 use std::path::Path;
@@ -35,7 +35,7 @@ fn pure_modules_do_no_io() {
     ];
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let mut violations = Vec::new();
-    for module in ["engine", "guidance", "calibration"] {
+    for module in ["engine", "guidance", "calibration", "uncertainty"] {
         let mut files = Vec::new();
         rust_files(&root.join(module), &mut files);
         for f in files {

@@ -73,6 +73,7 @@ pub fn router(state: AppState) -> Router {
             get(calibrations::figure),
         )
         .route("/v1/presets", get(presets))
+        .route("/v1/presets/{name}", get(preset_one))
         .route_layer(middleware::from_fn_with_state(state.clone(), authenticate));
     Router::new()
         .merge(v1)
@@ -170,6 +171,15 @@ async fn readyz(State(state): State<AppState>) -> Result<impl IntoResponse, ApiE
 
 async fn presets() -> impl IntoResponse {
     axum::Json(json!({ "items": crate::engine::presets::list() }))
+}
+
+/// One preset: its listing, resolved scenario and [U] range table.
+async fn preset_one(
+    axum::extract::Path(name): axum::extract::Path<String>,
+) -> Result<impl IntoResponse, ApiError> {
+    crate::engine::presets::describe(&name)
+        .map(axum::Json)
+        .ok_or_else(|| ApiError::not_found(&format!("preset `{name}`")))
 }
 
 async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError> {

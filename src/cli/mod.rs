@@ -13,6 +13,7 @@ pub mod guidance;
 pub mod serve;
 pub mod simulate;
 pub mod structures;
+pub mod uncertainty;
 
 /// Rail corrugation growth on curves: simulation engine and batch job server.
 #[derive(Debug, Parser)]
@@ -46,6 +47,10 @@ pub enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Benchmarks: print measured figures.
     Bench(bench::BenchArgs),
+    /// The presets and their uncertain-input range tables.
+    Presets(uncertainty::PresetsArgs),
+    /// Global sensitivity (Morris, then Sobol' indices) over a preset's uncertain inputs.
+    Sensitivity(uncertainty::SensitivityArgs),
 }
 
 pub fn main() -> ExitCode {
@@ -65,6 +70,8 @@ pub fn main() -> ExitCode {
         Command::Guidance(a) => guidance::run(a),
         Command::Calibrate(a) => calibrate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Presets(a) => uncertainty::presets_cmd(a),
+        Command::Sensitivity(a) => uncertainty::sensitivity(a),
     };
     match result {
         Ok(code) => code,

@@ -280,3 +280,527 @@ pub fn resolve_preset(name: &str) -> Option<Value> {
     base["preset"] = Value::from(name);
     Some(base)
 }
+
+/// How an uncertain input is distributed over its plausible range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Distribution {
+    /// Every value in `low..=high` equally likely (a range with no preferred value).
+    Uniform { low: f64, high: f64 },
+    /// `ln x` uniform over `ln low..=ln high` (a stiffness or coefficient known to within a
+    /// factor, not to within an amount).
+    LogUniform { low: f64, high: f64 },
+    /// Normal about `mean` with `sd`, truncated to `low..=high` (a value with a best estimate
+    /// and a scatter about it).
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        low: f64,
+        high: f64,
+    },
+}
+
+impl Distribution {
+    /// The support `(low, high)`.
+    pub fn bounds(&self) -> (f64, f64) {
+        match *self {
+            Distribution::Uniform { low, high }
+            | Distribution::LogUniform { low, high }
+            | Distribution::TruncatedNormal { low, high, .. } => (low, high),
+        }
+    }
+}
+
+/// Where an uncertain input acts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum InputTarget {
+    /// A field of the resolved scenario (dotted path): a member of an ensemble is the preset
+    /// with this field overridden.
+    Scenario { path: &'static str },
+    /// A parameter of the curving consistency search only (`bogie::consistency::PARAMETERS`,
+    /// by name): the scenario does not carry it, the passage uses `Bogie::c20_like`'s value.
+    Curving { parameter: &'static str },
+    /// A constant of an engine model that no scenario field reaches yet (`location` names
+    /// it); listed so its range is on record, not sampled by scenario ensembles.
+    EngineConstant { location: &'static str },
+}
+
+/// One [U] input of a preset: its value in the preset, its plausible range and distribution,
+/// and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UncertainInput {
+    pub name: &'static str,
+    pub target: InputTarget,
+    pub unit: &'static str,
+    /// The preset's value (read from the resolved preset for a scenario input).
+    pub nominal: f64,
+    pub distribution: Distribution,
+    /// Tag of the preset value in reference/presets.md: `U`, `C/U`, ...
+    pub tag: &'static str,
+    /// Why this range and distribution.
+    pub reasoning: &'static str,
+}
+
+impl UncertainInput {
+    /// The scenario path, if the input is a scenario field.
+    pub fn scenario_path(&self) -> Option<&'static str> {
+        match self.target {
+            InputTarget::Scenario { path } => Some(path),
+            _ => None,
+        }
+    }
+}
+
+/// (name, path, unit, distribution, tag, reasoning) of every scenario [U] input of the
+/// reference presets; the nominal is the preset's own value.
+type ScenarioRow = (
+    &'static str,
+    &'static str,
+    &'static str,
+    Distribution,
+    &'static str,
+    &'static str,
+);
+
+fn scenario_rows() -> Vec<ScenarioRow> {
+    use Distribution::{LogUniform as Log, TruncatedNormal as Normal, Uniform as Uni};
+    vec![
+        (
+            "cant",
+            "cant_mm",
+            "mm",
+            Uni {
+                low: 0.0,
+                high: 90.0,
+            },
+            "U",
+            "presets.md §7 sweep column: cant not found, 0 to just above the 88 mm equilibrium \
+          cant of 30 km/h at R 120 m; no value preferred",
+        ),
+        (
+            "traffic",
+            "passages_per_day",
+            "1/day",
+            Uni {
+                low: 2800.0,
+                high: 4200.0,
+            },
+            "C/U",
+            "presets.md §5: all 2-unit (2,800) to all 3-unit trains (4,200 bogie passages per \
+          track per day); per-passage growth rates do not depend on it, days to a level do",
+        ),
+        (
+            "friction_low_rail",
+            "friction.low_rail",
+            "-",
+            Normal {
+                mean: 0.6,
+                sd: 0.075,
+                low: 0.45,
+                high: 0.75,
+            },
+            "U",
+            "thesis: 0.6 dry; dry wheel-rail steel in service scatters about 0.45-0.75 (humidity, \
+          contamination): normal about the thesis value, truncated there",
+        ),
+        (
+            "friction_high_crown",
+            "friction.high_rail_crown",
+            "-",
+            Normal {
+                mean: 0.6,
+                sd: 0.075,
+                low: 0.45,
+                high: 0.75,
+            },
+            "U",
+            "as the low rail: the high-rail crown is dry (thesis)",
+        ),
+        (
+            "friction_gauge_face",
+            "friction.high_rail_gauge_face",
+            "-",
+            Uni {
+                low: 0.05,
+                high: 0.2,
+            },
+            "U",
+            "thesis: 0.1 lubricated gauge face; a greased flange runs 0.05-0.2 depending on the \
+          lubricant's film, no value preferred",
+        ),
+        (
+            "wheel_load",
+            "vehicle.wheel_load_n",
+            "N",
+            Uni {
+                low: 41_200.0,
+                high: 60_300.0,
+            },
+            "C",
+            "presets.md §7: axle load tare 8.4 t to crush-loaded 12.3 t, half per wheel; the load \
+          over a day spans the range",
+        ),
+        (
+            "wheelbase",
+            "vehicle.wheelbase_m",
+            "m",
+            Uni {
+                low: 2.0,
+                high: 2.5,
+            },
+            "U",
+            "presets.md §1/§7: not found for the C20; typical metro 2.0-2.5 m (FLEXX Metro 3000 \
+          2.5 m)",
+        ),
+        (
+            "unsprung_mass",
+            "vehicle.unsprung_mass_kg",
+            "kg",
+            Uni {
+                low: 1200.0,
+                high: 1600.0,
+            },
+            "U",
+            "presets.md §1/§7: 1.2-1.6 t per wheelset (1.42-1.54 t on a B-type metro, §8)",
+        ),
+        (
+            "wheelset_roll_inertia",
+            "vehicle.wheelset_roll_inertia_kg_m2",
+            "kg m2",
+            Uni {
+                low: 350.0,
+                high: 800.0,
+            },
+            "U",
+            "preset estimate 450 kg m2 (two 320 kg wheels at ±0.75 m plus axle); a B-type metro \
+          wheelset has 739-801 kg m2 (presets.md §8): the range spans both",
+        ),
+        (
+            "frame_mass",
+            "vehicle.bogie_frame_mass_kg",
+            "kg",
+            Uni {
+                low: 1500.0,
+                high: 2500.0,
+            },
+            "U",
+            "presets.md §1/§7: motor-bogie frame 1.5-2.5 t",
+        ),
+        (
+            "primary_kx",
+            "vehicle.primary.kx_n_m",
+            "N/m",
+            Log {
+                low: 5.0e6,
+                high: 2.0e7,
+            },
+            "U",
+            "no C20 value; rubber chevron springs 5-20x stiffer longitudinally than vertically, \
+          B-type metro 6.6-10.6 MN/m (presets.md §8), the consistency search's 5-20 MN/m: a \
+          factor of 4, log-uniform",
+        ),
+        (
+            "primary_ky",
+            "vehicle.primary.ky_n_m",
+            "N/m",
+            Log {
+                low: 3.0e6,
+                high: 9.0e6,
+            },
+            "U",
+            "no C20 value; B-type metro 5.2-7.8 MN/m (§8), coach file 3.75 MN/m, the consistency \
+          search's 3-9 MN/m: a factor of 3, log-uniform",
+        ),
+        (
+            "primary_kz",
+            "vehicle.primary.kz_n_m",
+            "N/m",
+            Uni {
+                low: 0.7e6,
+                high: 1.5e6,
+            },
+            "U",
+            "presets.md §7: 0.7-1.5 MN/m per axlebox (typical metro 0.8-1.5, §1)",
+        ),
+        (
+            "primary_cz",
+            "vehicle.primary.cz_n_s_m",
+            "N s/m",
+            Log {
+                low: 5.0e3,
+                high: 2.0e4,
+            },
+            "U",
+            "preset 10 kN s/m [U], no source: a factor of 2 either way, log-uniform",
+        ),
+        (
+            "rail_iy",
+            "track.rail_iy_m4",
+            "m4",
+            Uni {
+                low: 1.85e-5,
+                high: 2.05e-5,
+            },
+            "C/U",
+            "presets.md §3: bounded by 49E1 and 54E1 scaled by area",
+        ),
+        (
+            "rail_iz",
+            "track.rail_iz_m4",
+            "m4",
+            Uni {
+                low: 3.0e-6,
+                high: 3.7e-6,
+            },
+            "U",
+            "presets.md §3: between 49E1 and 54E1",
+        ),
+        (
+            "rail_inclination",
+            "track.rail_inclination_1_in",
+            "1:N",
+            Uni {
+                low: 30.0,
+                high: 40.0,
+            },
+            "U",
+            "presets.md §3: 1:40 per the thesis, Swedish main-line practice 1:30; either end or \
+          between after wear of the seat",
+        ),
+        (
+            "sleeper_spacing",
+            "track.sleeper_spacing_m",
+            "m",
+            Uni {
+                low: 0.60,
+                high: 0.70,
+            },
+            "U",
+            "presets.md §4/§7: 0.60-0.70 m (Swedish 0.65, Norwegian rules 0.60-0.75)",
+        ),
+        (
+            "half_sleeper_mass",
+            "track.half_sleeper_mass_kg",
+            "kg",
+            Uni {
+                low: 100.0,
+                high: 160.0,
+            },
+            "U",
+            "presets.md §4/§7: 100-160 kg per rail seat (analogue sets 125-162)",
+        ),
+        (
+            "pad_stiffness",
+            "track.pad_stiffness_n_m",
+            "N/m",
+            Log {
+                low: 8.0e7,
+                high: 2.0e8,
+            },
+            "U",
+            "presets.md §4/§7: 80-200 MN/m (analogues 65-300); a factor of 2.5, log-uniform",
+        ),
+        (
+            "pad_lateral_stiffness",
+            "track.pad_lateral_stiffness_n_m",
+            "N/m",
+            Log {
+                low: 3.0e7,
+                high: 1.2e8,
+            },
+            "U",
+            "preset estimate half the vertical (60 MN/m); a quarter to the full vertical value \
+          of the preset: log-uniform over a factor of 4",
+        ),
+        (
+            "pad_damping",
+            "track.pad_damping_n_s_m",
+            "N s/m",
+            Log {
+                low: 1.5e4,
+                high: 6.0e4,
+            },
+            "U",
+            "preset 30 kN s/m [U]: a factor of 2 either way, log-uniform",
+        ),
+        (
+            "ballast_stiffness",
+            "track.ballast_stiffness_n_m",
+            "N/m",
+            Log {
+                low: 4.0e7,
+                high: 1.0e8,
+            },
+            "U",
+            "presets.md §4/§7: 40-100 MN/m per rail seat; a factor of 2.5, log-uniform",
+        ),
+        (
+            "ballast_damping",
+            "track.ballast_damping_n_s_m",
+            "N s/m",
+            Log {
+                low: 2.5e4,
+                high: 1.0e5,
+            },
+            "U",
+            "preset 50 kN s/m [U]: a factor of 2 either way, log-uniform",
+        ),
+        (
+            "archard_k",
+            "wear.archard_k",
+            "-",
+            Log {
+                low: 1.0e-5,
+                high: 1.0e-3,
+            },
+            "U",
+            "mild-regime Archard coefficient of dry rail steel, order 1e-4 (Jendel 2002 wear \
+          map) [U]: a decade either way, log-uniform (the field-calibrated value is item 6 of \
+          the issue)",
+        ),
+        (
+            "hardness",
+            "wear.hardness_pa",
+            "Pa",
+            Uni {
+                low: 2.6e9,
+                high: 3.6e9,
+            },
+            "U",
+            "rail steel of 260-360 HB (R260 to heat-treated R350HT grades)",
+        ),
+    ]
+}
+
+/// Curving-only inputs: the consistency search's parameters that no scenario field carries.
+/// Ranges are `bogie::consistency::PARAMETERS`' (uniform, as its Latin hypercube draws them).
+const CURVING_ONLY: [&str; 5] = [
+    "sprung_cg_height",
+    "secondary_kx",
+    "bogie_centre_semi_distance",
+    "track_gauge",
+    "gauge_face_boundary",
+];
+
+/// Engine constants of the FE wheelset (`wheelset::WheelsetParams::c20_like`) that are [U]
+/// and fixed in code: (name, location, unit, nominal, low, high, reasoning).
+fn engine_constant_rows() -> Vec<UncertainInput> {
+    let row = |name, location, unit, nominal, low, high, reasoning| UncertainInput {
+        name,
+        target: InputTarget::EngineConstant { location },
+        unit,
+        nominal,
+        distribution: Distribution::Uniform { low, high },
+        tag: "U",
+        reasoning,
+    };
+    vec![
+        row(
+            "wheel_web_stiffness",
+            "engine::wheelset::WheelsetParams::c20_like (wheel_web_n_m_rad)",
+            "N m/rad",
+            1.0e7,
+            4.0e6,
+            1.1e7,
+            "the grid scan that calibrated the |H| peaks to 110/180 Hz (wheelset/mod.rs): \
+             web 4e6-1.1e7 N m/rad; not a scenario field yet, so ensembles keep 1e7",
+        ),
+        row(
+            "axle_body_diameter",
+            "engine::wheelset::WheelsetParams::c20_like (segment y ±0.68 m)",
+            "m",
+            0.165,
+            0.150,
+            0.170,
+            "presets.md §2: metro axle body 150-170 mm; not a scenario field yet",
+        ),
+        row(
+            "wheelset_modal_damping",
+            "engine::wheelset::WheelsetParams::c20_like (modal_damping_ratio)",
+            "-",
+            0.015,
+            0.01,
+            0.02,
+            "presets.md §2/§7: 1-2 % (below 2 % measured on other vehicles, §8)",
+        ),
+    ]
+}
+
+/// The fields a variant fixes by its definition (they are what the variant studies, not
+/// unknowns of it).
+pub fn fixed_by_variant(name: &str) -> &'static [&'static str] {
+    match name {
+        "stockholm-r120-mu03" => &["friction.low_rail", "friction.high_rail_crown"],
+        "stockholm-r120-soft" => &["vehicle.primary.kx_n_m"],
+        _ => &[],
+    }
+}
+
+/// The value at a dotted path of a resolved scenario.
+pub fn value_at(resolved: &Value, path: &str) -> Option<f64> {
+    let pointer = format!("/{}", path.replace('.', "/"));
+    resolved.pointer(&pointer).and_then(Value::as_f64)
+}
+
+/// The table of [U] inputs of a preset: scenario inputs first (the ones an ensemble samples),
+/// then the curving-only and engine-constant ones; None for an unknown preset.
+pub fn uncertain_inputs(name: &str) -> Option<Vec<UncertainInput>> {
+    let resolved = resolve_preset(name)?;
+    let fixed = fixed_by_variant(name);
+    let mut out: Vec<UncertainInput> = scenario_rows()
+        .into_iter()
+        .filter(|(_, path, ..)| !fixed.contains(path))
+        .filter_map(|(name, path, unit, distribution, tag, reasoning)| {
+            Some(UncertainInput {
+                name,
+                target: InputTarget::Scenario { path },
+                unit,
+                nominal: value_at(&resolved, path)?,
+                distribution,
+                tag,
+                reasoning,
+            })
+        })
+        .collect();
+    let params = super::bogie::consistency::PARAMETERS;
+    for p in params.iter().filter(|p| CURVING_ONLY.contains(&p.name)) {
+        out.push(UncertainInput {
+            name: p.name,
+            target: InputTarget::Curving { parameter: p.name },
+            unit: p.unit,
+            nominal: p.preset,
+            distribution: Distribution::Uniform {
+                low: p.low,
+                high: p.high,
+            },
+            tag: "U",
+            reasoning: p.source,
+        });
+    }
+    out.extend(engine_constant_rows());
+    Some(out)
+}
+
+/// The scenario inputs of a preset's table (what a scenario ensemble samples).
+pub fn scenario_inputs(name: &str) -> Option<Vec<UncertainInput>> {
+    Some(
+        uncertain_inputs(name)?
+            .into_iter()
+            .filter(|u| u.scenario_path().is_some())
+            .collect(),
+    )
+}
+
+/// A preset as `GET /v1/presets/{name}` and `corrugation presets show --json` give it: its
+/// listing, the resolved scenario and the [U] range table; None for an unknown name.
+pub fn describe(name: &str) -> Option<Value> {
+    let info = list().into_iter().find(|p| p.name == name)?;
+    Some(json!({
+        "name": info.name,
+        "description": info.description,
+        "source": info.source,
+        "resolved": resolve_preset(name)?,
+        "uncertain_inputs": uncertain_inputs(name)?,
+    }))
+}

@@ -118,7 +118,7 @@ pub fn case_scenario(
 }
 
 /// What makes a scenario a guidance case: one growth step from the ISO 3095 limit roughness.
-fn one_passage_patch() -> Value {
+pub fn one_passage_patch() -> Value {
     json!({
         "max_wear_steps": 1,
         "initial_roughness": { "kind": "spectrum", "spectrum": "iso3095-limit", "offset_db": 0.0 },
@@ -147,7 +147,8 @@ pub fn band_rate_of_resolved(resolved: &Value, iv: &InterventionLevel) -> Result
         .ok_or_else(|| "the engine reported no band inside the intervention band".into())
 }
 
-fn run_one(scenario: &Scenario) -> Result<IterationRecord, String> {
+/// One growth iteration of `scenario` (a guidance case), its record.
+pub fn run_one(scenario: &Scenario) -> Result<IterationRecord, String> {
     let mut obs = One { record: None };
     growth::run(scenario, None, &mut obs).map_err(|e| e.to_string())?;
     obs.record.ok_or("the engine returned no iteration".into())
