@@ -186,3 +186,146 @@ fn reduced_study_ensemble_runs_through_the_engine() {
     assert!(q40.p10 <= q40.p50 && q40.p50 <= q40.p90);
     assert!(run.results[0].quantities().unwrap()[0] != nominal[0]);
 }
+
+/// The reference-curve study through the real engine (heavy: `cargo test --test uncertainty
+/// -- --ignored --nocapture`; the figures go in the report). Size from the environment:
+/// `UNC_MORRIS_R` (10), `UNC_SOBOL_N` (8), `UNC_SELECT` (5), `UNC_WORKERS` (2) and
+/// `UNC_ONLY` (comma-separated inputs; default all). `corrugation sensitivity` is the same
+/// pipeline with a ranked table and plot.
+#[test]
+#[ignore]
+fn r120_sensitivity_study() {
+    let env = |k: &str, d: &str| std::env::var(k).unwrap_or_else(|_| d.to_string());
+    let r: usize = env("UNC_MORRIS_R", "10").parse().unwrap();
+    let n: usize = env("UNC_SOBOL_N", "8").parse().unwrap();
+    let select: usize = env("UNC_SELECT", "5").parse().unwrap();
+    let workers: usize = env("UNC_WORKERS", "2").parse().unwrap();
+    let only = env("UNC_ONLY", "");
+    let mut s = study::Study::new(json!({})).unwrap();
+    if !only.is_empty() {
+        let names: Vec<&str> = only.split(',').collect();
+        s.inputs.retain(|i| names.contains(&i.name));
+    }
+    let k = s.inputs.len();
+    let nq = study::QUANTITIES.len();
+    let t0 = std::time::Instant::now();
+    let nominal = s.evaluate(&s.nominal_values()).unwrap();
+    eprintln!(
+        "nominal member {:.1} s: {nominal:?}",
+        t0.elapsed().as_secs_f64()
+    );
+    struct Log(std::time::Instant);
+    impl ensemble::EnsembleObserver for Log {
+        fn on_member(
+            &mut self,
+            p: &ensemble::EnsembleProgress,
+            r: &ensemble::MemberResult,
+        ) -> corrugation::engine::observer::Control {
+            if let ensemble::Outcome::Failed { error } = &r.outcome {
+                eprintln!("member {} failed: {error}", r.index);
+            }
+            eprintln!(
+                "{}/{} ({} failed) {:.0} s",
+                p.done,
+                p.total,
+                p.failed,
+                self.0.elapsed().as_secs_f64()
+            );
+            corrugation::engine::observer::Control::Continue
+        }
+    }
+    let run = |pts: &[Vec<f64>]| {
+        let ms = members(&s.inputs, pts);
+        let out = ensemble::evaluate(&ms, workers, |m| s.evaluate(&m.values), &mut Log(t0));
+        let names: Vec<String> = study::QUANTITIES.iter().map(|q| q.to_string()).collect();
+        let sum = ensemble::summarise(&names, &nominal, &out.results);
+        let outs: Vec<Option<Vec<f64>>> = out
+            .results
+            .iter()
+            .map(|r| r.quantities().map(<[f64]>::to_vec))
+            .collect();
+        (outs, sum)
+    };
+    let md = MorrisDesign::new(k, r, 4, 1).unwrap();
+    let (mo, msum) = run(&md.points());
+    let morris = sensitivity::morris_indices(&md, &mo, nq);
+    println!(
+        "Morris r = {r}, {k} inputs, {} members, failed {}",
+        md.points().len(),
+        msum.failed
+    );
+    for f in &msum.failures {
+        println!("  failed {}: {} {:?}", f.index, f.error, f.values);
+    }
+    for q in &msum.quantities {
+        println!(
+            "  {:<24} nominal {:>9.3} p10 {:>9.3} p50 {:>9.3} p90 {:>9.3} (n {}, undefined {})",
+            q.name, q.nominal, q.p10, q.p50, q.p90, q.n, q.undefined
+        );
+    }
+    let mut score = vec![0.0f64; k];
+    for (q, name) in study::QUANTITIES.iter().enumerate() {
+        let mut rows = morris[q].clone();
+        rows.sort_by(|a, b| b.mu_star.total_cmp(&a.mu_star));
+        let top = rows[0].mu_star;
+        println!("\n{name} [{}]: rank input mu* mu sigma EE", study::UNITS[q]);
+        for (rank, m) in rows.iter().enumerate() {
+            if top > 0.0 {
+                score[m.input] = score[m.input].max(m.mu_star / top);
+            }
+            println!(
+                "  {:>2} {:<24} {:>10.4} {:>10.4} {:>10.4} {:>3}",
+                rank + 1,
+                s.inputs[m.input].name,
+                m.mu_star,
+                m.mu,
+                m.sigma,
+                m.effects
+            );
+        }
+    }
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|a, b| score[*b].total_cmp(&score[*a]));
+    let mut sel: Vec<usize> = order.into_iter().take(select.min(k)).collect();
+    sel.sort_unstable();
+    println!(
+        "\nselected: {:?}",
+        sel.iter().map(|&i| s.inputs[i].name).collect::<Vec<_>>()
+    );
+    let morris_members = md.points().len();
+    let mut sobol_members = 0;
+    if n > 0 {
+        let sd = SaltelliDesign::new(n, k, &sel, 2).unwrap();
+        sobol_members = sd.points().len();
+        let (so, ssum) = run(&sd.points());
+        println!(
+            "Sobol' N = {n}: {} members, failed {}",
+            sobol_members, ssum.failed
+        );
+        let idx = sensitivity::sobol_indices(&sd, &so, nq, 500, 0.9, 3);
+        for (q, name) in study::QUANTITIES.iter().enumerate() {
+            println!(
+                "\n{name}: input S1 [90 %] ST [90 %] (rows {})",
+                idx[q][0].rows
+            );
+            for x in &idx[q] {
+                println!(
+                    "  {:<24} {:>7.3} [{:>6.3}, {:>6.3}] {:>7.3} [{:>6.3}, {:>6.3}]",
+                    s.inputs[x.input].name,
+                    x.first,
+                    x.first_low,
+                    x.first_high,
+                    x.total,
+                    x.total_low,
+                    x.total_high
+                );
+            }
+        }
+    }
+    let members_total = 1 + morris_members + sobol_members;
+    println!(
+        "\nmembers {members_total}, engine evaluations {}, wall {:.0} s on {workers} workers",
+        members_total * study::EVALUATIONS_PER_MEMBER,
+        t0.elapsed().as_secs_f64()
+    );
+}
