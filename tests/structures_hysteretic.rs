@@ -11,7 +11,7 @@
 //! §3, Thompson 2024 §3).
 
 use corrugation::engine::fem::band::BandedSystem;
-use corrugation::engine::fem::system::StructureSystem;
+use corrugation::engine::structure::StructureSystem;
 use corrugation::engine::track::analytic::{Damping, boef_receptance, layered_foundation};
 use corrugation::engine::track::{
     RailPhase, TrackDirection, TrackError, TrackFe, TrackModel, TrackParams, full_receptance,
