@@ -39,6 +39,9 @@ fn pure_modules_do_no_io() {
         let mut files = Vec::new();
         rust_files(&root.join(module), &mut files);
         for f in files {
+            if is_test_module(&f) {
+                continue;
+            }
             let text = std::fs::read_to_string(&f).expect("read");
             // Unit tests at the end of a file (after `#[cfg(test)]`) may print what they measure.
             let body = text.split("#[cfg(test)]").next().unwrap_or("");
@@ -374,7 +377,7 @@ fn cited_documents_and_sections_exist() {
 /// No citation points outside the repository (`../shared/…`): a fresh clone has nothing
 /// beside it.
 #[test]
-#[ignore = "src/engine/bogie/curving.rs:192 and src/calibration/mod.rs:1 still cite ../shared"]
+#[ignore = "src/engine/bogie/curving.rs:191 still cites ../shared"]
 fn no_citation_leaves_the_repository() {
     let outside: Vec<String> = all_citations()
         .iter()
@@ -518,6 +521,9 @@ fn is_char_literal(c: &[char], i: usize) -> bool {
 
 /// The production part of a source file's code: everything before its `#[cfg(test)]`.
 fn production_code(path: &Path) -> String {
+    if is_test_module(path) {
+        return String::new();
+    }
     let code = code_only(&std::fs::read_to_string(path).expect("read"));
     match code.find("#[cfg(test)]") {
         Some(at) => code[..at].to_string(),
@@ -712,7 +718,6 @@ fn circles(imports: &[Import]) -> Vec<(Vec<String>, Vec<&Import>)> {
 /// uses nothing of `a.rs`, directly or through other files of the folder (production code,
 /// before `#[cfg(test)]`). Shared types go to a file both can take them from.
 #[test]
-#[ignore = "circles remain in engine, engine/fem, calibration, guidance and jobs until the splits land"]
 fn no_import_circles_within_a_folder() {
     let mut report = Vec::new();
     for (folder, imports) in folder_imports() {
@@ -803,7 +808,7 @@ fn function_lengths(file: &Path) -> Vec<(String, usize, usize)> {
 /// No function outside the tests is longer than 150 lines (signature to closing brace):
 /// a long algorithm reads as one function per stage.
 #[test]
-#[ignore = "the time loop, calibrate, validate and others are over 150 lines until the splits land"]
+#[ignore = "13 functions are still over 150 lines (scenario validate 519, effects registry 316, ...)"]
 fn no_function_over_150_lines() {
     const MAX_LINES: usize = 150;
     let mut files = Vec::new();
@@ -828,4 +833,26 @@ fn no_function_over_150_lines() {
         report.len(),
         report.join("\n")
     );
+}
+
+/// A file that its parent declares as `#[cfg(test)] mod NAME;` is test code as a whole.
+fn is_test_module(file: &Path) -> bool {
+    let (Some(dir), Some(stem)) = (file.parent(), file.file_stem().and_then(|s| s.to_str())) else {
+        return false;
+    };
+    let parent = if stem == "mod" {
+        return false;
+    } else if dir.join("mod.rs").exists() {
+        dir.join("mod.rs")
+    } else {
+        dir.with_extension("rs")
+    };
+    let Ok(text) = std::fs::read_to_string(parent) else {
+        return false;
+    };
+    let decl = format!("mod {stem};");
+    let lines: Vec<&str> = text.lines().map(str::trim).collect();
+    lines
+        .windows(2)
+        .any(|w| w[0] == "#[cfg(test)]" && w[1] == decl)
 }
