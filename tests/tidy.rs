@@ -377,7 +377,6 @@ fn cited_documents_and_sections_exist() {
 /// No citation points outside the repository (`../shared/…`): a fresh clone has nothing
 /// beside it.
 #[test]
-#[ignore = "src/engine/bogie/curving.rs:191 still cites ../shared"]
 fn no_citation_leaves_the_repository() {
     let outside: Vec<String> = all_citations()
         .iter()

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 
-use crate::engine::structure::{RailLoad, StructureSystem, WheelLoad};
 use crate::engine::scenario::{self, Scenario, ScenarioError, ScenarioRequest};
+use crate::engine::structure::{RailLoad, StructureSystem, WheelLoad};
 use crate::engine::track::{TRACK_PRESETS, TrackDirection, TrackModel, TrackParams};
 use crate::engine::wheelset::{WHEELSET_PRESETS, WheelDirection, WheelsetModel, WheelsetParams};
 

@@ -188,7 +188,7 @@ pub struct Bogie {
 
 impl Bogie {
     /// A "C20-like" metro motor bogie (Stockholm C20, reference vehicle of Torstensson 2012).
-    /// Sources, ../shared/reference/presets.md:
+    /// Sources, reference/presets.md:
     /// - axle load 10 t (§7: midway between tare 8.4 t and crush 12.3 t, §1);
     /// - unsprung mass per wheelset 1400 kg (§7, consistent with P2 ≈ 50 Hz, §1);
     /// - frame 2000 kg (§7);
