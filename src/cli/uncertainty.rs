@@ -158,7 +158,7 @@ impl EnsembleObserver for Progress {
         if let ensemble::Outcome::Failed { error } = &r.outcome {
             eprintln!("  {} member {} failed: {error}", self.label, r.index);
         }
-        if p.done % 10 == 0 || p.done == p.total {
+        if p.done.is_multiple_of(10) || p.done == p.total {
             eprintln!(
                 "  {}: {}/{} members ({} failed), {:.0} s",
                 self.label,

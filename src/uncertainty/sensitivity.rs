@@ -59,7 +59,7 @@ impl MorrisDesign {
         if !(2..=MAX_TRAJECTORIES).contains(&r) {
             return Err(out_of_range("trajectories", r, "2..=10000"));
         }
-        if !(4..=20).contains(&levels) || levels % 2 != 0 {
+        if !(4..=20).contains(&levels) || !levels.is_multiple_of(2) {
             return Err(out_of_range("levels", levels, "even, 4..=20"));
         }
         let p = levels as f64;
