@@ -365,11 +365,12 @@ async fn calibrations_are_listed_newest_first_filtered_and_paged() {
     api.check("get", "/", &r);
     assert_eq!(r.status, 200);
     for needle in [
-        "/v1/calibrations?limit=",
+        "/v1/${kind}?${q}",
+        "calibrations: { noun: \"calibration\"",
         "/v1/calibrations?status=succeeded",
         "residual_heatmap",
-        "data-cancel",
-        "method: \"POST\"",
+        "data-act=\"cancel\"",
+        "send(\"POST\", url)",
         "id=\"calibrations\"",
     ] {
         assert!(r.text.contains(needle), "dashboard references `{needle}`");
