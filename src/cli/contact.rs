@@ -12,9 +12,14 @@ use crate::engine::contact::fastsim::{self, FastsimOptions, TractionBound};
 use crate::engine::contact::grid::Grid;
 use crate::engine::contact::hertz::HertzContact;
 use crate::engine::contact::normal::{Load, NormalSolver};
-use crate::engine::contact::tangential::{RollingState, TangentialSolution, TangentialSolver};
+use crate::engine::contact::tangential::{
+    RollingState, SpinOffset, TangentialOptions, TangentialSolution, TangentialSolver,
+};
 use crate::engine::contact::wear::{WearCoefficient, WearLaw, WearMap, archard_depth};
+use crate::engine::contact::wheelset::{self, PitchRate, WheelLoad, WheelsetCase, WheelsetResult};
 use crate::engine::contact::{Creepage, Friction, Material, polach};
+use crate::engine::geometry::{ContactGeometry, LayoutParams};
+use crate::engine::profile::{RailProfile, WheelProfile};
 
 #[derive(Debug, clap::Args)]
 pub struct ContactArgs {
@@ -398,11 +403,270 @@ fn steady_wear(
 pub fn run(args: ContactArgs) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&args.case)
         .with_context(|| format!("reading {}", args.case.display()))?;
+    let value: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("parsing {} (DESIGN.md §8)", args.case.display()))?;
+    if value.get("wheelset").is_some() {
+        let case: WheelsetFileIn = serde_json::from_value(value)
+            .with_context(|| format!("parsing the wheelset case {}", args.case.display()))?;
+        let dir = args.case.parent().map(PathBuf::from).unwrap_or_default();
+        let out = run_wheelset(&case.wheelset, &dir)?;
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(ExitCode::SUCCESS);
+    }
     let case: CaseIn = serde_json::from_str(&text)
         .with_context(|| format!("parsing {} (DESIGN.md §8)", args.case.display()))?;
     let out = solve_case(&case)?;
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(ExitCode::SUCCESS)
+}
+
+type Timer<'t> = dyn Fn(&str, usize, Box<dyn FnMut() -> anyhow::Result<()> + '_>) -> anyhow::Result<f64>
+    + 't;
+
+/// The figures compared with CONTACT (40 × 40 elements across the ellipse, scale 1.1, one
+/// thread): the normal solve at a = 6, b = 4 mm, and the exact steady solve at EPS 1e-5 on
+/// three Hertz cases (fastsim.inp's spin + lateral case, tractcurv's ξ = 1.2e-3, and the
+/// slender pure-spin oracle case A01, a/b = 4.65), cold and warm-started along a sweep.
+fn bench_40x40(time: &Timer<'_>) -> anyhow::Result<()> {
+    let m = Material::STEEL;
+    let plan = |a: f64, b: f64| -> anyhow::Result<(Grid, NormalSolver, TangentialSolver)> {
+        let grid = Grid::centred(44, 44, 1.1 * a, 1.1 * b)?;
+        let normal = NormalSolver::plan(&grid, &m)?;
+        let tang = TangentialSolver::plan(&grid, &m)?.with_options(TangentialOptions {
+            tolerance: 1e-5,
+            spin_offset: SpinOffset::Contact,
+            ..TangentialOptions::default()
+        })?;
+        Ok((grid, normal, tang))
+    };
+    let h = HertzContact::from_semi_axes(6e-3, 4e-3, 50e3, &m)?;
+    let (grid, mut normal, _) = plan(h.a_m, h.b_m)?;
+    let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);
+    let mut p = vec![0.0; grid.len()];
+    time(
+        "non-Hertzian normal 40x40, a = 6, b = 4 mm (cold)",
+        400,
+        Box::new(|| {
+            normal.solve_into(&gap, Load::Force(h.normal_force_n), &mut p, false)?;
+            Ok(())
+        }),
+    )?;
+    let cases = [
+        ("fastsim.inp a/b 2, eta + spin", 8e-3, 4e-3, 82e3, 0.3, [0.0, -6.25e-4, 0.625]),
+        ("tractcurv a/b 0.5, xi 1.2e-3", 6.304e-3, 12.61e-3, 106.7e3, 0.33, [1.2e-3, 0.0, 0.0]),
+        ("A01 a/b 4.65, pure spin", 6.7079e-3, 1.4424e-3, 16937.0, 0.42, [0.0, 0.0, 0.2742]),
+    ];
+    for (label, a, b, n, mu, cr) in cases {
+        let h = HertzContact::from_semi_axes(a, b, n, &m)?;
+        let (grid, mut normal, mut tang) = plan(a, b)?;
+        let ns = normal.solve(&grid.quadratic_gap(h.a1_per_m, h.b1_per_m), Load::Force(n))?;
+        let c = Creepage {
+            longitudinal: cr[0],
+            lateral: cr[1],
+            spin_per_m: cr[2],
+        };
+        let fr = Friction::Constant(mu);
+        let sol = tang.steady(&ns.pressure_pa, &c, &fr, 30.0)?;
+        time(
+            &format!("exact steady 40x40 EPS 1e-5, {label}"),
+            20,
+            Box::new(|| {
+                tang.steady(&ns.pressure_pa, &c, &fr, 30.0)?;
+                Ok(())
+            }),
+        )?;
+        // A sweep: creepages 1 % apart, each solve started from the last.
+        let mut last = sol.traction_pa.clone();
+        let mut k = 0usize;
+        time(
+            &format!("  warm-started along a 1 % creepage sweep"),
+            20,
+            Box::new(|| {
+                k += 1;
+                let f = 1.0 + 0.01 * (k % 10) as f64;
+                let ck = Creepage {
+                    longitudinal: c.longitudinal * f,
+                    lateral: c.lateral * f,
+                    spin_per_m: c.spin_per_m * f,
+                };
+                let s = tang.steady_from(&ns.pressure_pa, &ck, &fr, 30.0, Some(&last))?;
+                last = s.traction_pa;
+                Ok(())
+            }),
+        )?;
+        println!(
+            "{:<48} {:>10} FFT products, {} Newton rounds; Fx, Fy = {:+.4}, {:+.4} µFn",
+            "  (cold solve)",
+            sol.iterations,
+            sol.friction_iterations,
+            sol.forces.fx_n / (mu * n),
+            sol.forces.fy_n / (mu * n)
+        );
+    }
+    Ok(())
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WheelsetFileIn {
+    wheelset: WheelsetIn,
+}
+
+/// A wheelset on two rails (`engine::contact::wheelset`). Profile files are `.prw`/`.prr`
+/// (SIMPACK) or `.csv` (mm), relative to the case file; "s1002" and "60e1" name the analytic
+/// profiles.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WheelsetIn {
+    wheel_profile: String,
+    /// Nominal rolling radius at the taping line [m].
+    wheel_radius_m: f64,
+    rail_profile: String,
+    /// Cant the rail file carries, removed on reading [rad] (MBench_UIC60_v3.prr: −atan(1/40)).
+    #[serde(default)]
+    rail_file_cant_rad: f64,
+    #[serde(default)]
+    gauge_m: Option<f64>,
+    #[serde(default)]
+    rail_inclination_rad: Option<f64>,
+    #[serde(default)]
+    flange_back_spacing_m: Option<f64>,
+    #[serde(default)]
+    flange_back_to_taping_line_m: Option<f64>,
+    lateral_m: f64,
+    #[serde(default)]
+    yaw_rad: f64,
+    #[serde(default)]
+    roll_rad: Option<f64>,
+    /// Vertical load per wheel [N] (one value for both, or [left, right]).
+    #[serde(default)]
+    load_n: Option<LoadIn>,
+    /// Or the vertical approach per wheel beyond first touch [m].
+    #[serde(default)]
+    approach_m: Option<LoadIn>,
+    speed_m_s: f64,
+    friction: f64,
+    /// Ω [rad/s]; absent: free rolling (no net creep-force moment about the axle).
+    #[serde(default)]
+    pitch_rate_rad_s: Option<f64>,
+    /// Element size of the patch grids [m] (default 0.2 mm).
+    #[serde(default)]
+    grid_step_m: Option<f64>,
+    #[serde(default)]
+    material: Option<MaterialIn>,
+    /// Tangential tolerance relative to the solution (default 1e-6).
+    #[serde(default)]
+    tolerance: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum LoadIn {
+    Both(f64),
+    Each([f64; 2]),
+}
+
+impl LoadIn {
+    fn each(self) -> [f64; 2] {
+        match self {
+            LoadIn::Both(v) => [v, v],
+            LoadIn::Each(v) => v,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct WheelsetOut {
+    #[serde(flatten)]
+    result: WheelsetResult,
+    /// Wall time of the solve [s].
+    time_s: f64,
+}
+
+fn read_profile_text(dir: &std::path::Path, name: &str) -> anyhow::Result<String> {
+    let path = dir.join(name);
+    std::fs::read_to_string(&path).with_context(|| format!("reading profile {}", path.display()))
+}
+
+/// Builds the track geometry of a wheelset case.
+fn wheelset_geometry(w: &WheelsetIn, dir: &std::path::Path) -> anyhow::Result<ContactGeometry> {
+    let lower = |s: &str| s.to_ascii_lowercase();
+    let wheel = match lower(&w.wheel_profile).as_str() {
+        "s1002" => WheelProfile::s1002().with_nominal_radius(w.wheel_radius_m)?,
+        name if name.ends_with(".prw") => WheelProfile::from_prw_str(
+            &w.wheel_profile,
+            &read_profile_text(dir, &w.wheel_profile)?,
+            w.wheel_radius_m,
+        )?,
+        name if name.ends_with(".csv") => WheelProfile::from_csv_str(
+            &w.wheel_profile,
+            &read_profile_text(dir, &w.wheel_profile)?,
+            w.wheel_radius_m,
+        )?,
+        _ => bail!(
+            "wheel_profile = {:?}: give \"s1002\" or a .prw / .csv file",
+            w.wheel_profile
+        ),
+    };
+    let rail = match lower(&w.rail_profile).as_str() {
+        "60e1" | "uic60" => RailProfile::uic60_60e1(),
+        name if name.ends_with(".prr") => RailProfile::from_prr_str(
+            &w.rail_profile,
+            &read_profile_text(dir, &w.rail_profile)?,
+            w.rail_file_cant_rad,
+            false,
+        )?,
+        name if name.ends_with(".csv") => {
+            RailProfile::from_csv_str(&w.rail_profile, &read_profile_text(dir, &w.rail_profile)?)?
+        }
+        _ => bail!(
+            "rail_profile = {:?}: give \"60e1\" or a .prr / .csv file",
+            w.rail_profile
+        ),
+    };
+    let d = LayoutParams::default();
+    let layout = LayoutParams {
+        gauge_m: w.gauge_m.unwrap_or(d.gauge_m),
+        rail_inclination_rad: w.rail_inclination_rad.unwrap_or(d.rail_inclination_rad),
+        flange_back_spacing_m: w.flange_back_spacing_m.unwrap_or(d.flange_back_spacing_m),
+        flange_back_to_taping_line_m: w
+            .flange_back_to_taping_line_m
+            .unwrap_or(d.flange_back_to_taping_line_m),
+    };
+    Ok(ContactGeometry::new(wheel, rail, layout)?)
+}
+
+fn run_wheelset(w: &WheelsetIn, dir: &std::path::Path) -> anyhow::Result<WheelsetOut> {
+    let geometry = wheelset_geometry(w, dir)?;
+    let load = match (w.load_n, w.approach_m) {
+        (Some(f), None) => f.each().map(WheelLoad::VerticalForce),
+        (None, Some(d)) => d.each().map(WheelLoad::Approach),
+        _ => bail!("wheelset: give exactly one of `load_n` or `approach_m`"),
+    };
+    let material = match &w.material {
+        Some(m) => Material::new(m.shear_modulus_pa, m.poisson)?,
+        None => Material::STEEL,
+    };
+    let case = WheelsetCase {
+        lateral_m: w.lateral_m,
+        yaw_rad: w.yaw_rad,
+        roll_rad: w.roll_rad,
+        load,
+        speed_m_s: w.speed_m_s,
+        mu: w.friction,
+        pitch: w
+            .pitch_rate_rad_s
+            .map_or(PitchRate::FreeRolling, PitchRate::Prescribed),
+        grid_step_m: w.grid_step_m.unwrap_or(0.2e-3),
+        material,
+        tolerance: w.tolerance.unwrap_or(1e-6),
+    };
+    let t0 = Instant::now();
+    let result = wheelset::solve(&geometry, &case)?;
+    Ok(WheelsetOut {
+        result,
+        time_s: t0.elapsed().as_secs_f64(),
+    })
 }
 
 /// CPU time of this thread [s] from `/proc/thread-self/stat` (Linux; utime + stime in clock
@@ -470,6 +734,7 @@ pub fn bench() -> anyhow::Result<ExitCode> {
             Ok(())
         }),
     )?;
+    bench_40x40(&time)?;
     for (n, ny) in [(24usize, 16usize), (32, 32), (64, 64)] {
         let grid = Grid::centred(n, ny, 1.1 * h.a_m, 1.1 * h.b_m)?;
         let gap = grid.quadratic_gap(h.a1_per_m, h.b1_per_m);

@@ -43,6 +43,7 @@ pub mod normal;
 pub mod polach;
 pub mod tangential;
 pub mod wear;
+pub mod wheelset;
 
 /// Elastic constants of the wheel–rail pair, combined: both bodies are the same steel, so the
 /// pair is quasi-identical (no coupling between normal and tangential problems, Kalker 1990 §1.4).

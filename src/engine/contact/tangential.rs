@@ -39,6 +39,10 @@
 //! (A plain active set with the Jacobi rotation `p_i = Π(−(∇f_i − c_ii p_i)/c_ii)` of slip
 //! elements oscillated: the off-diagonal sum of the 1/ρ kernel exceeds its diagonal.)
 
+mod steady;
+
+pub use steady::{SpinOffset, SteadyMethod};
+
 use super::grid::Grid;
 use super::influence::TangentialInfluence;
 use super::{
@@ -95,6 +99,10 @@ pub struct TangentialOptions {
     /// default (the steady and linear-model callers keep the former path); the time-domain
     /// passage turns it on (passage_td `PostOptions`).
     pub jacobi: bool,
+    /// Where [`TangentialSolver::steady`] evaluates the spin part of the rigid slip along x.
+    pub spin_offset: SpinOffset,
+    /// How [`TangentialSolver::steady`] reaches the steady state.
+    pub steady_method: SteadyMethod,
 }
 
 impl Default for TangentialOptions {
@@ -106,6 +114,8 @@ impl Default for TangentialOptions {
             steady_passes: 3,
             method: TangentialMethod::ActiveSetCg,
             jacobi: false,
+            spin_offset: SpinOffset::ElementCentre,
+            steady_method: SteadyMethod::Direct,
         }
     }
 }
@@ -197,6 +207,9 @@ pub struct TangentialSolver {
     /// (NaN where unknown), for the secant estimate of the slip's response to µ.
     mu_prev: Vec<f64>,
     v_prev: Vec<f64>,
+    material: Material,
+    /// Scratch of the direct steady solver (allocated on first use).
+    steady_work: Option<Box<steady::SteadyWork>>,
 }
 
 impl TangentialSolver {
@@ -225,6 +238,8 @@ impl TangentialSolver {
             curv: vec![0.0; n],
             mu_prev: vec![f64::NAN; n],
             v_prev: vec![f64::NAN; n],
+            material: *material,
+            steady_work: None,
         })
     }
 
@@ -359,7 +374,26 @@ impl TangentialSolver {
         Ok(out)
     }
 
-    /// Steady rolling: the fixed point `p = T(p)` of the rolling step T with Δq = dx
+    /// Steady rolling: by default ([`SteadyMethod::Direct`]) the steady equations solved as
+    /// such from zero traction (`steady.rs`; see [`Self::steady_from`] for a warm start),
+    /// otherwise by rolling from rest. The spin term follows [`TangentialOptions::spin_offset`].
+    pub fn steady(
+        &mut self,
+        pressure_pa: &[f64],
+        creepage: &Creepage,
+        friction: &Friction,
+        speed_m_s: f64,
+    ) -> Result<TangentialSolution, ContactError> {
+        match self.options.steady_method {
+            SteadyMethod::Direct => self.steady_from(pressure_pa, creepage, friction, speed_m_s, None),
+            SteadyMethod::RollFromRest => {
+                self.steady_rolled(pressure_pa, creepage, friction, speed_m_s)
+            }
+        }
+    }
+
+    /// Steady rolling by rolling from rest ([`SteadyMethod::RollFromRest`]): the fixed point
+    /// `p = T(p)` of the rolling step T with Δq = dx
     /// (CONTACT's steady discretisation), reached by rolling from rest. The error of the
     /// history leaves the contact only through the trailing edge, and the displacement field
     /// reaches beyond the contact, so convergence takes several passes of the material through
@@ -367,7 +401,7 @@ impl TangentialSolver {
     /// within 0.05 % of CONTACT), then until one step changes the traction by less than 1e-3
     /// of its maximum (cap: 2·nx more steps). A 2-D strip (ny = 1, logarithmic kernel)
     /// needs far more passes (the Carter test uses 40).
-    pub fn steady(
+    fn steady_rolled(
         &mut self,
         pressure_pa: &[f64],
         creepage: &Creepage,
@@ -377,6 +411,12 @@ impl TangentialSolver {
         let mut state = RollingState::at_rest(&self.grid);
         self.validate(pressure_pa, creepage, friction, speed_m_s, &state)?;
         let dq = self.grid.dx_m;
+        // The spin offset δ along x is a lateral creepage φ·δ.
+        let creepage = &Creepage {
+            lateral: creepage.lateral
+                + creepage.spin_per_m * self.options.spin_offset.offset_m(dq),
+            ..*creepage
+        };
         let min_steps = self.options.steady_passes * self.grid.nx;
         let max_steps = min_steps + 2 * self.grid.nx;
         let mut out = TangentialSolution::default();
@@ -611,6 +651,18 @@ impl TangentialSolver {
                 });
             }
         }
+        self.summarise(out);
+        out.iterations = iterations;
+        out.residual = residual;
+        out.fallbacks = fallbacks;
+        out.friction_iterations = outer;
+        Ok(())
+    }
+
+    /// Forces, moment about the grid origin, slip fraction and frictional power of `out`'s
+    /// tractions, slip velocities and element states.
+    pub(crate) fn summarise(&self, out: &mut TangentialSolution) {
+        let area = self.grid.element_area_m2();
         let (mut fx, mut fy, mut mz, mut power) = (0.0, 0.0, 0.0, 0.0);
         let (mut a_con, mut a_slip) = (0.0, 0.0);
         for j in 0..self.grid.ny {
@@ -641,11 +693,6 @@ impl TangentialSolver {
         };
         out.slip_fraction = if a_con > 0.0 { a_slip / a_con } else { 0.0 };
         out.frictional_power_w = power;
-        out.iterations = iterations;
-        out.residual = residual;
-        out.fallbacks = fallbacks;
-        out.friction_iterations = outer;
-        Ok(())
     }
 
     /// Outer tolerance of a rising law on |µ_i − µ(w_i)|: [`RISING_MU_TOLERANCE`] or 1e-2 of
