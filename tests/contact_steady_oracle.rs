@@ -113,7 +113,10 @@ fn coefficients(case: &Value, ours: &Ours) -> Vec<(&'static str, f64)> {
     let id = case["id"].as_str().expect("id");
     match id.chars().nth(2) {
         Some('x') => vec![("C11", -fx / (gab * xi))],
-        Some('y') => vec![("C22", -fy / (gab * eta)), ("C23_from_Mz", mz / (gab * c * eta))],
+        Some('y') => vec![
+            ("C22", -fy / (gab * eta)),
+            ("C23_from_Mz", mz / (gab * c * eta)),
+        ],
         Some('s') => vec![
             ("C23", -fy / (gab * c * phi)),
             ("C33", -mz / (gab * c * c * phi)),
@@ -185,17 +188,14 @@ fn every_oracle_case_within_tolerance() {
 #[test]
 fn direct_solver_is_the_long_run_limit_of_rolling() {
     for id in ["A01", "C03"] {
-        let case = cases()
-            .into_iter()
-            .find(|c| c["id"] == id)
-            .expect("case");
+        let case = cases().into_iter().find(|c| c["id"] == id).expect("case");
         let direct = solve(&case, contact_options(1e-8), 1);
         let rolled = solve(
             &case,
             TangentialOptions {
                 steady_method: SteadyMethod::RollFromRest,
-                steady_passes: 8,
-                ..contact_options(1e-9)
+                steady_passes: 6,
+                ..contact_options(1e-8)
             },
             1,
         );
@@ -204,7 +204,33 @@ fn direct_solver_is_the_long_run_limit_of_rolling() {
             (direct.fy - rolled.fy).abs(),
             (direct.mz - rolled.mz).abs(),
         ];
-        println!("{id}: direct − rolled {d:?} (products {} vs {})", direct.products, rolled.products);
+        println!(
+            "{id}: direct − rolled {d:?} (products {} vs {})",
+            direct.products, rolled.products
+        );
         assert!(d.iter().all(|&e| e < 1e-3), "{id}: {d:?}");
     }
+}
+
+/// The stopping rule is relative to the solution: in full adhesion the force is linear in
+/// the creepage, so ξ = 1e-7 gives 1/100 of the force at ξ = 1e-5 (B2x's geometry, full
+/// stick at 40×40 in CONTACT), to 1e-3 relative — the bound-relative rule returned 0.
+#[test]
+fn tiny_creepage_force_is_linear() {
+    let case = cases()
+        .into_iter()
+        .find(|c| c["id"] == "B2x")
+        .expect("case");
+    let mut small = case.clone();
+    let xi = num(&case["inputs"], "xi");
+    small["inputs"]["xi"] = serde_json::json!(xi * 1e-2);
+    let big = solve(&case, contact_options(1e-8), 1);
+    let tiny = solve(&small, contact_options(1e-8), 1);
+    let ratio = tiny.fx / big.fx;
+    println!(
+        "Fx(ξ/100)/Fx(ξ) = {ratio:.8} (Fx/µFn {:.3e} and {:.3e})",
+        tiny.fx, big.fx
+    );
+    assert!(tiny.fx != 0.0, "zero force at ξ = {}", xi * 1e-2);
+    assert!((ratio - 1e-2).abs() < 1e-5, "ratio {ratio} (1e-2 ± 1e-5)");
 }

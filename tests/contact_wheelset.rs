@@ -18,7 +18,10 @@ use corrugation::engine::geometry::{ContactGeometry, LayoutParams, Side};
 use corrugation::engine::profile::{RailProfile, WheelProfile};
 
 fn read(rel: &str) -> String {
-    let path = format!("{}/reference/contact-bank/{rel}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/reference/contact-bank/{rel}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
@@ -90,7 +93,10 @@ fn check(g: &ContactGeometry, shift_mm: f64, r: &WheelsetResult, step_m: f64) ->
             d < step_m.max(0.5e-3),
             "{shift_mm} mm {side:?}: patch at s = {} mm, rigid points {:?}",
             main.wheel_s_m * 1e3,
-            rigid_pts.iter().map(|c| c.wheel_s_m * 1e3).collect::<Vec<_>>()
+            rigid_pts
+                .iter()
+                .map(|c| c.wheel_s_m * 1e3)
+                .collect::<Vec<_>>()
         );
         for p in &pts {
             println!(

@@ -420,8 +420,8 @@ pub fn run(args: ContactArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-type Timer<'t> = dyn Fn(&str, usize, Box<dyn FnMut() -> anyhow::Result<()> + '_>) -> anyhow::Result<f64>
-    + 't;
+type Timer<'t> =
+    dyn Fn(&str, usize, Box<dyn FnMut() -> anyhow::Result<()> + '_>) -> anyhow::Result<f64> + 't;
 
 /// The figures compared with CONTACT (40 × 40 elements across the ellipse, scale 1.1, one
 /// thread): the normal solve at a = 6, b = 4 mm, and the exact steady solve at EPS 1e-5 on
@@ -452,9 +452,30 @@ fn bench_40x40(time: &Timer<'_>) -> anyhow::Result<()> {
         }),
     )?;
     let cases = [
-        ("fastsim.inp a/b 2, eta + spin", 8e-3, 4e-3, 82e3, 0.3, [0.0, -6.25e-4, 0.625]),
-        ("tractcurv a/b 0.5, xi 1.2e-3", 6.304e-3, 12.61e-3, 106.7e3, 0.33, [1.2e-3, 0.0, 0.0]),
-        ("A01 a/b 4.65, pure spin", 6.7079e-3, 1.4424e-3, 16937.0, 0.42, [0.0, 0.0, 0.2742]),
+        (
+            "fastsim.inp a/b 2, eta + spin",
+            8e-3,
+            4e-3,
+            82e3,
+            0.3,
+            [0.0, -6.25e-4, 0.625],
+        ),
+        (
+            "tractcurv a/b 0.5, xi 1.2e-3",
+            6.304e-3,
+            12.61e-3,
+            106.7e3,
+            0.33,
+            [1.2e-3, 0.0, 0.0],
+        ),
+        (
+            "A01 a/b 4.65, pure spin",
+            6.7079e-3,
+            1.4424e-3,
+            16937.0,
+            0.42,
+            [0.0, 0.0, 0.2742],
+        ),
     ];
     for (label, a, b, n, mu, cr) in cases {
         let h = HertzContact::from_semi_axes(a, b, n, &m)?;

@@ -385,7 +385,9 @@ impl TangentialSolver {
         speed_m_s: f64,
     ) -> Result<TangentialSolution, ContactError> {
         match self.options.steady_method {
-            SteadyMethod::Direct => self.steady_from(pressure_pa, creepage, friction, speed_m_s, None),
+            SteadyMethod::Direct => {
+                self.steady_from(pressure_pa, creepage, friction, speed_m_s, None)
+            }
             SteadyMethod::RollFromRest => {
                 self.steady_rolled(pressure_pa, creepage, friction, speed_m_s)
             }
@@ -413,8 +415,7 @@ impl TangentialSolver {
         let dq = self.grid.dx_m;
         // The spin offset δ along x is a lateral creepage φ·δ.
         let creepage = &Creepage {
-            lateral: creepage.lateral
-                + creepage.spin_per_m * self.options.spin_offset.offset_m(dq),
+            lateral: creepage.lateral + creepage.spin_per_m * self.options.spin_offset.offset_m(dq),
             ..*creepage
         };
         let min_steps = self.options.steady_passes * self.grid.nx;

@@ -108,7 +108,9 @@ pub enum WheelsetError {
         step_m: f64,
     },
     /// The load search did not converge.
-    #[error("vertical load search on the {side:?} wheel did not converge (force {force_n} N of {target_n} N)")]
+    #[error(
+        "vertical load search on the {side:?} wheel did not converge (force {force_n} N of {target_n} N)"
+    )]
     LoadNotConverged {
         side: Side,
         force_n: f64,
@@ -456,8 +458,7 @@ fn build_patch(
         )?;
         // Off either profile the bodies are apart: a gap far beyond any approach.
         let gap = grid.sample(|x, s| h(x, s).unwrap_or(1e-2));
-        let mut solver =
-            NormalSolver::plan(&grid, &case.material)?.with_options(normal_options)?;
+        let mut solver = NormalSolver::plan(&grid, &case.material)?.with_options(normal_options)?;
         let ns = solver.solve(&gap, Load::Approach(approach_m))?;
         let on_border = (0..grid.len()).any(|k| {
             let (i, j) = (k % nx, k / nx);
@@ -543,7 +544,11 @@ fn tangential(
             sol.forces.fy_n * et[2],
         ];
         let c = patch.contact.wheel_point_m;
-        let arm = [c[0], c[1] - patch.pose.lateral_m, c[2] - patch.pose.vertical_m];
+        let arm = [
+            c[0],
+            c[1] - patch.pose.lateral_m,
+            c[2] - patch.pose.vertical_m,
+        ];
         moment += dot3(cross(arm, force), axle(&patch.pose));
         out.push(patch_result(patch, &creep, &sol));
         patch.traction = Some(sol.traction_pa);
@@ -600,14 +605,7 @@ fn patch_result(
         contact_area_m2: a_c,
         creepage: [creep.longitudinal, creep.lateral, creep.spin_per_m],
         slip_fraction: sol.slip_fraction,
-        grid: [
-            g.nx as f64,
-            g.ny as f64,
-            g.dx_m,
-            g.dy_m,
-            g.x0_m,
-            g.y0_m,
-        ],
+        grid: [g.nx as f64, g.ny as f64, g.dx_m, g.dy_m, g.x0_m, g.y0_m],
         map,
     }
 }

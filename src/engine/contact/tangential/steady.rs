@@ -126,7 +126,10 @@ impl SteadyWork {
 }
 
 fn dot(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x[0] * y[0] + x[1] * y[1]).sum()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| x[0] * y[0] + x[1] * y[1])
+        .sum()
 }
 
 impl TangentialSolver {
@@ -220,7 +223,11 @@ impl TangentialSolver {
                         let q = [p[k][0] + s[0], p[k][1] + s[1]];
                         let a = norm2(q[0], q[1]);
                         let g = self.bound[k];
-                        p[k] = if a > 0.0 { [q[0] * g / a, q[1] * g / a] } else { q };
+                        p[k] = if a > 0.0 {
+                            [q[0] * g / a, q[1] * g / a]
+                        } else {
+                            q
+                        };
                     }
                     STICK => {
                         let s = work.step[k];
@@ -314,7 +321,8 @@ impl TangentialSolver {
                 work.kind[k] = SLIP;
                 work.tangent[k] = t;
                 work.curv[k] = lambda / g;
-                let m = 1.0 / (work.diag[0] * t[0] * t[0] + work.diag[1] * t[1] * t[1] + lambda / g);
+                let m =
+                    1.0 / (work.diag[0] * t[0] * t[0] + work.diag[1] * t[1] * t[1] + lambda / g);
                 work.minv[k] = [m, m];
             } else {
                 work.kind[k] = STICK;
