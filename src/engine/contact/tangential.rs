@@ -520,7 +520,6 @@ impl TangentialSolver {
         out: &mut TangentialSolution,
     ) -> Result<(), ContactError> {
         let n = self.grid.len();
-        let area = self.grid.element_area_m2();
         out.traction_pa.resize(n, [0.0; 2]);
         out.slip_velocity_m_s.resize(n, [0.0; 2]);
         out.state.resize(n, ElementState::Exterior);
