@@ -15,8 +15,8 @@ pub struct BenchArgs {
 pub enum BenchWhat {
     /// Contact solvers (FASTSIM, non-Hertzian normal, exact steady, transient step).
     Contact,
-    /// Steady curving solves.
-    Curving,
+    /// Steady curving solves; with `--ensemble N` the failure rate over the plausible box.
+    Curving(super::curving_bench::CurvingBenchArgs),
     /// Track + wheelset time stepping.
     Structures,
     /// One passage and a full growth run.
@@ -115,7 +115,7 @@ impl PassageBenchArgs {
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
     match args.what {
         BenchWhat::Contact => super::contact::bench(),
-        BenchWhat::Curving => super::curving::bench(),
+        BenchWhat::Curving(a) => super::curving_bench::run(&a),
         BenchWhat::Structures => super::structures::bench(),
         BenchWhat::Growth => super::simulate::bench(),
         BenchWhat::Passage(a) => bench_passage(&a),

@@ -9,6 +9,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod contact;
 pub mod curving;
+pub mod curving_bench;
 pub mod guidance;
 pub mod serve;
 pub mod simulate;

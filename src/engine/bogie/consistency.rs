@@ -331,9 +331,24 @@ pub fn latin_hypercube(n: usize, seed: u64) -> Result<Vec<ParameterSet>, Consist
             range: "1..=20000",
         });
     }
+    Ok(unit_latin_hypercube(n, N_PARAMS, seed)
+        .iter()
+        .map(|u| {
+            let mut cube = [0.0; N_PARAMS];
+            cube.copy_from_slice(u);
+            ParameterSet::from_unit(&cube)
+        })
+        .collect())
+}
+
+/// `n` points of a Latin hypercube in the unit cube of `dims` dimensions (the construction of
+/// [`latin_hypercube`]): per dimension a seeded random permutation of the `n` strata and a
+/// uniform point in each. Dimension k draws its permutation and offsets before dimension
+/// k + 1, so the first `dims` coordinates do not depend on how many follow.
+pub fn unit_latin_hypercube(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut unit = vec![[0.0; N_PARAMS]; n];
-    for k in 0..N_PARAMS {
+    let mut unit = vec![vec![0.0; dims]; n];
+    for k in 0..dims {
         let mut perm: Vec<usize> = (0..n).collect();
         for i in (1..n).rev() {
             let j = rng.random_range(0..=i);
@@ -343,7 +358,7 @@ pub fn latin_hypercube(n: usize, seed: u64) -> Result<Vec<ParameterSet>, Consist
             u[k] = (perm[i] as f64 + rng.random::<f64>()) / n as f64;
         }
     }
-    Ok(unit.iter().map(ParameterSet::from_unit).collect())
+    unit
 }
 
 /// The thesis curving trends (criteria in the module doc).

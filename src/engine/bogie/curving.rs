@@ -53,9 +53,12 @@
 //!   wheelsets first; a failed attempt is retried as a continuation in curvature, cant and
 //!   traction from straight track with halved increments. [`solve_with_fallback`] continues from a reference problem (the
 //!   unmodified bogie, no traction, default friction) and [`sweep`] from the nearest converged
-//!   neighbour when a case fails. Iterations are capped at [`MAX_NEWTON_ITERATIONS`]; failure
-//!   is [`CurvingError::NotConverged`] with the residual and the equation it is in — never a
-//!   silent answer.
+//!   neighbour when a case fails; when every LM attempt fails, pseudo-transient continuation
+//!   ([`solve_pseudo_transient`]: (I/δ + J) s = −F with a growing pseudo-time step, no merit
+//!   test) follows the damped flow to the equilibrium, from the reference solution and from
+//!   the centred wheelsets. Iterations are capped at [`MAX_NEWTON_ITERATIONS`] per attempt;
+//!   failure is [`CurvingError::NotConverged`] with the residual and the equation it is in —
+//!   never a silent answer.
 //! - Contact switching is continuous: minima of the separation that share one overlap region
 //!   split it ([`ContactGeometry::contacts_with_approach`]), and the friction between crown
 //!   and gauge face is blended over ±0.15 rad of contact angle around
@@ -1082,66 +1085,54 @@ fn solve_inner(
     }
 }
 
-/// Newton's method on the 12 equilibrium equations by nonlinear elimination: the six stiff
-/// inner equations (per wheelset vertical force, roll and axle moment) are solved exactly at
-/// every trial point by [`solve_inner`], and the outer six (lateral forces and yaw moments of
-/// wheelsets and frame) by Levenberg–Marquardt (Moré 1978, "The Levenberg–Marquardt
-/// algorithm: implementation and theory", LNM 630) on the reduced Jacobian — the Schur
-/// complement J_oo − J_oi J_ii⁻¹ J_io of the forward-difference 12×12 Jacobian, which is
-/// the exact derivative of the outer residuals along the inner solution manifold — with the
-/// residual scaled by [`Scales`] and the unknowns by 1 mm / 1 mrad. λ = 0 is Newton's step;
-/// λ grows (shorter steps, turning toward steepest descent) while a trial does not decrease
-/// the scaled residual norm, and shrinks after a success. Each Jacobian counts as one
-/// iteration. Ok(solution, iterations) or Err(iterations, largest residual, its equation).
-fn newton(
-    model: &Model<'_>,
-    q0: [f64; 12],
-    budget: usize,
-) -> Result<([f64; 12], usize), (usize, f64, usize)> {
-    let sc = Scales::of(model);
-    let mut q = q0;
-    let fail_at = |q: &[f64; 12], it: usize| match model.residual(q, None) {
-        Ok(f) => {
-            let (worst, idx) = max_abs(&f);
-            (it, worst, idx)
+/// The state of an outer iteration: the unknowns, both wheelsets' contact parts and the 12
+/// residuals, with the inner equations solved.
+#[derive(Clone, Copy)]
+struct Iterate {
+    q: [f64; 12],
+    parts: [Part; 2],
+    f: [f64; 12],
+}
+
+/// The inner unknowns (per wheelset z, φ, ε), in [`OUTER`]'s complement order.
+const INNER: [usize; 6] = [2, 3, 4, 7, 8, 9];
+/// Unknown scale of the outer variables in the scaled step: 1 mm and 1 mrad.
+const OUTER_SCALE: f64 = 1e-3;
+
+/// The outer iteration's linear model at an iterate: the reduced Jacobian in scaled units
+/// (rows weighted by [`Scales`], columns per [`OUTER_SCALE`]), the tangent of the inner
+/// unknowns along the outer ones (J_ii⁻¹ J_io) and the scaled outer residual.
+struct Reduced {
+    j: DMatrix<f64>,
+    tangent: DMatrix<f64>,
+    f: DVector<f64>,
+}
+
+impl Iterate {
+    /// `q0` with its inner equations solved; None if they do not converge.
+    fn at(model: &Model<'_>, sc: &Scales, q0: [f64; 12]) -> Option<Self> {
+        let mut q = q0;
+        let mut parts = [model.part(0, &q, None).ok()?, model.part(1, &q, None).ok()?];
+        for i in 0..2 {
+            solve_inner(model, sc, i, &mut q, &mut parts).ok()?;
         }
-        Err(_) => (it, f64::INFINITY, 0),
-    };
-    let Ok(p0) = model.part(0, &q, None) else {
-        return Err((0, f64::INFINITY, 0));
-    };
-    let Ok(p1) = model.part(1, &q, None) else {
-        return Err((0, f64::INFINITY, 0));
-    };
-    let mut parts = [p0, p1];
-    for i in 0..2 {
-        if solve_inner(model, &sc, i, &mut q, &mut parts).is_err() {
-            return Err(fail_at(&q, 0));
-        }
+        let f = model.assemble(&q, &parts);
+        Some(Self { q, parts, f })
     }
-    let mut f = model.assemble(&q, &parts);
-    let merit = |f: &[f64; 12]| {
+
+    /// Scaled sum of squares of the outer residuals.
+    fn merit(&self, sc: &Scales) -> f64 {
         OUTER
             .iter()
-            .map(|&k| (sc.weight(k) * f[k]).powi(2))
+            .map(|&k| (sc.weight(k) * self.f[k]).powi(2))
             .sum::<f64>()
-    };
-    // Unknown scales of the outer variables: 1 mm and 1 mrad.
-    let xs = 1e-3;
-    let mut lambda: f64 = 0.0;
-    let mut iterations = 0;
-    loop {
-        let (worst, idx) = max_abs(&f);
-        if worst < RESIDUAL_TOL {
-            return Ok((q, iterations));
-        }
-        if iterations >= budget {
-            return Err((iterations, worst, idx));
-        }
-        iterations += 1;
-        // Forward-difference Jacobian; a wheelset's unknowns change only its own contact
-        // part and the frame's only the suspension terms, so each column recomputes at most
-        // one wheelset's contacts.
+    }
+
+    /// Forward-difference Jacobian; a wheelset's unknowns change only its own contact part
+    /// and the frame's only the suspension terms, so each column recomputes at most one
+    /// wheelset's contacts. Then the Schur complement onto the outer unknowns, the exact
+    /// derivative of the outer residuals along the inner solution manifold.
+    fn reduced(&self, model: &Model<'_>, sc: &Scales) -> Option<Reduced> {
         let mut jac = DMatrix::<f64>::zeros(12, 12);
         for k in 0..12 {
             let h = if k < 10 {
@@ -1149,40 +1140,105 @@ fn newton(
             } else {
                 FD_STEP_FRAME
             };
-            let mut qk = q;
+            let mut qk = self.q;
             qk[k] += h;
-            let mut pk = parts;
+            let mut pk = self.parts;
             if k < 10 {
-                let Ok(p) = model.part(k / 5, &qk, None) else {
-                    return Err((iterations, worst, idx));
-                };
-                pk[k / 5] = p;
+                pk[k / 5] = model.part(k / 5, &qk, None).ok()?;
             }
             let fk = model.assemble(&qk, &pk);
             for r in 0..12 {
-                jac[(r, k)] = (fk[r] - f[r]) / h;
+                jac[(r, k)] = (fk[r] - self.f[r]) / h;
             }
         }
-        // Schur complement onto the outer unknowns, in scaled units.
-        let inner: Vec<usize> = (0..12).filter(|k| !OUTER.contains(k)).collect();
-        let j_ii = jac.select_rows(&inner).select_columns(&inner);
-        let j_io = jac.select_rows(&inner).select_columns(&OUTER);
-        let j_oi = jac.select_rows(&OUTER).select_columns(&inner);
+        let j_ii = jac.select_rows(&INNER).select_columns(&INNER);
+        let j_io = jac.select_rows(&INNER).select_columns(&OUTER);
+        let j_oi = jac.select_rows(&OUTER).select_columns(&INNER);
         let j_oo = jac.select_rows(&OUTER).select_columns(&OUTER);
-        let Some(tangent) = j_ii.clone().lu().solve(&j_io) else {
-            return Err((iterations, worst, idx));
-        };
-        let mut j_red = j_oo - &j_oi * &tangent;
+        let tangent = j_ii.lu().solve(&j_io)?;
+        let mut j = j_oo - &j_oi * &tangent;
         for (r, &k) in OUTER.iter().enumerate() {
             let w = sc.weight(k);
             for c in 0..6 {
-                j_red[(r, c)] *= w * xs;
+                j[(r, c)] *= w * OUTER_SCALE;
             }
         }
-        let f_red = DVector::from_iterator(6, OUTER.iter().map(|&k| sc.weight(k) * f[k]));
-        let jtj = j_red.transpose() * &j_red;
-        let jtf = j_red.transpose() * &f_red;
-        let m0 = merit(&f);
+        let f = DVector::from_iterator(6, OUTER.iter().map(|&k| sc.weight(k) * self.f[k]));
+        Some(Reduced { j, tangent, f })
+    }
+
+    /// The trial iterate after the scaled outer step `step`: limited to [`OUTER_LIMITS`],
+    /// the inner unknowns predicted along the tangent, then solved. None if the inner
+    /// equations fail there.
+    fn trial(
+        &self,
+        model: &Model<'_>,
+        sc: &Scales,
+        red: &Reduced,
+        step: &DVector<f64>,
+    ) -> Option<Self> {
+        let mut dx: Vec<f64> = step.iter().map(|v| v * OUTER_SCALE).collect();
+        let mut scale: f64 = 1.0;
+        for (c, &k) in OUTER.iter().enumerate() {
+            let lim = if k < 10 {
+                OUTER_LIMITS[k % 5]
+            } else {
+                OUTER_LIMITS[k - 8]
+            };
+            if dx[c].abs() > lim {
+                scale = scale.min(lim / dx[c].abs());
+            }
+        }
+        for v in &mut dx {
+            *v *= scale;
+        }
+        let mut qt = self.q;
+        for (c, &k) in OUTER.iter().enumerate() {
+            qt[k] += dx[c];
+        }
+        for (r, &k) in INNER.iter().enumerate() {
+            qt[k] -= (0..6).map(|c| red.tangent[(r, c)] * dx[c]).sum::<f64>();
+        }
+        Self::at(model, sc, qt)
+    }
+}
+
+/// Newton's method on the 12 equilibrium equations by nonlinear elimination: the six stiff
+/// inner equations (per wheelset vertical force, roll and axle moment) are solved exactly at
+/// every trial point by [`solve_inner`], and the outer six (lateral forces and yaw moments of
+/// wheelsets and frame) by Levenberg–Marquardt (Moré 1978, "The Levenberg–Marquardt
+/// algorithm: implementation and theory", LNM 630) on the reduced Jacobian
+/// ([`Iterate::reduced`]) with the residual scaled by [`Scales`] and the unknowns by 1 mm /
+/// 1 mrad. λ = 0 is Newton's step; λ grows (shorter steps, turning toward steepest descent)
+/// while a trial does not decrease the scaled residual norm, and shrinks after a success.
+/// Each Jacobian counts as one iteration. Ok(solution, iterations) or Err(iterations,
+/// largest residual, its equation).
+fn newton(
+    model: &Model<'_>,
+    q0: [f64; 12],
+    budget: usize,
+) -> Result<([f64; 12], usize), (usize, f64, usize)> {
+    let sc = Scales::of(model);
+    let Some(mut it) = Iterate::at(model, &sc, q0) else {
+        return Err(fail_at(model, &q0, 0));
+    };
+    let mut lambda: f64 = 0.0;
+    let mut iterations = 0;
+    loop {
+        let (worst, idx) = max_abs(&it.f);
+        if worst < RESIDUAL_TOL {
+            return Ok((it.q, iterations));
+        }
+        if iterations >= budget {
+            return Err((iterations, worst, idx));
+        }
+        iterations += 1;
+        let Some(red) = it.reduced(model, &sc) else {
+            return Err((iterations, worst, idx));
+        };
+        let jtj = red.j.transpose() * &red.j;
+        let jtf = red.j.transpose() * &red.f;
+        let m0 = it.merit(&sc);
         let mut accepted = false;
         for _ in 0..10 {
             let mut a = jtj.clone();
@@ -1190,53 +1246,17 @@ fn newton(
                 a[(c, c)] += lambda * jtj[(c, c)].max(1e-12);
             }
             let Some(step) = (if lambda == 0.0 {
-                j_red.clone().lu().solve(&(-&f_red))
+                red.j.clone().lu().solve(&(-&red.f))
             } else {
                 a.cholesky().map(|ch| ch.solve(&(-&jtf)))
             }) else {
                 lambda = lambda.max(1e-3) * 10.0;
                 continue;
             };
-            let mut dx: Vec<f64> = step.iter().map(|v| v * xs).collect();
-            let mut scale: f64 = 1.0;
-            for (c, &k) in OUTER.iter().enumerate() {
-                let lim = if k < 10 {
-                    OUTER_LIMITS[k % 5]
-                } else {
-                    OUTER_LIMITS[k - 8]
-                };
-                if dx[c].abs() > lim {
-                    scale = scale.min(lim / dx[c].abs());
-                }
-            }
-            for v in &mut dx {
-                *v *= scale;
-            }
-            // Predict the inner unknowns along the tangent, then solve them.
-            let mut qt = q;
-            for (c, &k) in OUTER.iter().enumerate() {
-                qt[k] += dx[c];
-            }
-            for (r, &k) in inner.iter().enumerate() {
-                qt[k] -= (0..6).map(|c| tangent[(r, c)] * dx[c]).sum::<f64>();
-            }
-            let trial = (|| {
-                let mut pt = [
-                    model.part(0, &qt, None).ok()?,
-                    model.part(1, &qt, None).ok()?,
-                ];
-                for i in 0..2 {
-                    solve_inner(model, &sc, i, &mut qt, &mut pt).ok()?;
-                }
-                Some(pt)
-            })();
-            if let Some(pt) = trial {
-                let ft = model.assemble(&qt, &pt);
-                let mt = merit(&ft);
+            if let Some(t) = it.trial(model, &sc, &red, &step) {
+                let mt = t.merit(&sc);
                 if mt.is_finite() && mt < (1.0 - 1e-4) * m0 {
-                    q = qt;
-                    parts = pt;
-                    f = ft;
+                    it = t;
                     lambda = if lambda < 1e-6 { 0.0 } else { lambda / 4.0 };
                     accepted = true;
                     break;
@@ -1245,6 +1265,88 @@ fn newton(
             lambda = if lambda == 0.0 { 1e-3 } else { lambda * 8.0 };
         }
         if !accepted {
+            return Err((iterations, worst, idx));
+        }
+    }
+}
+
+/// Iterations, largest residual and its equation at `q` (for a failed attempt).
+fn fail_at(model: &Model<'_>, q: &[f64; 12], iterations: usize) -> (usize, f64, usize) {
+    match model.residual(q, None) {
+        Ok(f) => {
+            let (worst, idx) = max_abs(&f);
+            (iterations, worst, idx)
+        }
+        Err(_) => (iterations, f64::INFINITY, 0),
+    }
+}
+
+/// Iteration cap of one pseudo-transient solve ([`pseudo_transient`]).
+const PTC_ITERATIONS: usize = 200;
+/// First pseudo-time step of [`pseudo_transient`] relative to 1/‖J‖ (scaled units): a
+/// tenth of a steepest-descent-like step, so that the first iterations follow the
+/// gradient flow where Newton's step would jump between contact configurations.
+const PTC_FIRST_STEP: f64 = 0.1;
+/// Largest pseudo-time step: beyond it the shift 1/δ is negligible and the iteration is
+/// Newton's.
+const PTC_MAX_STEP: f64 = 1e12;
+
+/// Pseudo-transient continuation (Ψtc; Kelley & Keyes 1998, "Convergence analysis of
+/// pseudo-transient continuation", SIAM J. Numer. Anal. 35) on the reduced outer equations:
+/// each step solves (I/δ + J) s = −F in scaled units and is taken without a merit test,
+/// δ growing by switched evolution relaxation δ ← δ ‖F_old‖/‖F_new‖ (capped at
+/// [`PTC_MAX_STEP`]), so the iteration follows the damped flow dq/dt = −F towards a stable
+/// equilibrium and turns into Newton's method near it. Where LM stalls (its merit decrease
+/// fails on a residual with flat directions — fully sliding contacts — or on small
+/// non-smoothness from contact switching) the flow still advances. A step whose inner
+/// equations fail halves δ and is retried. Same result convention as [`newton`].
+fn pseudo_transient(
+    model: &Model<'_>,
+    q0: [f64; 12],
+    budget: usize,
+) -> Result<([f64; 12], usize), (usize, f64, usize)> {
+    let sc = Scales::of(model);
+    let Some(mut it) = Iterate::at(model, &sc, q0) else {
+        return Err(fail_at(model, &q0, 0));
+    };
+    let mut delta = f64::NAN;
+    let mut norm = it.merit(&sc).sqrt();
+    let mut iterations = 0;
+    loop {
+        let (worst, idx) = max_abs(&it.f);
+        if worst < RESIDUAL_TOL {
+            return Ok((it.q, iterations));
+        }
+        if iterations >= budget {
+            return Err((iterations, worst, idx));
+        }
+        iterations += 1;
+        let Some(red) = it.reduced(model, &sc) else {
+            return Err((iterations, worst, idx));
+        };
+        if delta.is_nan() {
+            delta = PTC_FIRST_STEP / red.j.norm().max(1e-12);
+        }
+        let mut moved = false;
+        for _ in 0..20 {
+            let mut a = red.j.clone();
+            for c in 0..6 {
+                a[(c, c)] += 1.0 / delta;
+            }
+            if let Some(step) = a.lu().solve(&(-&red.f))
+                && let Some(t) = it.trial(model, &sc, &red, &step)
+                && t.merit(&sc).is_finite()
+            {
+                let n_new = t.merit(&sc).sqrt();
+                delta = (delta * norm / n_new.max(1e-300)).min(PTC_MAX_STEP);
+                norm = n_new;
+                it = t;
+                moved = true;
+                break;
+            }
+            delta *= 0.5;
+        }
+        if !moved {
             return Err((iterations, worst, idx));
         }
     }
@@ -1265,16 +1367,7 @@ pub fn solve_continued(
 ) -> Result<CurvingSolution, CurvingError> {
     bogie.validate()?;
     case.validate()?;
-    let mut q = [0.0; 12];
-    for (i, w) in from.wheelsets.iter().enumerate() {
-        q[5 * i] = w.lateral_m;
-        q[5 * i + 1] = w.angle_of_attack_rad;
-        q[5 * i + 2] = w.vertical_m;
-        q[5 * i + 3] = w.roll_rad;
-        q[5 * i + 4] = w.spin_ratio;
-    }
-    q[10] = from.frame_lateral_m;
-    q[11] = from.frame_yaw_rad;
+    let mut q = state_of(from);
     let geo = |a: f64, b: f64, t: f64| a * (b / a).powf(t);
     let lin = |a: f64, b: f64, t: f64| a + (b - a) * t;
     let blend = |t: f64| {
@@ -1347,13 +1440,57 @@ pub fn solve_continued(
     finish(&model, bogie, case, q, iterations)
 }
 
+/// The 12 unknowns of a solution (order of [`EQUATIONS`]).
+fn state_of(sol: &CurvingSolution) -> [f64; 12] {
+    let mut q = [0.0; 12];
+    for (i, w) in sol.wheelsets.iter().enumerate() {
+        q[5 * i] = w.lateral_m;
+        q[5 * i + 1] = w.angle_of_attack_rad;
+        q[5 * i + 2] = w.vertical_m;
+        q[5 * i + 3] = w.roll_rad;
+        q[5 * i + 4] = w.spin_ratio;
+    }
+    q[10] = sol.frame_lateral_m;
+    q[11] = sol.frame_yaw_rad;
+    q
+}
+
+/// Steady curving by pseudo-transient continuation ([`pseudo_transient`]) on the whole case,
+/// started from the state of `from` (a converged neighbouring problem) or, without it, from
+/// the centred wheelsets.
+pub fn solve_pseudo_transient(
+    bogie: &Bogie,
+    geometry: &ContactGeometry,
+    case: &CurvingCase,
+    from: Option<&CurvingSolution>,
+) -> Result<CurvingSolution, CurvingError> {
+    bogie.validate()?;
+    case.validate()?;
+    let model = Model::new(bogie, geometry, case, 1.0)?;
+    let q0 = match from {
+        Some(s) => state_of(s),
+        None => model.initial_guess()?,
+    };
+    match pseudo_transient(&model, q0, PTC_ITERATIONS) {
+        Ok((q, iterations)) => finish(&model, bogie, case, q, iterations),
+        Err((iterations, residual, idx)) => Err(CurvingError::NotConverged {
+            iterations,
+            residual,
+            equation: EQUATIONS[idx],
+        }),
+    }
+}
+
 /// [`solve`], and if it does not converge, [`solve_continued`] from the same bogie without
 /// the car body's yaw restraint (`secondary_kx_n_per_m` = 0); then from the solution of the
 /// reference problem: `reference` bogie (e.g. the unmodified preset), zero traction and the
 /// default friction zones, same curve and speed; if that fails too, [`solve_continued`] from
 /// the anchor case [`anchor_case`] (the thesis's R = 125 m, 32.5 km/h, which converges
-/// directly) walking radius, speed, cant, friction, stiffness and traction to the target.
-/// The error of the last attempt is returned.
+/// directly) walking radius, speed, cant, friction, stiffness and traction to the target;
+/// last, [`solve_pseudo_transient`] from the reference problem's solution and from the
+/// centred wheelsets. The attempts after the first run only when the ones before fail, so
+/// a case that converges earlier keeps its result. The error of the last attempt is
+/// returned.
 pub fn solve_with_fallback(
     bogie: &Bogie,
     geometry: &ContactGeometry,
@@ -1378,8 +1515,11 @@ pub fn solve_with_fallback(
     let mut base_case = case.clone();
     base_case.traction_moment_nm = 0.0;
     base_case.friction = FrictionZones::default();
-    let second = solve(reference, geometry, &base_case)
-        .and_then(|base| solve_continued(bogie, geometry, case, &base));
+    let base = solve(reference, geometry, &base_case);
+    let second = base
+        .as_ref()
+        .map_err(Clone::clone)
+        .and_then(|b| solve_continued(bogie, geometry, case, b));
     if !matches!(second, Err(CurvingError::NotConverged { .. })) {
         return second;
     }
@@ -1387,7 +1527,18 @@ pub fn solve_with_fallback(
     anchor.material = case.material;
     anchor.creep_law = case.creep_law;
     anchor.rolling_circle_spacing_m = case.rolling_circle_spacing_m;
-    solve(reference, geometry, &anchor).and_then(|a| solve_continued(bogie, geometry, case, &a))
+    let third = solve(reference, geometry, &anchor)
+        .and_then(|a| solve_continued(bogie, geometry, case, &a));
+    if !matches!(third, Err(CurvingError::NotConverged { .. })) {
+        return third;
+    }
+    if let Ok(b) = &base {
+        let warm = solve_pseudo_transient(bogie, geometry, case, Some(b));
+        if !matches!(warm, Err(CurvingError::NotConverged { .. })) {
+            return warm;
+        }
+    }
+    solve_pseudo_transient(bogie, geometry, case, None)
 }
 
 /// The anchor of [`solve_with_fallback`]: R = 125 m at 32.5 km/h (thesis-facts.md, "R = 125 m:
