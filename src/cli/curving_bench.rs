@@ -36,10 +36,7 @@ pub struct CurvingBenchArgs {
 pub fn run(args: &CurvingBenchArgs) -> anyhow::Result<ExitCode> {
     match args.ensemble {
         Some(n) => run_ensemble(args, n),
-        None => {
-            super::curving::bench()?;
-            guidance_sweep()
-        }
+        None => super::curving::bench().and_then(|_| guidance_sweep()),
     }
 }
 

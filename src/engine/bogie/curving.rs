@@ -1455,7 +1455,7 @@ fn state_of(sol: &CurvingSolution) -> [f64; 12] {
     q
 }
 
-/// Steady curving by pseudo-transient continuation ([`pseudo_transient`]) on the whole case,
+/// Steady curving by pseudo-transient continuation (`pseudo_transient`) on the whole case,
 /// started from the state of `from` (a converged neighbouring problem) or, without it, from
 /// the centred wheelsets.
 pub fn solve_pseudo_transient(
