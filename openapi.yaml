@@ -18,7 +18,10 @@ info:
       where not finite.
 servers:
   - url: http://127.0.0.1:8080
+# Without configured tokens (loopback only) no credentials are needed; with tokens every /v1
+# route needs a bearer token (`read` for GET, `submit` for anything else).
 security:
+  - {}
   - bearer: []
 tags:
   - name: runs
@@ -65,6 +68,7 @@ paths:
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
         '409': { $ref: '#/components/responses/Conflict' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '422': { $ref: '#/components/responses/Unprocessable' }
         '500': { $ref: '#/components/responses/Internal' }
@@ -104,6 +108,44 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '500': { $ref: '#/components/responses/Internal' }
+    delete:
+      tags: [runs]
+      operationId: deleteRun
+      summary: Delete a run and everything stored for it
+      description: |
+        204 once the run and its stored results and log are gone; a running run is
+        stopped first (its worker's next write is refused). Nothing depends on a run, so `cascade` changes nothing.
+      parameters:
+        - { name: cascade, in: query, schema: { type: boolean, default: false }, description: 'Delete even when something depends on it (and, for a calibration, the sweeps that use it).' }
+      responses:
+        '204': { description: Deleted. }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Dependants' }
+        '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+  /v1/runs/{id}/log:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    get:
+      tags: [runs]
+      operationId: getRunLog
+      summary: What the workers did with the run (claims, resumes, releases, lease expiries, cancellation, errors, the end)
+      parameters:
+        - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 10000, default: 1000 } }
+      responses:
+        '200':
+          description: The log lines, oldest first.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/JobLog' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
   /v1/runs/{id}/cancel:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -131,6 +173,7 @@ paths:
         '404': { $ref: '#/components/responses/NotFound' }
         '409': { $ref: '#/components/responses/Conflict' }
         '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
   /v1/runs/{id}/iterations:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -327,6 +370,7 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '409': { $ref: '#/components/responses/Conflict' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '422': { $ref: '#/components/responses/Unprocessable' }
         '503': { $ref: '#/components/responses/Unavailable' }
@@ -338,17 +382,19 @@ paths:
       parameters:
         - { name: status, in: query, schema: { $ref: '#/components/schemas/RunStatus' } }
         - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 100, default: 20 } }
+        - { name: cursor, in: query, description: '`next_cursor` of the previous page.', schema: { type: string } }
       responses:
         '200':
-          description: Sweeps.
+          description: One page.
           content:
             application/json:
               schema:
                 type: object
                 additionalProperties: false
-                required: [items]
+                required: [items, next_cursor]
                 properties:
                   items: { type: array, items: { $ref: '#/components/schemas/Sweep' } }
+                  next_cursor: { type: [string, 'null'] }
         '400': { $ref: '#/components/responses/BadRequest' }
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
@@ -374,8 +420,8 @@ paths:
         which k the answering sweep used; a 404 lists the sweeps skipped for their k and how to
         ask for them.
       parameters:
-        - { name: preset, in: query, schema: { type: string, default: stockholm-r120 } }
-        - { name: radius_m, in: query, required: true, schema: { type: number, exclusiveMinimum: 0 } }
+        - { name: preset, in: query, schema: { $ref: '#/components/schemas/PresetName' }, description: 'Default stockholm-r120; an unknown name is 422 `unknown_preset`.' }
+        - { name: radius_m, in: query, required: true, schema: { type: number, minimum: 50, maximum: 5000 } }
         - { name: speed_km_h, in: query, schema: { type: number, minimum: 1, maximum: 400 } }
         - { name: friction, in: query, schema: { type: number, minimum: 0.01, maximum: 1.5 } }
         - { name: calibration_id, in: query, schema: { type: string }, description: 'Answer from sweeps calibrated by this calibration job.' }
@@ -409,6 +455,72 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '500': { $ref: '#/components/responses/Internal' }
+    delete:
+      tags: [guidance]
+      operationId: deleteSweep
+      summary: Delete a sweep and everything stored for it
+      description: |
+        204 once the sweep and its stored results and log are gone; a running sweep is
+        stopped first (its worker's next write is refused). A succeeded sweep answers `GET /v1/guidance/curve-radius`: 409 `has_dependants` unless `cascade=true`.
+      parameters:
+        - { name: cascade, in: query, schema: { type: boolean, default: false }, description: 'Delete even when something depends on it (and, for a calibration, the sweeps that use it).' }
+      responses:
+        '204': { description: Deleted. }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Dependants' }
+        '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+  /v1/guidance/{id}/log:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    get:
+      tags: [guidance]
+      operationId: getSweepLog
+      summary: What the workers did with the sweep (claims, resumes, releases, lease expiries, cancellation, errors, the end)
+      parameters:
+        - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 10000, default: 1000 } }
+      responses:
+        '200':
+          description: The log lines, oldest first.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/JobLog' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
+  /v1/guidance/{id}/cancel:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    post:
+      tags: [guidance]
+      operationId: cancelSweep
+      summary: Cancel a sweep
+      description: |
+        A queued sweep is cancelled at once (200); a running one stops before its next case
+        (202, `cancel_requested: true`); a cancelled one again is 200; a succeeded or failed
+        one is 409 `run_finished`.
+      responses:
+        '200':
+          description: Cancelled.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sweep' }
+        '202':
+          description: Cancellation requested.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/Sweep' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Conflict' }
+        '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
   /v1/guidance/{id}/table:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -503,6 +615,7 @@ paths:
         '401': { $ref: '#/components/responses/Unauthorized' }
         '403': { $ref: '#/components/responses/Forbidden' }
         '409': { $ref: '#/components/responses/Conflict' }
+        '415': { $ref: '#/components/responses/UnsupportedMediaType' }
         '413': { $ref: '#/components/responses/PayloadTooLarge' }
         '422': { $ref: '#/components/responses/Unprocessable' }
         '503': { $ref: '#/components/responses/Unavailable' }
@@ -550,6 +663,44 @@ paths:
         '403': { $ref: '#/components/responses/Forbidden' }
         '404': { $ref: '#/components/responses/NotFound' }
         '500': { $ref: '#/components/responses/Internal' }
+    delete:
+      tags: [calibration]
+      operationId: deleteCalibration
+      summary: Delete a calibration and everything stored for it
+      description: |
+        204 once the calibration and its stored results and log are gone; a running calibration is
+        stopped first (its worker's next write is refused). A calibration that a stored sweep took its wear coefficient from is 409 `has_dependants` naming the sweeps unless `cascade=true`, which deletes them too.
+      parameters:
+        - { name: cascade, in: query, schema: { type: boolean, default: false }, description: 'Delete even when something depends on it (and, for a calibration, the sweeps that use it).' }
+      responses:
+        '204': { description: Deleted. }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '409': { $ref: '#/components/responses/Dependants' }
+        '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
+  /v1/calibrations/{id}/log:
+    parameters:
+      - $ref: '#/components/parameters/RunId'
+    get:
+      tags: [calibration]
+      operationId: getCalibrationLog
+      summary: What the workers did with the calibration (claims, resumes, releases, lease expiries, cancellation, errors, the end)
+      parameters:
+        - { name: limit, in: query, schema: { type: integer, minimum: 1, maximum: 10000, default: 1000 } }
+      responses:
+        '200':
+          description: The log lines, oldest first.
+          content:
+            application/json:
+              schema: { $ref: '#/components/schemas/JobLog' }
+        '400': { $ref: '#/components/responses/BadRequest' }
+        '401': { $ref: '#/components/responses/Unauthorized' }
+        '403': { $ref: '#/components/responses/Forbidden' }
+        '404': { $ref: '#/components/responses/NotFound' }
+        '500': { $ref: '#/components/responses/Internal' }
   /v1/calibrations/{id}/cancel:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -580,6 +731,7 @@ paths:
         '404': { $ref: '#/components/responses/NotFound' }
         '409': { $ref: '#/components/responses/Conflict' }
         '500': { $ref: '#/components/responses/Internal' }
+        '503': { $ref: '#/components/responses/Unavailable' }
   /v1/calibrations/{id}/report:
     parameters:
       - $ref: '#/components/parameters/RunId'
@@ -748,7 +900,7 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Forbidden:
-      description: The token lacks the scope (`forbidden`).
+      description: 'The token lacks the scope, or (without tokens) a browser sent a state-changing request from another site (`Origin` not this server, or `Sec-Fetch-Site` cross-site) (`forbidden`).'
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -759,6 +911,16 @@ components:
           schema: { $ref: '#/components/schemas/Problem' }
     Conflict:
       description: Idempotency-Key reused with another body (`idempotency_conflict`), the run already finished (`run_finished`), or the job has no result yet (`not_ready`).
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    UnsupportedMediaType:
+      description: 'The body was not sent as `application/json` (`unsupported_media_type`).'
+      content:
+        application/problem+json:
+          schema: { $ref: '#/components/schemas/Problem' }
+    Dependants:
+      description: Other stored jobs or the curve-radius answers depend on the job (`has_dependants`); `errors` lists them (field `cascade`). `?cascade=true` deletes anyway.
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -773,7 +935,9 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
     Unavailable:
-      description: Shutting down or database unreachable (`unavailable`).
+      description: Draining for shutdown (state-changing requests; reads are still served) or database unreachable (`unavailable`); `Retry-After` says when to try again.
+      headers:
+        Retry-After: { schema: { type: string }, description: Seconds. }
       content:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
@@ -783,6 +947,17 @@ components:
         application/problem+json:
           schema: { $ref: '#/components/schemas/Problem' }
   schemas:
+    JobLog:
+      type: array
+      description: What the workers and the API did with the job, oldest first.
+      items:
+        type: object
+        additionalProperties: false
+        required: [at, level, message]
+        properties:
+          at: { type: string, format: date-time }
+          level: { type: string, enum: [info, warn, error] }
+          message: { type: string }
     Problem:
       type: object
       description: RFC 9457 problem details.
@@ -796,7 +971,8 @@ components:
         code:
           type: string
           enum: [invalid_json, invalid_parameter, validation_failed, unknown_preset, limit_exceeded,
-                 payload_too_large, idempotency_conflict, run_finished, not_ready, no_sweep, outside_sweep,
+                 payload_too_large, unsupported_media_type, has_dependants,
+                 idempotency_conflict, run_finished, not_ready, no_sweep, outside_sweep,
                  not_found, method_not_allowed,
                  unauthorized, forbidden, unavailable, internal]
         errors:
@@ -808,14 +984,25 @@ components:
       additionalProperties: false
       required: [field, message]
       properties:
-        field: { type: string, minLength: 1, description: 'Dotted path in the resolved scenario, a parameter or a header name.' }
+        field: { type: string, minLength: 1, description: 'Dotted path of the field in the request body (`overrides.radius_m`, `radii_m[0]`, `campaign.name`; `body` for the whole body), or a parameter or header name.' }
+        pointer: { type: string, description: 'RFC 6901 JSON pointer to the field in the request body (`/overrides/radius_m`; empty for the whole body). Absent for parameters and headers.' }
         message: { type: string }
         allowed: { type: string, description: 'Allowed range or set, e.g. `50..=5000`.' }
+    PresetName:
+      type: string
+      description: 'A preset of GET /v1/presets.'
+      enum: [stockholm-r120, stockholm-r120-mu03, stockholm-r120-soft, stockholm-r120-year, stockholm-r120-year-td, stockholm-r100, stockholm-r125, stockholm-r150, stockholm-r200, stockholm-r300, ci-small]
     RunRequest:
       type: object
       additionalProperties: false
       properties:
-        preset: { type: string, description: 'Name from GET /v1/presets; default `stockholm-r120`.' }
+        name: { type: [string, 'null'], minLength: 1, maxLength: 200, description: 'A label of your choice, shown in lists.' }
+        tags: { type: [array, 'null'], maxItems: 20, items: { type: string, minLength: 1, maxLength: 64 }, description: 'Labels of your choice (duplicates dropped).' }
+        preset:
+          description: 'Name from GET /v1/presets; default `stockholm-r120`.'
+          oneOf:
+            - { $ref: '#/components/schemas/PresetName' }
+            - { type: 'null' }
         overrides:
           type: object
           description: JSON merge patch (RFC 7396) over the preset's resolved scenario; fields and ranges are the engine's.
@@ -828,8 +1015,14 @@ components:
     Run:
       type: object
       additionalProperties: false
-      required: [id, status, progress, timings, attempt, cancel_requested, error, idempotency_key, scenario, links]
+      required: [id, status, progress, timings, attempt, cancel_requested, error, idempotency_key, scenario, links, created_at, started_at, finished_at, duration_s, name, tags]
       properties:
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time, description: First claim. }
+        finished_at: { type: [string, 'null'], format: date-time }
+        duration_s: { type: [number, 'null'], minimum: 0, description: 'Seconds spent running (every attempt; time the server was down not counted); null until first claimed.' }
+        name: { type: [string, 'null'], description: 'The `name` given at submission.' }
+        tags: { type: array, items: { type: string }, description: 'The `tags` given at submission.' }
         id: { type: string, format: uuid }
         status: { $ref: '#/components/schemas/RunStatus' }
         progress:
@@ -860,7 +1053,7 @@ components:
         links:
           type: object
           additionalProperties: { type: string }
-          required: [self, iterations, roughness, transfer_function, events, cancel]
+          required: [self, iterations, roughness, transfer_function, events, cancel, log]
     RunList:
       type: object
       additionalProperties: false
@@ -1001,7 +1194,13 @@ components:
       type: object
       additionalProperties: false
       properties:
-        preset: { type: string, default: stockholm-r120 }
+        name: { type: [string, 'null'], minLength: 1, maxLength: 200, description: 'A label of your choice, shown in lists.' }
+        tags: { type: [array, 'null'], maxItems: 20, items: { type: string, minLength: 1, maxLength: 64 }, description: 'Labels of your choice (duplicates dropped).' }
+        preset:
+          description: 'Default stockholm-r120.'
+          oneOf:
+            - { $ref: '#/components/schemas/PresetName' }
+            - { type: 'null' }
         radii_m: { type: array, minItems: 1, maxItems: 41, items: { type: number, minimum: 50, maximum: 5000 }, description: 'Strictly ascending.' }
         speed:
           description: 'given: one speed; paired: from_km_h at the first radius plus step_km_h per radius; equilibrium: v = sqrt(g R h / 1.5 m).'
@@ -1079,8 +1278,15 @@ components:
     Sweep:
       type: object
       additionalProperties: false
-      required: [id, status, progress, timings, attempt, error, idempotency_key, preset, spec, overrides, wear, result, links]
+      required: [id, status, progress, timings, attempt, error, idempotency_key, preset, spec, overrides, wear, result, links, created_at, started_at, finished_at, duration_s, name, tags, cancel_requested]
       properties:
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time, description: First claim. }
+        finished_at: { type: [string, 'null'], format: date-time }
+        duration_s: { type: [number, 'null'], minimum: 0, description: 'Seconds spent running (every attempt; time the server was down not counted); null until first claimed.' }
+        name: { type: [string, 'null'], description: 'The `name` given at submission.' }
+        tags: { type: array, items: { type: string }, description: 'The `tags` given at submission.' }
+        cancel_requested: { type: boolean }
         id: { type: string, format: uuid }
         status: { $ref: '#/components/schemas/RunStatus' }
         progress: { $ref: '#/components/schemas/Progress' }
@@ -1106,7 +1312,7 @@ components:
         links:
           type: object
           additionalProperties: { type: string }
-          required: [self, table_csv, table_json, growth_svg, interval_svg]
+          required: [self, table_csv, table_json, growth_svg, interval_svg, cancel, log]
     SweepTable:
       type: object
       additionalProperties: false
@@ -1175,6 +1381,8 @@ components:
       additionalProperties: false
       required: [campaign]
       properties:
+        name: { type: [string, 'null'], minLength: 1, maxLength: 200, description: 'A label of your choice, shown in lists.' }
+        tags: { type: [array, 'null'], maxItems: 20, items: { type: string, minLength: 1, maxLength: 64 }, description: 'Labels of your choice (duplicates dropped).' }
         campaign: { type: object, description: 'A measured campaign (DESIGN.md §6): name, scenario, passages_per_day, band_centres_m, measurements.' }
         options:
           type: object
@@ -1195,12 +1403,13 @@ components:
     CalibrationLinks:
       type: object
       additionalProperties: false
-      required: [self, report_json, report_md, cancel, figures]
+      required: [self, report_json, report_md, cancel, log, figures]
       properties:
         self: { type: string }
         report_json: { type: string }
         report_md: { type: string }
         cancel: { type: string }
+        log: { type: string }
         figures: { type: object, additionalProperties: { type: string }, description: 'Figure name (without .svg) -> URL; empty until the calibration succeeded.' }
     CalibrationVerdict:
       type: [object, 'null']
@@ -1210,8 +1419,15 @@ components:
     CalibrationSummary:
       type: object
       additionalProperties: false
-      required: [id, status, stage, percent, cancel_requested, progress, timings, campaign_name, engine_refits, verdict, engine_verdict, summary, error, links]
+      required: [id, status, stage, percent, cancel_requested, progress, timings, campaign_name, engine_refits, verdict, engine_verdict, summary, error, links, created_at, started_at, finished_at, duration_s, name, tags, attempt]
       properties:
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time, description: First claim. }
+        finished_at: { type: [string, 'null'], format: date-time }
+        duration_s: { type: [number, 'null'], minimum: 0, description: 'Seconds spent running (every attempt; time the server was down not counted); null until first claimed.' }
+        name: { type: [string, 'null'], description: 'The `name` given at submission.' }
+        tags: { type: array, items: { type: string }, description: 'The `tags` given at submission.' }
+        attempt: { type: integer, minimum: 0 }
         id: { type: string, format: uuid }
         status: { $ref: '#/components/schemas/RunStatus' }
         stage: { type: [string, 'null'], enum: [surrogate, engine, null], description: 'As in Calibration.' }
@@ -1243,8 +1459,14 @@ components:
     Calibration:
       type: object
       additionalProperties: false
-      required: [id, status, stage, cancel_requested, progress, timings, attempt, error, idempotency_key, campaign_name, options, verdict, summary, report, links]
+      required: [id, status, stage, cancel_requested, progress, timings, attempt, error, idempotency_key, campaign_name, options, verdict, summary, report, links, created_at, started_at, finished_at, duration_s, name, tags]
       properties:
+        created_at: { type: string, format: date-time }
+        started_at: { type: [string, 'null'], format: date-time, description: First claim. }
+        finished_at: { type: [string, 'null'], format: date-time }
+        duration_s: { type: [number, 'null'], minimum: 0, description: 'Seconds spent running (every attempt; time the server was down not counted); null until first claimed.' }
+        name: { type: [string, 'null'], description: 'The `name` given at submission.' }
+        tags: { type: array, items: { type: string }, description: 'The `tags` given at submission.' }
         id: { type: string, format: uuid }
         status: { $ref: '#/components/schemas/RunStatus' }
         stage: { type: [string, 'null'], enum: [surrogate, engine, null], description: 'While running: `engine` once the engine phase of an engine-refit calibration began (progress ≥ 5 %), else `surrogate`; null otherwise.' }

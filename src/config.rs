@@ -165,6 +165,12 @@ pub struct Config {
     pub shutdown_grace: Duration,
     /// Pause after each stored iteration (test pacing only; default 0).
     pub debug_iteration_delay: Duration,
+    /// Retention by age: finished jobs older than this are deleted, 1 h ..= 100 years.
+    /// Default none (kept). Succeeded guidance sweeps and calibrations a sweep uses are kept.
+    pub retention_max_age: Option<Duration>,
+    /// Retention by size: the oldest finished jobs are deleted while the database's used
+    /// size exceeds this, 1 MiB ..= 1 TiB. Default none. Same protection as by age.
+    pub retention_max_bytes: Option<u64>,
 }
 
 impl Config {
@@ -181,6 +187,8 @@ impl Config {
             max_iterations: 500,
             shutdown_grace: Duration::from_secs(30),
             debug_iteration_delay: Duration::ZERO,
+            retention_max_age: None,
+            retention_max_bytes: None,
         }
     }
 
@@ -237,6 +245,18 @@ impl Config {
             60_000,
             "",
         )?;
+        if let Some(age) = self.retention_max_age {
+            range(
+                "retention_days",
+                age.as_secs_f64() / 86_400.0,
+                1.0 / 24.0,
+                36_525.0,
+                " d",
+            )?;
+        }
+        if let Some(bytes) = self.retention_max_bytes {
+            range("retention_max_mb", bytes >> 20, 1, 1 << 20, " MiB")?;
+        }
         if !self.bind.ip().is_loopback() && self.tokens.is_empty() {
             return Err(ConfigError::AuthRequired { bind: self.bind });
         }

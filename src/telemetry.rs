@@ -77,6 +77,11 @@ impl Histogram {
 const HTTP_BUCKETS: &[f64] = &[
     0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0,
 ];
+/// Job attempt buckets [s]: a cancelled queued job (milliseconds) up to a long run (hours).
+const JOB_BUCKETS: &[f64] = &[
+    0.1, 1.0, 5.0, 15.0, 60.0, 300.0, 900.0, 3600.0, 10800.0, 43200.0,
+];
+
 /// Iteration buckets [s]: placeholder engine (microseconds) up to a real passage (minutes).
 const ITERATION_BUCKETS: &[f64] = &[
     0.001, 0.01, 0.1, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0, 120.0, 300.0,
@@ -101,6 +106,14 @@ pub struct Metrics {
     pub runs_panicked: AtomicU64,
     pub leases_requeued: AtomicU64,
     pub leases_lost: AtomicU64,
+    /// Finished jobs deleted by the retention setting.
+    pub jobs_pruned: AtomicU64,
+    /// Wall time of attempts that ended, by job kind and how they ended.
+    job_duration: Mutex<BTreeMap<(String, String), Histogram>>,
+    /// Workers computing a job now.
+    pub workers_busy: AtomicU64,
+    /// Microseconds workers spent computing jobs (utilisation = rate / workers).
+    pub worker_busy_micros: AtomicU64,
 }
 
 impl Default for Metrics {
@@ -113,6 +126,10 @@ impl Default for Metrics {
             runs_panicked: AtomicU64::new(0),
             leases_requeued: AtomicU64::new(0),
             leases_lost: AtomicU64::new(0),
+            jobs_pruned: AtomicU64::new(0),
+            job_duration: Mutex::default(),
+            workers_busy: AtomicU64::new(0),
+            worker_busy_micros: AtomicU64::new(0),
         }
     }
 }
@@ -131,6 +148,16 @@ impl Metrics {
         if let Ok(mut m) = self.http_duration.lock() {
             m.entry((method.to_owned(), route.to_owned()))
                 .or_insert_with(|| Histogram::new(HTTP_BUCKETS))
+                .observe(seconds);
+        }
+    }
+
+    /// One worker attempt of a job of `kind` ended (`outcome`: succeeded, failed, cancelled,
+    /// released or lease_lost) after `seconds` of computing.
+    pub fn observe_job(&self, kind: &str, outcome: &str, seconds: f64) {
+        if let Ok(mut m) = self.job_duration.lock() {
+            m.entry((kind.to_owned(), outcome.to_owned()))
+                .or_insert_with(|| Histogram::new(JOB_BUCKETS))
                 .observe(seconds);
         }
     }
@@ -170,6 +197,23 @@ impl Metrics {
                 );
             }
         }
+        out.push_str("# HELP corrugation_job_attempt_duration_seconds Wall time of a worker's attempt at a job, by kind and outcome.\n# TYPE corrugation_job_attempt_duration_seconds histogram\n");
+        if let Ok(m) = self.job_duration.lock() {
+            for ((kind, outcome), h) in m.iter() {
+                let labels = format!("kind=\"{}\",outcome=\"{}\"", escape(kind), escape(outcome));
+                h.render(&mut out, "corrugation_job_attempt_duration_seconds", &labels);
+            }
+        }
+        let _ = writeln!(
+            out,
+            "# HELP corrugation_workers_busy Workers computing a job now.\n# TYPE corrugation_workers_busy gauge\ncorrugation_workers_busy {}",
+            self.workers_busy.load(Ordering::Relaxed)
+        );
+        let _ = writeln!(
+            out,
+            "# HELP corrugation_worker_busy_seconds_total Seconds workers spent computing jobs; its rate divided by corrugation_workers is the utilisation.\n# TYPE corrugation_worker_busy_seconds_total counter\ncorrugation_worker_busy_seconds_total {}",
+            self.worker_busy_micros.load(Ordering::Relaxed) as f64 / 1e6
+        );
         out.push_str("# HELP corrugation_iteration_duration_seconds Wall time of one growth iteration (compute and store).\n# TYPE corrugation_iteration_duration_seconds histogram\n");
         self.iteration_duration
             .render(&mut out, "corrugation_iteration_duration_seconds", "");
@@ -193,6 +237,11 @@ impl Metrics {
                 "corrugation_leases_lost_total",
                 "Runs abandoned by a worker because its lease was fenced off.",
                 &self.leases_lost,
+            ),
+            (
+                "corrugation_jobs_pruned_total",
+                "Finished jobs deleted by the retention setting.",
+                &self.jobs_pruned,
             ),
         ] {
             let _ = writeln!(

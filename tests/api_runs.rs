@@ -422,7 +422,11 @@ async fn idempotency_key_returns_the_same_run_or_conflicts() {
     let a = br#"{"preset":"ci-small","overrides":{"max_wear_steps":2}}"#.to_vec();
     let a_reordered = br#"{"overrides":{"max_wear_steps":2},"preset":"ci-small"}"#.to_vec();
     let b = br#"{"preset":"ci-small","overrides":{"max_wear_steps":3}}"#.to_vec();
-    let key = [("idempotency-key", "order-42")];
+    let key = [
+        ("idempotency-key", "order-42"),
+        ("content-type", "application/json"),
+    ];
+    let json_only = [("content-type", "application/json")];
     let first = app.post_raw("/v1/runs", a.clone(), &key).await;
     assert_eq!(first.status, 202, "{}", first.text);
     let id = first.json()["id"].clone();
@@ -434,8 +438,8 @@ async fn idempotency_key_returns_the_same_run_or_conflicts() {
     assert_eq!(other.status, 409, "{}", other.text);
     assert_eq!(other.json()["code"], "idempotency_conflict");
     assert_eq!(other.json()["errors"][0]["field"], "Idempotency-Key");
-    let x = app.post_raw("/v1/runs", a.clone(), &[]).await.json()["id"].clone();
-    let y = app.post_raw("/v1/runs", a, &[]).await.json()["id"].clone();
+    let x = app.post_raw("/v1/runs", a.clone(), &json_only).await.json()["id"].clone();
+    let y = app.post_raw("/v1/runs", a, &json_only).await.json()["id"].clone();
     assert_ne!(x, y, "without a key every POST is a new run");
     let list = app.get("/v1/runs?limit=100").await.json();
     assert_eq!(ids(&list).len(), 3);
@@ -475,7 +479,7 @@ async fn every_validation_error_names_its_field() {
             vec![],
             422,
             "limit_exceeded",
-            Some("planned_iterations"),
+            Some("overrides.max_wear_steps"),
         ),
         Case(
             br#"{"preset":"ci-small","overrides":{"numerics":{"contact_grid_nx":100000}}}"#
@@ -516,7 +520,8 @@ async fn every_validation_error_names_its_field() {
             Some("Idempotency-Key"),
         ),
     ];
-    for Case(body, headers, status, code, field) in cases {
+    for Case(body, mut headers, status, code, field) in cases {
+        headers.push(("content-type", "application/json"));
         let r = app.post_raw("/v1/runs", body, &headers).await;
         assert_eq!(r.status, status, "{code}: {}", r.text);
         assert_eq!(r.content_type, "application/problem+json");
@@ -536,7 +541,7 @@ async fn every_validation_error_names_its_field() {
         .post_raw(
             "/v1/runs",
             br#"{"overrides":{"max_wear_steps":0}}"#.to_vec(),
-            &[],
+            &[("content-type", "application/json")],
         )
         .await;
     assert!(

@@ -23,8 +23,8 @@ use super::error::{ApiError, Code};
 use super::params::{RawQuery, query_params};
 use super::runs::{
     accept_body, idempotency_key, job_page, load_kind, progress_and_timings, request_sha256,
-    serde_field,
 };
+use crate::calibration::campaign::CampaignWire;
 use crate::calibration::{
     CalibrationError, Campaign, CampaignError, ENGINE_PHASE_START, EngineCheck,
     check_engine_campaign,
@@ -33,7 +33,7 @@ use crate::engine::scenario::FieldError;
 use crate::jobs::{
     CALIBRATION_STEPS, CalibrationJob, CalibrationSettings, REPORT_JSON, REPORT_MD, now_ms,
 };
-use crate::store::{CancelOutcome, JobKind, JobRow, JobStatus, NewJob};
+use crate::store::{JobKind, JobRow, JobStatus, NewJob};
 
 /// Body of `POST /v1/calibrations`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -47,17 +47,18 @@ pub struct CalibrationRequest {
 
 fn campaign_error(e: CampaignError) -> ApiError {
     match e {
-        CampaignError::Parse(message) => ApiError::with_fields(
-            Code::InvalidJson,
-            format!("campaign does not match the campaign schema: {message}"),
-            vec![FieldError {
-                field: format!("campaign.{}", serde_field(&message).unwrap_or_default())
-                    .trim_end_matches('.')
-                    .to_owned(),
-                message,
-                allowed: Some("DESIGN.md §6 campaign format".into()),
-            }],
-        ),
+        CampaignError::Parse(message) => {
+            let (message, allowed) = super::body::plain_words(&message);
+            ApiError::with_fields(
+                Code::InvalidJson,
+                format!("campaign: {message}"),
+                vec![FieldError {
+                    field: "campaign".into(),
+                    message,
+                    allowed,
+                }],
+            )
+        }
         CampaignError::Invalid(fields) => ApiError::with_fields(
             Code::ValidationFailed,
             format!("{} invalid campaign field(s)", fields.len()),
@@ -104,6 +105,7 @@ fn links(id: &str, figures: &[String]) -> Value {
         "report_json": format!("/v1/calibrations/{id}/report?format=json"),
         "report_md": format!("/v1/calibrations/{id}/report?format=md"),
         "cancel": format!("/v1/calibrations/{id}/cancel"),
+        "log": format!("/v1/calibrations/{id}/log"),
         "figures": figs,
     })
 }
@@ -160,7 +162,7 @@ async fn calibration_json(state: &AppState, job: &JobRow, now: i64) -> Result<Va
     let report = report_value(state, job).await?;
     let figures = figure_names(state, job).await?;
     let input: Option<CalibrationJob> = serde_json::from_value(job.resolved.clone()).ok();
-    Ok(json!({
+    let v = json!({
         "id": job.id,
         "status": job.status.as_str(),
         "stage": stage(job, input.as_ref()),
@@ -176,7 +178,8 @@ async fn calibration_json(state: &AppState, job: &JobRow, now: i64) -> Result<Va
         "summary": report.as_ref().and_then(|r| r.get("summary").cloned()),
         "report": report,
         "links": links(&job.id, &figures),
-    }))
+    });
+    Ok(super::lifecycle::with_common(v, job, now))
 }
 
 pub(super) async fn submit(
@@ -187,26 +190,11 @@ pub(super) async fn submit(
     let jobs = &state.jobs;
     let body = accept_body(jobs, body, "calibrations")?;
     let key = idempotency_key(&headers)?;
-    let value: Value = serde_json::from_slice(&body)
-        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
-    let request: CalibrationRequest = serde_json::from_value(value).map_err(|e| {
-        let message = e.to_string();
-        ApiError::with_fields(
-            Code::InvalidJson,
-            format!("body does not match the calibration request schema: {message}"),
-            vec![FieldError {
-                field: serde_field(&message).unwrap_or_else(|| "body".into()),
-                message,
-                allowed: Some(
-                    "fields: campaign, options {seed, bootstrap_replicates, \
-                     stability_resamples, max_effects, shortlist, engine {scope, evals}}"
-                        .into(),
-                ),
-            }],
-        )
-    })?;
-    let campaign =
-        Campaign::from_json_str(&request.campaign.to_string()).map_err(campaign_error)?;
+    let mut value = super::body::json_object(&headers, &body)?;
+    let labels = super::body::take_labels(&mut value)?;
+    let request: CalibrationRequest = super::body::typed(&value, "", "calibration request")?;
+    let wire: CampaignWire = super::body::typed(&request.campaign, "campaign", "campaign")?;
+    let campaign = Campaign::try_from(wire).map_err(campaign_error)?;
     let options = request.options.options().map_err(options_error)?;
     if options.engine != EngineCheck::Off {
         check_engine_campaign(&campaign).map_err(options_error)?;
@@ -216,8 +204,9 @@ pub(super) async fn submit(
             .map_err(|e| ApiError::new(Code::Internal, e.to_string()))?,
         options: request.options.clone(),
     };
-    let request_value =
+    let mut request_value =
         serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    labels.insert_into(&mut request_value);
     let resolved =
         serde_json::to_value(&job).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
     let id = uuid::Uuid::new_v4().to_string();
@@ -231,6 +220,8 @@ pub(super) async fn submit(
             idempotency_key: key,
             resolved: &resolved,
             planned_iterations: CALIBRATION_STEPS,
+            name: labels.name.as_deref(),
+            tags: &labels.tags,
             axes: vec![],
             now_ms: now_ms(),
         })
@@ -315,7 +306,7 @@ async fn summary_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value,
         ),
         None => (None, None, None),
     };
-    Ok(json!({
+    let v = json!({
         "id": job.id,
         "status": job.status.as_str(),
         "stage": stage(job, input.as_ref()),
@@ -330,7 +321,8 @@ async fn summary_json(state: &AppState, job: &JobRow, now: i64) -> Result<Value,
         "summary": summary,
         "error": job.error,
         "links": links(&job.id, &figures),
-    }))
+    });
+    Ok(super::lifecycle::with_common(v, job, now))
 }
 
 /// `GET /v1/calibrations?status=&limit=&cursor=`: summaries, newest first; `status` filters,
@@ -354,32 +346,7 @@ pub(super) async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    load_kind(&state, &id, JobKind::Calibration).await?;
-    let outcome = state
-        .jobs
-        .store
-        .cancel(&id, now_ms())
-        .await?
-        .ok_or_else(|| ApiError::not_found(&format!("calibration {id}")))?;
-    let (status, job) = match outcome {
-        CancelOutcome::Cancelled(job) => {
-            tracing::info!(job_id = %job.id, "queued calibration cancelled");
-            state.jobs.cancel_requested(&job);
-            (StatusCode::OK, job)
-        }
-        CancelOutcome::Requested(job) => {
-            tracing::info!(job_id = %job.id, "cancellation of running calibration requested");
-            state.jobs.cancel_requested(&job);
-            (StatusCode::ACCEPTED, job)
-        }
-        CancelOutcome::AlreadyCancelled(job) => (StatusCode::OK, job),
-        CancelOutcome::Finished(job) => {
-            return Err(ApiError::new(
-                Code::RunFinished,
-                format!("calibration {} already {}", job.id, job.status.as_str()),
-            ));
-        }
-    };
+    let (status, job) = super::lifecycle::cancel_job(&state, &id, JobKind::Calibration).await?;
     Ok((
         status,
         Json(calibration_json(&state, &job, now_ms()).await?),

@@ -21,11 +21,9 @@ use serde_json::{Value, json};
 
 use super::AppState;
 use super::error::{ApiError, Code};
-use super::params::{
-    Format, RawQuery, format_param, int_param, number_param, query_params, status_param,
-};
+use super::params::{Format, RawQuery, format_param, number_param, query_params};
 use super::runs::{
-    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256, serde_field,
+    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256,
 };
 use crate::engine::scenario::FieldError;
 use crate::guidance::{
@@ -402,26 +400,13 @@ fn resolve(
     })
 }
 
-fn parse_request(body: &[u8]) -> Result<GuidanceRequest, ApiError> {
-    let value: Value = serde_json::from_slice(body)
-        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
-    serde_json::from_value(value).map_err(|e| {
-        let message = e.to_string();
-        let field = serde_field(&message).unwrap_or_else(|| "body".into());
-        ApiError::with_fields(
-            Code::InvalidJson,
-            format!("body does not match the guidance request schema: {message}"),
-            vec![FieldError {
-                field,
-                message,
-                allowed: Some(
-                    "fields: preset, radii_m, speed, frictions, suspensions, passages_per_day, \
-                     intervention, thresholds, overrides, calibration_id"
-                        .into(),
-                ),
-            }],
-        )
-    })
+fn parse_request(
+    headers: &HeaderMap,
+    body: &[u8],
+) -> Result<(GuidanceRequest, super::body::Labels), ApiError> {
+    let mut value = super::body::json_object(headers, body)?;
+    let labels = super::body::take_labels(&mut value)?;
+    Ok((super::body::typed(&value, "", "guidance request")?, labels))
 }
 
 /// The stored sweep result of a job (None unless it succeeded).
@@ -477,6 +462,8 @@ fn links(id: &str) -> Value {
         "table_json": format!("/v1/guidance/{id}/table?format=json"),
         "growth_svg": format!("/v1/guidance/{id}/plot.svg?kind=growth"),
         "interval_svg": format!("/v1/guidance/{id}/plot.svg?kind=interval"),
+        "cancel": format!("/v1/guidance/{id}/cancel"),
+        "log": format!("/v1/guidance/{id}/log"),
     })
 }
 
@@ -498,7 +485,7 @@ fn safe_radii(sw: &SweepResult) -> Vec<Value> {
 fn sweep_json(job: &JobRow, result: Option<&SweepResult>, now: i64) -> Value {
     let (progress, timings) = progress_and_timings(job, now);
     let input: Option<GuidanceJob> = serde_json::from_value(job.resolved.clone()).ok();
-    json!({
+    let v = json!({
         "id": job.id,
         "status": job.status.as_str(),
         "progress": progress,
@@ -515,8 +502,10 @@ fn sweep_json(job: &JobRow, result: Option<&SweepResult>, now: i64) -> Value {
             "safe_radii": safe_radii(r),
             "moderate_rate_threshold_db_per_1e5": guidance::moderate_rate_threshold(&r.spec),
         })),
+        "cancel_requested": job.cancel_requested,
         "links": links(&job.id),
-    })
+    });
+    super::lifecycle::with_common(v, job, now)
 }
 
 pub(super) async fn submit(
@@ -527,7 +516,7 @@ pub(super) async fn submit(
     let jobs = &state.jobs;
     let body = accept_body(jobs, body, "sweeps")?;
     let key = idempotency_key(&headers)?;
-    let request = parse_request(&body)?;
+    let (request, labels) = parse_request(&headers, &body)?;
     let calibrated = match &request.calibration_id {
         None => None,
         Some(id) => {
@@ -567,8 +556,9 @@ pub(super) async fn submit(
         }
     };
     let job = resolve(&request, calibrated)?;
-    let request_value =
+    let mut request_value =
         serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    labels.insert_into(&mut request_value);
     let resolved =
         serde_json::to_value(&job).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
     let planned = u32::try_from(job.spec.cases().len()).unwrap_or(u32::MAX);
@@ -583,6 +573,8 @@ pub(super) async fn submit(
             idempotency_key: key,
             resolved: &resolved,
             planned_iterations: planned,
+            name: labels.name.as_deref(),
+            tags: &labels.tags,
             axes: vec![],
             now_ms: now_ms(),
         })
@@ -597,18 +589,22 @@ pub(super) async fn submit(
     ))
 }
 
+/// `GET /v1/guidance?status=&limit=&cursor=`: sweeps newest first (without their results),
+/// paged like the runs.
 pub(super) async fn list(State(state): State<AppState>, q: RawQuery) -> Result<Response, ApiError> {
-    let params = query_params(q, &["status", "limit"])?;
-    let limit = int_param(&params, "limit", 20, 1, 100)?;
-    let status = status_param(&params)?;
-    let rows = state
-        .jobs
-        .store
-        .list_jobs(JobKind::Guidance, status, None, limit)
-        .await?;
+    let (rows, next_cursor) = super::runs::job_page(&state, q, JobKind::Guidance, 'g').await?;
     let now = now_ms();
     let items: Vec<Value> = rows.iter().map(|j| sweep_json(j, None, now)).collect();
-    Ok(Json(json!({ "items": items })).into_response())
+    Ok(Json(json!({ "items": items, "next_cursor": next_cursor })).into_response())
+}
+
+/// `POST /v1/guidance/{id}/cancel`: as for runs (a running sweep stops between cases).
+pub(super) async fn cancel(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+) -> Result<Response, ApiError> {
+    let (status, job) = super::lifecycle::cancel_job(&state, &id, JobKind::Guidance).await?;
+    Ok((status, Json(sweep_json(&job, None, now_ms()))).into_response())
 }
 
 pub(super) async fn get_one(
@@ -711,7 +707,23 @@ pub(super) async fn curve_radius(
         .get("preset")
         .cloned()
         .unwrap_or_else(|| DEFAULT_PRESET.to_owned());
-    let radius_m = number_param(&params, "radius_m", 0.0, 1e6, "m")?.ok_or_else(|| {
+    if crate::engine::presets::resolve_preset(&preset).is_none() {
+        let known: Vec<String> = crate::engine::presets::list()
+            .into_iter()
+            .map(|p| p.name)
+            .collect();
+        return Err(ApiError::with_parameter_fields(
+            Code::UnknownPreset,
+            format!("unknown preset `{preset}`"),
+            vec![FieldError {
+                field: "preset".into(),
+                message: format!("`{preset}` is not a known preset"),
+                allowed: Some(format!("one of: {}", known.join(", "))),
+            }],
+        ));
+    }
+    // The radii a sweep may cover (SweepSpec::validate): anything else is never answered.
+    let radius_m = number_param(&params, "radius_m", 50.0, 5000.0, "m")?.ok_or_else(|| {
         ApiError::parameter(
             "radius_m",
             "required",

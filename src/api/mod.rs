@@ -5,10 +5,12 @@
 //!
 //! Must not: run engine computations on the async runtime (workers do), or write SQL.
 
+mod body;
 mod calibrations;
 mod dashboard;
 pub mod error;
 mod guidance;
+mod lifecycle;
 mod params;
 mod plots;
 mod runs;
@@ -42,7 +44,11 @@ pub struct AppState {
 pub fn router(state: AppState) -> Router {
     let v1 = Router::new()
         .route("/v1/runs", post(runs::submit).get(runs::list))
-        .route("/v1/runs/{id}", get(runs::get_one))
+        .route(
+            "/v1/runs/{id}",
+            get(runs::get_one).delete(lifecycle::delete_run),
+        )
+        .route("/v1/runs/{id}/log", get(lifecycle::log_run))
         .route("/v1/runs/{id}/cancel", post(runs::cancel))
         .route("/v1/runs/{id}/iterations", get(runs::iterations))
         .route("/v1/runs/{id}/roughness", get(runs::roughness))
@@ -58,14 +64,23 @@ pub fn router(state: AppState) -> Router {
         .route("/v1/runs/{id}/events", get(runs::events))
         .route("/v1/guidance", post(guidance::submit).get(guidance::list))
         .route("/v1/guidance/curve-radius", get(guidance::curve_radius))
-        .route("/v1/guidance/{id}", get(guidance::get_one))
+        .route(
+            "/v1/guidance/{id}",
+            get(guidance::get_one).delete(lifecycle::delete_guidance),
+        )
+        .route("/v1/guidance/{id}/cancel", post(guidance::cancel))
+        .route("/v1/guidance/{id}/log", get(lifecycle::log_guidance))
         .route("/v1/guidance/{id}/table", get(guidance::table))
         .route("/v1/guidance/{id}/plot.svg", get(guidance::plot))
         .route(
             "/v1/calibrations",
             post(calibrations::submit).get(calibrations::list),
         )
-        .route("/v1/calibrations/{id}", get(calibrations::get_one))
+        .route(
+            "/v1/calibrations/{id}",
+            get(calibrations::get_one).delete(lifecycle::delete_calibration),
+        )
+        .route("/v1/calibrations/{id}/log", get(lifecycle::log_calibration))
         .route("/v1/calibrations/{id}/cancel", post(calibrations::cancel))
         .route("/v1/calibrations/{id}/report", get(calibrations::report))
         .route(
@@ -85,11 +100,16 @@ pub fn router(state: AppState) -> Router {
             ApiError::new(Code::MethodNotAllowed, "method not allowed on this route")
         })
         .layer(DefaultBodyLimit::max(state.jobs.config.body_limit_bytes))
+        .layer(middleware::from_fn_with_state(
+            state.clone(),
+            guard_state_changes,
+        ))
         .layer(middleware::from_fn_with_state(state.clone(), observe_http))
         .with_state(state)
 }
 
-/// Request metrics by matched route template (never the raw path: bounded label set).
+/// Request metrics and one access-log line per request, by matched route template (never
+/// the raw path: bounded label set, and ids or query strings stay out of the log).
 async fn observe_http(State(state): State<AppState>, req: Request, next: Next) -> Response {
     let started = Instant::now();
     let method = req.method().to_string();
@@ -99,11 +119,19 @@ async fn observe_http(State(state): State<AppState>, req: Request, next: Next) -
         .map(|m| m.as_str().to_owned())
         .unwrap_or_else(|| "unmatched".to_owned());
     let resp = next.run(req).await;
-    state.jobs.metrics.observe_http(
-        &method,
-        &route,
-        resp.status().as_u16(),
-        started.elapsed().as_secs_f64(),
+    let status = resp.status().as_u16();
+    let seconds = started.elapsed().as_secs_f64();
+    state
+        .jobs
+        .metrics
+        .observe_http(&method, &route, status, seconds);
+    tracing::info!(
+        target: "corrugation::access",
+        method = %method,
+        route = %route,
+        status,
+        duration_ms = seconds * 1e3,
+        "request"
     );
     resp
 }
@@ -123,8 +151,7 @@ async fn authenticate(State(state): State<AppState>, req: Request, next: Next) -
         .headers()
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
-        .map(str::trim);
+        .and_then(bearer_credentials);
     let Some(secret) = presented else {
         return ApiError::new(Code::Unauthorized, "missing bearer token").into_response();
     };
@@ -151,6 +178,74 @@ async fn authenticate(State(state): State<AppState>, req: Request, next: Next) -
     next.run(req).await
 }
 
+/// The token of an `Authorization: Bearer <token>` header; the scheme name is
+/// case-insensitive (RFC 9110 §11.1).
+fn bearer_credentials(value: &str) -> Option<&str> {
+    let (scheme, token) = value.trim_start().split_once(' ')?;
+    let token = token.trim();
+    (scheme.eq_ignore_ascii_case("bearer") && !token.is_empty()).then_some(token)
+}
+
+/// Whether a method changes state (everything but GET, HEAD and OPTIONS).
+fn changes_state(method: &Method) -> bool {
+    !matches!(*method, Method::GET | Method::HEAD | Method::OPTIONS)
+}
+
+/// While draining, state-changing requests are refused with 503 and `Retry-After` (reads go
+/// on). Without configured tokens, a state-changing request that a browser marks as coming
+/// from another site (`Origin` not this host, or `Sec-Fetch-Site: cross-site`) is refused with
+/// 403: with no credential to check, that is what stops any web page from submitting jobs to
+/// a loopback server.
+async fn guard_state_changes(State(state): State<AppState>, req: Request, next: Next) -> Response {
+    if !changes_state(req.method()) {
+        return next.run(req).await;
+    }
+    if state.jobs.is_draining() {
+        return ApiError::new(
+            Code::Unavailable,
+            "shutting down; not accepting changes (reads are still served)",
+        )
+        .into_response();
+    }
+    if !state.jobs.config.auth_enabled()
+        && let Some(why) = cross_site(req.headers())
+    {
+        return ApiError::new(Code::Forbidden, why).into_response();
+    }
+    next.run(req).await
+}
+
+/// Why a request comes from another site, if it does.
+fn cross_site(headers: &axum::http::HeaderMap) -> Option<String> {
+    let fetch_site = headers
+        .get("sec-fetch-site")
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    if fetch_site.eq_ignore_ascii_case("cross-site") {
+        return Some(
+            "cross-site request refused: this server has no tokens configured, so it only \
+             accepts changes from its own pages and from non-browser clients"
+                .into(),
+        );
+    }
+    let origin = headers.get(header::ORIGIN)?.to_str().unwrap_or("null");
+    let host = headers
+        .get(header::HOST)
+        .and_then(|v| v.to_str().ok())
+        .unwrap_or("");
+    let same = origin
+        .split_once("://")
+        .is_some_and(|(scheme, authority)| {
+            matches!(scheme, "http" | "https") && authority.eq_ignore_ascii_case(host)
+        });
+    (!same).then(|| {
+        format!(
+            "cross-origin request refused: Origin `{origin}` is not this server (`{host}`); \
+             without tokens only same-origin pages and non-browser clients may change state"
+        )
+    })
+}
+
 async fn healthz() -> impl IntoResponse {
     axum::Json(json!({ "status": "ok" }))
 }
@@ -173,31 +268,60 @@ async fn presets() -> impl IntoResponse {
 }
 
 async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError> {
-    let counts = state.jobs.store.count_by_status(JobKind::Run).await?;
-    let queued = counts
+    let counts = state.jobs.store.counts().await?;
+    let size = state.jobs.store.size().await?;
+    let of = |kind: JobKind, status: JobStatus| {
+        counts
+            .iter()
+            .find(|(k, s, _)| *k == kind && *s == status)
+            .map(|(_, _, n)| *n as f64)
+            .unwrap_or(0.0)
+    };
+    let by_kind_status = counts
         .iter()
-        .find(|(s, _)| *s == JobStatus::Queued)
-        .map(|(_, n)| *n)
-        .unwrap_or(0);
-    let by_status = counts
+        .map(|(k, s, n)| {
+            (
+                format!("kind=\"{}\",status=\"{}\"", k.as_str(), s.as_str()),
+                *n as f64,
+            )
+        })
+        .collect();
+    let queue = JobKind::ALL
         .iter()
-        .map(|(s, n)| (format!("status=\"{}\"", s.as_str()), *n as f64))
+        .map(|k| (format!("kind=\"{}\"", k.as_str()), of(*k, JobStatus::Queued)))
+        .collect();
+    let runs = JobStatus::ALL
+        .iter()
+        .map(|s| (format!("status=\"{}\"", s.as_str()), of(JobKind::Run, *s)))
         .collect();
     let text = state.jobs.metrics.render(&[
         Gauge {
             name: "corrugation_queue_depth",
-            help: "Runs waiting for a worker.",
-            values: vec![(String::new(), queued as f64)],
+            help: "Jobs waiting for a worker, by kind.",
+            values: queue,
+        },
+        Gauge {
+            name: "corrugation_jobs",
+            help: "Stored jobs by kind and status.",
+            values: by_kind_status,
         },
         Gauge {
             name: "corrugation_runs",
-            help: "Runs by status.",
-            values: by_status,
+            help: "Runs by status (corrugation_jobs{kind=\"run\"}).",
+            values: runs,
         },
         Gauge {
             name: "corrugation_workers",
             help: "Configured worker threads.",
             values: vec![(String::new(), state.jobs.config.workers as f64)],
+        },
+        Gauge {
+            name: "corrugation_sqlite_bytes",
+            help: "SQLite database size: the file's pages (file) and the pages in use (used).",
+            values: vec![
+                ("part=\"file\"".into(), size.file_bytes as f64),
+                ("part=\"used\"".into(), size.used_bytes as f64),
+            ],
         },
     ]);
     Ok((

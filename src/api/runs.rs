@@ -27,7 +27,7 @@ use super::time::rfc3339;
 use crate::engine::growth::output_axes;
 use crate::engine::scenario::{FieldError, ScenarioError, ScenarioRequest, resolve};
 use crate::jobs::{RunEvent, now_ms};
-use crate::store::{CancelOutcome, JobKind, JobRow, JobStatus, NewJob, SPECTRUM_QUANTITIES};
+use crate::store::{JobKind, JobRow, JobStatus, NewJob, SPECTRUM_QUANTITIES};
 
 const IDEMPOTENCY_KEY: &str = "idempotency-key";
 pub(super) const BAND_AXIS: &str = "band_centres_m";
@@ -85,7 +85,10 @@ pub(super) fn progress_and_timings(job: &JobRow, now: i64) -> (Value, Value) {
     };
     let end = job.finished_at_ms.unwrap_or(now);
     let queued_seconds = (job.started_at_ms.unwrap_or(end) - job.created_at_ms).max(0) as f64 / 1e3;
-    let running_seconds = job.started_at_ms.map(|s| (end - s).max(0) as f64 / 1e3);
+    // Time spent computing: attempts' running time, not the time the server was down.
+    let running_seconds = job
+        .started_at_ms
+        .map(|_| job.running_ms_at(now) as f64 / 1e3);
     (
         json!({
             "iterations_done": done,
@@ -107,7 +110,7 @@ pub(super) fn progress_and_timings(job: &JobRow, now: i64) -> (Value, Value) {
 /// The public representation of a run.
 fn run_json(job: &JobRow, now: i64) -> Value {
     let (progress, timings) = progress_and_timings(job, now);
-    json!({
+    let v = json!({
         "id": job.id,
         "status": job.status.as_str(),
         "progress": progress,
@@ -126,17 +129,57 @@ fn run_json(job: &JobRow, now: i64) -> Value {
             "transfer_function_svg": format!("/v1/runs/{}/transfer-function.svg", job.id),
             "events": format!("/v1/runs/{}/events", job.id),
             "cancel": format!("/v1/runs/{}/cancel", job.id),
+            "log": format!("/v1/runs/{}/log", job.id),
         },
-    })
+    });
+    super::lifecycle::with_common(v, job, now)
 }
 
-fn scenario_error(e: ScenarioError) -> ApiError {
+/// A scenario error as a problem: every field named by its path in the request body
+/// (`overrides.<field>`, or `outputs.<field>` for output options), serde messages in plain
+/// words, and one entry per field (several complaints about one field are joined).
+pub(super) fn scenario_error(e: ScenarioError, request: &ScenarioRequest) -> ApiError {
     match e {
-        ScenarioError::Invalid(fields) => ApiError::with_fields(
-            Code::ValidationFailed,
-            format!("{} invalid field(s)", fields.len()),
-            fields,
-        ),
+        ScenarioError::Invalid(fields) => {
+            let mut out: Vec<FieldError> = Vec::new();
+            for f in fields {
+                let (message, allowed) = match f.allowed {
+                    Some(a) => (f.message, Some(a)),
+                    None => super::body::plain_words(&f.message),
+                };
+                let field = body_field(request, &f.field);
+                match out.iter_mut().find(|o| o.field == field) {
+                    Some(o) => {
+                        o.message = format!("{}; {message}", o.message);
+                        if let Some(a) = allowed
+                            && o.allowed.as_deref() != Some(a.as_str())
+                        {
+                            o.allowed = Some(match &o.allowed {
+                                Some(x) => format!("{x}; {a}"),
+                                None => a,
+                            });
+                        }
+                    }
+                    None => out.push(FieldError {
+                        field,
+                        message,
+                        allowed,
+                    }),
+                }
+            }
+            ApiError::with_fields(
+                Code::ValidationFailed,
+                format!(
+                    "{} invalid field(s): {}",
+                    out.len(),
+                    out.iter()
+                        .map(|f| format!("{}: {}", f.field, f.message))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                ),
+                out,
+            )
+        }
         ScenarioError::UnknownPreset { name, known } => ApiError::with_fields(
             Code::UnknownPreset,
             format!("unknown preset `{name}`"),
@@ -149,30 +192,43 @@ fn scenario_error(e: ScenarioError) -> ApiError {
     }
 }
 
-/// `unknown field `x`` / `missing field `x`` in a serde message -> `x`.
-pub(super) fn serde_field(message: &str) -> Option<String> {
-    let start = message.find('`')? + 1;
-    let len = message[start..].find('`')?;
-    Some(message[start..start + len].to_owned())
+/// Where a field of the resolved scenario is set in a run request: `outputs.<field>` when
+/// the request's `outputs` set it (`evaluate.rails` is `outputs.rails`), else
+/// `overrides.<field>` (the overrides are the scenario's fields by the same names).
+fn body_field(request: &ScenarioRequest, resolved: &str) -> String {
+    if ["overrides", "outputs", "preset"].contains(&resolved) {
+        return resolved.to_owned();
+    }
+    if let Some(outputs) = &request.outputs {
+        let in_outputs = |name: &str| {
+            outputs
+                .pointer(&super::error::json_pointer(name))
+                .is_some()
+        };
+        if let Some(rest) = resolved.strip_prefix("evaluate.rails")
+            && in_outputs("rails")
+        {
+            return format!("outputs.rails{rest}");
+        }
+        if let Some(rest) = resolved.strip_prefix("outputs.")
+            && in_outputs(rest)
+        {
+            return resolved.to_owned();
+        }
+    }
+    if resolved == "scenario" {
+        return "overrides".into();
+    }
+    format!("overrides.{resolved}")
 }
 
-fn parse_request(body: &[u8]) -> Result<ScenarioRequest, ApiError> {
-    let value: Value = serde_json::from_slice(body)
-        .map_err(|e| ApiError::new(Code::InvalidJson, format!("body is not JSON: {e}")))?;
-    let request: ScenarioRequest = serde_json::from_value(value).map_err(|e| {
-        let message = e.to_string();
-        let field = serde_field(&message).unwrap_or_else(|| "body".into());
-        ApiError::with_fields(
-            Code::InvalidJson,
-            format!("body does not match the run request schema: {message}"),
-            vec![FieldError {
-                field,
-                message,
-                allowed: Some("fields: preset, overrides, outputs".into()),
-            }],
-        )
-    })?;
-    Ok(request)
+fn parse_request(
+    headers: &HeaderMap,
+    body: &[u8],
+) -> Result<(ScenarioRequest, super::body::Labels), ApiError> {
+    let mut value = super::body::json_object(headers, body)?;
+    let labels = super::body::take_labels(&mut value)?;
+    Ok((super::body::typed(&value, "", "run request")?, labels))
 }
 
 /// Refuse new work while draining; map body read failures (size limit) to problems.
@@ -233,8 +289,8 @@ pub(super) async fn submit(
     let jobs = &state.jobs;
     let body = accept_body(jobs, body, "runs")?;
     let key = idempotency_key(&headers)?;
-    let request = parse_request(&body)?;
-    let scenario = resolve(&request).map_err(scenario_error)?;
+    let (request, labels) = parse_request(&headers, &body)?;
+    let scenario = resolve(&request).map_err(|e| scenario_error(e, &request))?;
     let planned = scenario.planned_iterations();
     if planned > jobs.config.max_iterations {
         return Err(ApiError::with_fields(
@@ -244,14 +300,15 @@ pub(super) async fn submit(
                 jobs.config.max_iterations
             ),
             vec![FieldError {
-                field: "planned_iterations".into(),
+                field: "overrides.max_wear_steps".into(),
                 message: format!("{planned} exceeds the server limit"),
                 allowed: Some(format!("1..={}", jobs.config.max_iterations)),
             }],
         ));
     }
-    let request_value =
+    let mut request_value =
         serde_json::to_value(&request).map_err(|e| ApiError::new(Code::Internal, e.to_string()))?;
+    labels.insert_into(&mut request_value);
     let sha = request_sha256(&request_value);
     let resolved = scenario.resolved_json();
     let axes = output_axes(&scenario);
@@ -266,6 +323,8 @@ pub(super) async fn submit(
             idempotency_key: key,
             resolved: &resolved,
             planned_iterations: planned,
+            name: labels.name.as_deref(),
+            tags: &labels.tags,
             axes: vec![
                 (BAND_AXIS, &axes.band_centres_m),
                 (TRANSFER_AXIS, &axes.transfer_wavelengths_m),
@@ -363,33 +422,8 @@ pub(super) async fn cancel(
     State(state): State<AppState>,
     Path(id): Path<String>,
 ) -> Result<Response, ApiError> {
-    load(&state, &id).await?;
-    let outcome = state
-        .jobs
-        .store
-        .cancel(&id, now_ms())
-        .await?
-        .ok_or_else(|| ApiError::not_found(&format!("run {id}")))?;
-    let now = now_ms();
-    match outcome {
-        CancelOutcome::Cancelled(job) => {
-            tracing::info!(run_id = %job.id, "queued run cancelled");
-            state.jobs.cancel_requested(&job);
-            Ok((StatusCode::OK, Json(run_json(&job, now))).into_response())
-        }
-        CancelOutcome::Requested(job) => {
-            tracing::info!(run_id = %job.id, "cancellation of running run requested");
-            state.jobs.cancel_requested(&job);
-            Ok((StatusCode::ACCEPTED, Json(run_json(&job, now))).into_response())
-        }
-        CancelOutcome::AlreadyCancelled(job) => {
-            Ok((StatusCode::OK, Json(run_json(&job, now))).into_response())
-        }
-        CancelOutcome::Finished(job) => Err(ApiError::new(
-            Code::RunFinished,
-            format!("run {} already {}", job.id, job.status.as_str()),
-        )),
-    }
+    let (status, job) = super::lifecycle::cancel_job(&state, &id, JobKind::Run).await?;
+    Ok((status, Json(run_json(&job, now_ms()))).into_response())
 }
 
 pub(super) async fn iterations(

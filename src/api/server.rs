@@ -27,12 +27,13 @@ impl Server {
     /// lease expired while no server ran, and bind the listener.
     pub async fn bind(config: Config, runner: RunFn) -> anyhow::Result<Server> {
         config.validate()?;
-        let store = Store::open(&config.database)
-            .await
-            .with_context(|| format!("opening database {}", config.database.display()))?;
+        // Bind first: a port in use fails before a database file is created.
         let listener = TcpListener::bind(config.bind)
             .await
             .with_context(|| format!("binding {}", config.bind))?;
+        let store = Store::open(&config.database)
+            .await
+            .with_context(|| format!("opening database {}", config.database.display()))?;
         let jobs = Jobs::new(
             store,
             Arc::new(config),
@@ -54,7 +55,9 @@ impl Server {
     }
 
     /// Serve until `shutdown` resolves; then stop taking work, let running iterations
-    /// finish (up to the grace period) and give unfinished runs back to the queue.
+    /// finish (up to the grace period) and give unfinished runs back to the queue. The
+    /// listener stays open through the drain: `/healthz` answers 200, `/readyz` 503, reads
+    /// are served and state-changing requests get 503 with `Retry-After`.
     pub async fn run(
         self,
         shutdown: impl Future<Output = ()> + Send + 'static,
@@ -65,9 +68,9 @@ impl Server {
         let app = router(AppState {
             jobs: Arc::clone(&jobs),
         });
-        let mut drained = jobs.draining_signal();
+        let (close_tx, close_rx) = tokio::sync::oneshot::channel::<()>();
         let serve = axum::serve(self.listener, app).with_graceful_shutdown(async move {
-            let _ = drained.wait_for(|d| *d).await;
+            let _ = close_rx.await;
         });
         let mut serve_task = tokio::spawn(async move { serve.await });
         tracing::info!(%addr, workers = jobs.config.workers, auth = jobs.config.auth_enabled(), "serving");
@@ -86,6 +89,7 @@ impl Server {
         );
         jobs.begin_drain();
         let clean = workers.shutdown(&jobs, jobs.config.shutdown_grace).await;
+        let _ = close_tx.send(());
         if tokio::time::timeout(Duration::from_secs(5), serve_task)
             .await
             .is_err()

@@ -57,6 +57,14 @@ pub struct ServeArgs {
     /// Log as JSON lines.
     #[arg(long, env = "CORRUGATION_LOG_JSON", default_value_t = false)]
     pub log_json: bool,
+    /// Retention: delete finished jobs older than this many days (0 = keep them). Succeeded
+    /// guidance sweeps and calibrations a sweep took its wear coefficient from are kept.
+    #[arg(long, env = "CORRUGATION_RETENTION_DAYS", default_value_t = 0.0)]
+    pub retention_days: f64,
+    /// Retention: delete the oldest finished jobs while the database uses more than this many
+    /// MiB (0 = no limit); same protection as by age.
+    #[arg(long, env = "CORRUGATION_RETENTION_MAX_MB", default_value_t = 0)]
+    pub retention_max_mb: u64,
     /// Test pacing: pause after each stored iteration [ms].
     #[arg(
         long,
@@ -103,6 +111,16 @@ impl ServeArgs {
         c.max_iterations = self.max_iterations;
         c.shutdown_grace = secs("shutdown_grace_secs", self.shutdown_grace_secs)?;
         c.debug_iteration_delay = Duration::from_millis(self.debug_iteration_delay_ms);
+        if !(self.retention_days.is_finite() && self.retention_days >= 0.0) {
+            anyhow::bail!(
+                "retention_days = {} is out of range (allowed: 0, or 1/24..=36525)",
+                self.retention_days
+            );
+        }
+        c.retention_max_age = (self.retention_days > 0.0)
+            .then(|| Duration::from_secs_f64(self.retention_days * 86_400.0));
+        c.retention_max_bytes = (self.retention_max_mb > 0)
+            .then(|| self.retention_max_mb.saturating_mul(1 << 20));
         c.validate()?;
         Ok(c)
     }

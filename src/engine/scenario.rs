@@ -458,10 +458,12 @@ impl Scenario {
         serde_json::to_value(&self.spec).expect("scenario spec serializes")
     }
     pub fn from_resolved_json(value: &Value) -> Result<Self, ScenarioError> {
-        let spec: ScenarioSpec = serde_json::from_value(value.clone()).map_err(|e| {
-            let msg = e.to_string();
+        let spec: ScenarioSpec = serde_path_to_error::deserialize(value).map_err(|e| {
+            let msg = e.inner().to_string();
             ScenarioError::Invalid(vec![FieldError {
-                field: field_of_serde_error(value, &msg),
+                field: Some(serde_error_path(e.path(), &msg))
+                    .filter(|p| !p.is_empty())
+                    .unwrap_or_else(|| "scenario".into()),
                 message: msg,
                 allowed: None,
             }])
@@ -470,64 +472,35 @@ impl Scenario {
     }
 }
 
-/// Best-effort dotted path for a serde error (serde_json does not report paths for
-/// `from_value`): re-parse each top-level section on its own to find which one fails, and
-/// name an unknown field inside it.
-fn field_of_serde_error(value: &Value, msg: &str) -> String {
-    let unknown = msg
-        .strip_prefix("unknown field `")
-        .and_then(|s| s.split('`').next())
-        .map(str::to_string);
-    let missing = msg
-        .strip_prefix("missing field `")
-        .and_then(|s| s.split('`').next())
-        .map(str::to_string);
-    let leaf = unknown.or(missing);
-    if let Value::Object(top) = value {
-        for (section, v) in top {
-            let ok = match section.as_str() {
-                "friction" => serde_json::from_value::<FrictionSpec>(v.clone()).is_ok(),
-                "vehicle" => serde_json::from_value::<VehicleSpec>(v.clone()).is_ok(),
-                "track" => serde_json::from_value::<TrackSpec>(v.clone()).is_ok(),
-                "evaluate" => serde_json::from_value::<EvaluateSpec>(v.clone()).is_ok(),
-                "initial_roughness" => serde_json::from_value::<RoughnessSpec>(v.clone()).is_ok(),
-                "iterations" => serde_json::from_value::<IterationSpec>(v.clone()).is_ok(),
-                "numerics" => serde_json::from_value::<NumericsSpec>(v.clone()).is_ok(),
-                "wear" => serde_json::from_value::<WearSpec>(v.clone()).is_ok(),
-                "outputs" => serde_json::from_value::<OutputsSpec>(v.clone()).is_ok(),
-                _ => true,
-            };
-            if !ok {
-                if section == "vehicle"
-                    && let Value::Object(veh) = v
-                {
-                    if let Some(p) = veh.get("primary")
-                        && serde_json::from_value::<PrimarySpec>(p.clone()).is_err()
-                    {
-                        return match &leaf {
-                            Some(l) => format!("vehicle.primary.{l}"),
-                            None => "vehicle.primary".into(),
-                        };
-                    }
-                    if let Some(Value::Array(modes)) = veh.get("wheelset_modes") {
-                        for (i, m) in modes.iter().enumerate() {
-                            if serde_json::from_value::<WheelsetModeSpec>(m.clone()).is_err() {
-                                return match &leaf {
-                                    Some(l) => format!("vehicle.wheelset_modes[{i}].{l}"),
-                                    None => format!("vehicle.wheelset_modes[{i}]"),
-                                };
-                            }
-                        }
-                    }
+/// Dotted path (`vehicle.wheelset_modes[0].frequency_hz`) of a deserialization error; an
+/// unknown or missing field's own name is appended (serde reports the object holding it).
+/// Empty for the root.
+pub fn serde_error_path(path: &serde_path_to_error::Path, msg: &str) -> String {
+    use serde_path_to_error::Segment;
+    let mut out = String::new();
+    for seg in path.iter() {
+        match seg {
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if !out.is_empty() {
+                    out.push('.');
                 }
-                return match &leaf {
-                    Some(l) => format!("{section}.{l}"),
-                    None => section.clone(),
-                };
+                out.push_str(key);
             }
+            Segment::Unknown => {}
         }
     }
-    leaf.unwrap_or_else(|| "scenario".into())
+    for lead in ["unknown field `", "missing field `"] {
+        if let Some(name) = msg.strip_prefix(lead).and_then(|s| s.split('`').next())
+            && out.rsplit(['.', '[']).next() != Some(name)
+        {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out.push_str(name);
+        }
+    }
+    out
 }
 
 /// Resolve a request into a validated scenario.

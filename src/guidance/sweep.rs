@@ -182,7 +182,7 @@ impl SweepSpec {
             if !(r.is_finite() && (50.0..=5000.0).contains(r)) {
                 return Err(invalid(
                     &format!("radii_m[{i}]"),
-                    format!("{r}"),
+                    format!("{r} m is out of range"),
                     "50..=5000 m",
                 ));
             }

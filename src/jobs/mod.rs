@@ -170,6 +170,22 @@ impl Jobs {
         self.publish(RunEvent::status(job));
     }
 
+    /// A job was deleted: its worker (if it is ours) stops at its next progress point, and
+    /// event streams of it end.
+    pub fn deleted(&self, id: &str) {
+        if let Ok(map) = self.running.lock()
+            && let Some(flags) = map.get(id)
+        {
+            flags.cancel.store(true, Ordering::SeqCst);
+        }
+        self.publish(RunEvent {
+            run_id: id.to_owned(),
+            event: "deleted",
+            data: json!({ "id": id }),
+            terminal: true,
+        });
+    }
+
     /// Changes to `true` when draining begins (ends event streams).
     pub fn draining_signal(&self) -> watch::Receiver<bool> {
         self.drain_signal.subscribe()
@@ -211,6 +227,35 @@ impl Jobs {
         Ok(report)
     }
 
+    /// Delete finished jobs past the configured retention (age, then total size); protected
+    /// jobs stay (see `store::admin`).
+    pub async fn apply_retention(&self) -> Result<crate::store::Pruned, StoreError> {
+        let c = &self.config;
+        if c.retention_max_age.is_none() && c.retention_max_bytes.is_none() {
+            return Ok(crate::store::Pruned::default());
+        }
+        let pruned = self
+            .store
+            .prune(
+                now_ms(),
+                c.retention_max_age.map(ms),
+                c.retention_max_bytes,
+            )
+            .await?;
+        if !(pruned.by_age.is_empty() && pruned.by_size.is_empty()) {
+            tracing::info!(
+                by_age = pruned.by_age.len(),
+                by_size = pruned.by_size.len(),
+                "retention deleted finished jobs"
+            );
+            for id in pruned.by_age.iter().chain(&pruned.by_size) {
+                self.metrics.jobs_pruned.fetch_add(1, Ordering::Relaxed);
+                self.deleted(id);
+            }
+        }
+        Ok(pruned)
+    }
+
     /// Start `config.workers` worker threads and the lease sweeper on the current runtime.
     pub fn start(self: &Arc<Jobs>) -> WorkerHandles {
         let rt = tokio::runtime::Handle::current();
@@ -234,6 +279,9 @@ impl Jobs {
                 }
                 if let Err(e) = jobs.requeue_expired().await {
                     tracing::error!(error = %e, "lease sweep failed");
+                }
+                if let Err(e) = jobs.apply_retention().await {
+                    tracing::error!(error = %e, "retention sweep failed");
                 }
             }
         });

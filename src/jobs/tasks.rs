@@ -275,8 +275,14 @@ fn run_calibration(
     Ok(out)
 }
 
-/// Execute a claimed guidance or calibration job to its end.
-pub(super) fn execute_task(jobs: &Arc<Jobs>, rt: &Handle, kind: JobKind, claim: Claim) {
+/// Execute a claimed guidance or calibration job to its end; returns how the attempt ended
+/// (metrics label).
+pub(super) fn execute_task(
+    jobs: &Arc<Jobs>,
+    rt: &Handle,
+    kind: JobKind,
+    claim: Claim,
+) -> &'static str {
     let Claim { job, fence, .. } = claim;
     let started = Instant::now();
     tracing::info!(job_id = %fence.id, kind = kind.as_str(), attempt = fence.attempt, "job claimed");
@@ -336,15 +342,21 @@ pub(super) fn execute_task(jobs: &Arc<Jobs>, rt: &Handle, kind: JobKind, claim: 
         }
     };
     let duration_ms = started.elapsed().as_millis() as u64;
+    let mut outcome = "store_error";
     match written {
         Ok(()) => {
             if let Ok(Some(row)) = rt.block_on(jobs.store.get_job(&fence.id)) {
                 tracing::info!(job_id = %fence.id, kind = kind.as_str(), status = row.status.as_str(),
                     error = row.error.as_deref(), duration_ms, "job ended");
+                outcome = match row.status {
+                    JobStatus::Queued => "released",
+                    s => s.as_str(),
+                };
                 jobs.publish(RunEvent::status(&row));
             }
         }
         Err(StoreError::Fenced { .. }) => {
+            outcome = "lease_lost";
             jobs.metrics.leases_lost.fetch_add(1, Ordering::Relaxed);
             tracing::warn!(job_id = %fence.id, attempt = fence.attempt, duration_ms,
                 "lease lost; this attempt's result dropped");
@@ -353,4 +365,5 @@ pub(super) fn execute_task(jobs: &Arc<Jobs>, rt: &Handle, kind: JobKind, claim: 
             tracing::error!(job_id = %fence.id, error = %e, "could not record the end of a job")
         }
     }
+    outcome
 }

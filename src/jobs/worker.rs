@@ -36,8 +36,20 @@ pub(super) fn worker_loop(jobs: Arc<Jobs>, rt: Handle, k: usize) {
             Ok::<_, StoreError>(None)
         });
         match claimed {
-            Ok(Some((JobKind::Run, claim))) => execute(&jobs, &rt, claim),
-            Ok(Some((kind, claim))) => super::tasks::execute_task(&jobs, &rt, kind, claim),
+            Ok(Some((kind, claim))) => {
+                let m = &jobs.metrics;
+                m.workers_busy.fetch_add(1, Ordering::Relaxed);
+                let started = Instant::now();
+                let outcome = match kind {
+                    JobKind::Run => execute(&jobs, &rt, claim),
+                    _ => super::tasks::execute_task(&jobs, &rt, kind, claim),
+                };
+                let seconds = started.elapsed().as_secs_f64();
+                m.workers_busy.fetch_sub(1, Ordering::Relaxed);
+                m.worker_busy_micros
+                    .fetch_add((seconds * 1e6) as u64, Ordering::Relaxed);
+                m.observe_job(kind.as_str(), outcome, seconds);
+            }
             Ok(None) => {
                 rt.block_on(async {
                     let _ = tokio::time::timeout(IDLE_POLL, jobs.wake.notified()).await;
@@ -184,7 +196,8 @@ enum Ending {
     Abandon,
 }
 
-fn execute(jobs: &Arc<Jobs>, rt: &Handle, claim: Claim) {
+/// Compute a claimed run to its end; returns how the attempt ended (metrics label).
+fn execute(jobs: &Arc<Jobs>, rt: &Handle, claim: Claim) -> &'static str {
     let Claim { job, fence, resume } = claim;
     let started = Instant::now();
     tracing::info!(
@@ -264,6 +277,7 @@ fn execute(jobs: &Arc<Jobs>, rt: &Handle, claim: Claim) {
         }),
     };
     let duration_ms = started.elapsed().as_millis() as u64;
+    let outcome = attempt_outcome(&ending, &written);
     match written {
         Ok(()) => {
             match &ending {
@@ -286,5 +300,16 @@ fn execute(jobs: &Arc<Jobs>, rt: &Handle, claim: Claim) {
         Err(e) => {
             tracing::error!(run_id = %fence.id, error = %e, "could not record the end of a run")
         }
+    }
+    outcome
+}
+
+/// The metrics label of an ended attempt.
+fn attempt_outcome(ending: &Ending, written: &Result<(), StoreError>) -> &'static str {
+    match (ending, written) {
+        (Ending::Finish(status, _), Ok(())) => status.as_str(),
+        (Ending::Release, Ok(())) => "released",
+        (_, Err(StoreError::Fenced { .. })) | (Ending::Abandon, _) => "lease_lost",
+        (_, Err(_)) => "store_error",
     }
 }

@@ -14,6 +14,8 @@ use serde_json::{Number, Value};
 pub const F64LE: &str = "f64le";
 /// Format tag of [`encode_exact_json`] text.
 pub const JSON_F64HEX_V1: &str = "json-f64hex-v1";
+/// Format tag of an iteration whose resume state was dropped (a later iteration resumes).
+pub const STATE_NONE: &str = "none";
 
 const FLOAT_PREFIX: &str = "f64:";
 

@@ -8,7 +8,10 @@
 //!
 //! Must not: run engine computations, know HTTP, or read clocks (callers pass `now_ms`).
 
+mod admin;
 pub mod codec;
+
+pub use admin::{DbSize, DeleteOutcome, LogLine, Pruned};
 
 use std::path::Path;
 use std::str::FromStr;
@@ -146,12 +149,29 @@ pub struct JobRow {
     pub attempt_start_iteration: Option<u32>,
     pub finished_at_ms: Option<i64>,
     pub updated_at_ms: i64,
+    /// Optional label given at submission.
+    pub name: Option<String>,
+    /// Labels given at submission.
+    pub tags: Vec<String>,
+    /// Time spent running by attempts that ended (downtime excluded).
+    pub running_ms: i64,
+}
+
+impl JobRow {
+    /// Milliseconds spent running up to `now_ms`: ended attempts plus the current one.
+    pub fn running_ms_at(&self, now_ms: i64) -> i64 {
+        let current = match (self.status, self.attempt_started_at_ms) {
+            (JobStatus::Running, Some(t0)) => (now_ms - t0).max(0),
+            _ => 0,
+        };
+        self.running_ms + current
+    }
 }
 
 const COLS: &str = "seq, id, kind, status, request, request_sha256, idempotency_key, resolved, \
     planned_iterations, iterations_done, attempt, lease_owner, lease_expires_at_ms, \
     cancel_requested, error, created_at_ms, started_at_ms, attempt_started_at_ms, \
-    attempt_start_iteration, finished_at_ms, updated_at_ms";
+    attempt_start_iteration, finished_at_ms, updated_at_ms, name, tags, running_ms";
 
 fn u32_col(row: &SqliteRow, name: &str) -> Result<u32, StoreError> {
     let v: i64 = row.try_get(name)?;
@@ -191,6 +211,10 @@ impl TryFrom<&SqliteRow> for JobRow {
             attempt_start_iteration: start_iter.map(|v| v.max(0) as u32),
             finished_at_ms: row.try_get("finished_at_ms")?,
             updated_at_ms: row.try_get("updated_at_ms")?,
+            name: row.try_get("name")?,
+            tags: serde_json::from_value(json_col(row, "tags")?)
+                .map_err(|e| StoreError::Corrupt(format!("tags: {e}")))?,
+            running_ms: row.try_get("running_ms")?,
         })
     }
 }
@@ -205,6 +229,8 @@ pub struct NewJob<'a> {
     pub idempotency_key: Option<&'a str>,
     pub resolved: &'a Value,
     pub planned_iterations: u32,
+    pub name: Option<&'a str>,
+    pub tags: &'a [String],
     /// Output axes stored once with the job: (axis name, values).
     pub axes: Vec<(&'a str, &'a [f64])>,
     pub now_ms: i64,
@@ -361,8 +387,8 @@ impl Store {
         }
         let sql = format!(
             "INSERT INTO jobs (id, kind, status, request, request_sha256, idempotency_key, \
-             resolved, planned_iterations, created_at_ms, updated_at_ms) \
-             VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?8) RETURNING {COLS}"
+             resolved, planned_iterations, created_at_ms, updated_at_ms, name, tags) \
+             VALUES (?1, ?2, 'queued', ?3, ?4, ?5, ?6, ?7, ?8, ?8, ?9, ?10) RETURNING {COLS}"
         );
         let row = sqlx::query(sqlx::AssertSqlSafe(sql))
             .bind(job.id)
@@ -373,8 +399,18 @@ impl Store {
             .bind(job.resolved.to_string())
             .bind(i64::from(job.planned_iterations))
             .bind(job.now_ms)
+            .bind(job.name)
+            .bind(Value::from(job.tags.to_vec()).to_string())
             .fetch_one(&mut *tx)
             .await?;
+        log_tx(
+            &mut tx,
+            job.id,
+            job.now_ms,
+            LogLevel::Info,
+            &format!("queued ({} planned steps)", job.planned_iterations),
+        )
+        .await?;
         for (axis, values) in &job.axes {
             sqlx::query(
                 "INSERT INTO run_axes (run_id, axis, format, data) VALUES (?1, ?2, ?3, ?4)",
@@ -480,6 +516,15 @@ impl Store {
         .bind(&job.id)
         .fetch_optional(&mut *tx)
         .await?;
+        let resume_after = last.as_ref().map(|r| u32_col(r, "idx")).transpose()?;
+        let message = match resume_after {
+            Some(k) => format!(
+                "claimed by {owner} (attempt {}), resuming after stored iteration {k}",
+                job.attempt
+            ),
+            None => format!("claimed by {owner} (attempt {})", job.attempt),
+        };
+        log_tx(&mut tx, &job.id, now_ms, LogLevel::Info, &message).await?;
         tx.commit().await?;
         let resume = match last {
             Some(r) => {
@@ -573,6 +618,16 @@ impl Store {
         .bind(now_ms)
         .execute(&mut *tx)
         .await?;
+        // Only the last stored iteration is a resume point: earlier states are dropped.
+        sqlx::query(
+            "UPDATE iterations SET state = '', state_format = ?3 \
+             WHERE run_id = ?1 AND idx < ?2 AND state_format <> ?3",
+        )
+        .bind(&fence.id)
+        .bind(i64::from(record.index))
+        .bind(codec::STATE_NONE)
+        .execute(&mut *tx)
+        .await?;
         for (rail, q, blob) in spectra {
             sqlx::query(
                 "INSERT INTO spectra (run_id, idx, rail, quantity, format, data) \
@@ -603,7 +658,8 @@ impl Store {
         let mut tx = self.write.begin_with("BEGIN IMMEDIATE").await?;
         let r = sqlx::query(
             "UPDATE jobs SET status = ?1, error = ?2, finished_at_ms = ?3, updated_at_ms = ?3, \
-             lease_owner = NULL, lease_expires_at_ms = NULL \
+             lease_owner = NULL, lease_expires_at_ms = NULL, \
+             running_ms = running_ms + MAX(0, ?3 - COALESCE(attempt_started_at_ms, ?3)) \
              WHERE id = ?4 AND lease_owner = ?5 AND attempt = ?6 AND status = 'running'",
         )
         .bind(status.as_str())
@@ -618,6 +674,11 @@ impl Store {
             tx.rollback().await?;
             return Err(fenced(fence));
         }
+        let (level, message) = match (status, error) {
+            (JobStatus::Failed, Some(e)) => (LogLevel::Error, format!("failed: {e}")),
+            (s, _) => (LogLevel::Info, s.as_str().to_owned()),
+        };
+        log_tx(&mut tx, &fence.id, now_ms, level, &message).await?;
         tx.commit().await?;
         Ok(())
     }
@@ -649,7 +710,8 @@ impl Store {
         let r = sqlx::query(
             "UPDATE jobs SET status = 'succeeded', error = NULL, finished_at_ms = ?1, \
              updated_at_ms = ?1, iterations_done = planned_iterations, \
-             lease_owner = NULL, lease_expires_at_ms = NULL \
+             lease_owner = NULL, lease_expires_at_ms = NULL, \
+             running_ms = running_ms + MAX(0, ?1 - COALESCE(attempt_started_at_ms, ?1)) \
              WHERE id = ?2 AND lease_owner = ?3 AND attempt = ?4 AND status = 'running'",
         )
         .bind(now_ms)
@@ -674,6 +736,8 @@ impl Store {
             .execute(&mut *tx)
             .await?;
         }
+        let message = format!("succeeded; stored {} result document(s)", results.len());
+        log_tx(&mut tx, &fence.id, now_ms, LogLevel::Info, &message).await?;
         tx.commit().await?;
         Ok(())
     }
@@ -715,19 +779,31 @@ impl Store {
         let r = sqlx::query(
             "UPDATE jobs SET status = CASE WHEN cancel_requested = 1 THEN 'cancelled' ELSE 'queued' END, \
              finished_at_ms = CASE WHEN cancel_requested = 1 THEN ?1 ELSE NULL END, \
-             lease_owner = NULL, lease_expires_at_ms = NULL, updated_at_ms = ?1 \
-             WHERE id = ?2 AND lease_owner = ?3 AND attempt = ?4 AND status = 'running'",
+             lease_owner = NULL, lease_expires_at_ms = NULL, updated_at_ms = ?1, \
+             running_ms = running_ms + MAX(0, ?1 - COALESCE(attempt_started_at_ms, ?1)) \
+             WHERE id = ?2 AND lease_owner = ?3 AND attempt = ?4 AND status = 'running' \
+             RETURNING status",
         )
         .bind(now_ms)
         .bind(&fence.id)
         .bind(&fence.owner)
         .bind(i64::from(fence.attempt))
-        .execute(&mut *tx)
+        .fetch_optional(&mut *tx)
         .await?;
-        if r.rows_affected() != 1 {
+        let Some(r) = r else {
             tx.rollback().await?;
             return Err(fenced(fence));
-        }
+        };
+        let status: String = r.try_get("status")?;
+        let message = if status == "cancelled" {
+            "cancelled (stopped at shutdown with cancellation requested)".to_owned()
+        } else {
+            format!(
+                "released to the queue by {} at shutdown; resumes from its last stored step",
+                fence.owner
+            )
+        };
+        log_tx(&mut tx, &fence.id, now_ms, LogLevel::Info, &message).await?;
         tx.commit().await?;
         Ok(())
     }
@@ -757,6 +833,14 @@ impl Store {
             .bind(now_ms)
             .fetch_one(&mut *tx)
             .await?;
+        let message = match before.as_str() {
+            "queued" => Some("cancelled while queued"),
+            "running" => Some("cancellation requested; stops at its next progress point"),
+            _ => None,
+        };
+        if let Some(m) = message {
+            log_tx(&mut tx, id, now_ms, LogLevel::Info, m).await?;
+        }
         tx.commit().await?;
         let job = JobRow::try_from(&row)?;
         Ok(Some(match before.parse().map_err(StoreError::Corrupt)? {
@@ -783,14 +867,35 @@ impl Store {
                           THEN 'lease expired on attempt ' || attempt || ' of at most ' || ?2 \
                           ELSE error END, \
              finished_at_ms = CASE WHEN cancel_requested = 1 OR attempt >= ?2 THEN ?1 ELSE NULL END, \
+             running_ms = running_ms + MAX(0, updated_at_ms - COALESCE(attempt_started_at_ms, updated_at_ms)), \
              lease_owner = NULL, lease_expires_at_ms = NULL, updated_at_ms = ?1 \
              WHERE status = 'running' AND lease_expires_at_ms < ?1 \
-             RETURNING id, status",
+             RETURNING id, status, attempt",
         )
         .bind(now_ms)
         .bind(i64::from(max_attempts))
         .fetch_all(&mut *tx)
         .await?;
+        for r in &rows {
+            let id: String = r.try_get("id")?;
+            let status: String = r.try_get("status")?;
+            let attempt: i64 = r.try_get("attempt")?;
+            let (level, message) = match status.as_str() {
+                "queued" => (
+                    LogLevel::Warn,
+                    format!("lease of attempt {attempt} expired (worker gone); re-queued"),
+                ),
+                "failed" => (
+                    LogLevel::Error,
+                    format!("lease of attempt {attempt} expired; failed after {max_attempts} attempts"),
+                ),
+                _ => (
+                    LogLevel::Info,
+                    format!("lease of attempt {attempt} expired with cancellation requested; cancelled"),
+                ),
+            };
+            log_tx(&mut tx, &id, now_ms, level, &message).await?;
+        }
         tx.commit().await?;
         let mut report = RequeueReport::default();
         for r in rows {
@@ -883,6 +988,42 @@ impl Store {
     }
 }
 
+/// Severity of a job log line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LogLevel {
+    Info,
+    Warn,
+    Error,
+}
+
+impl LogLevel {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LogLevel::Info => "info",
+            LogLevel::Warn => "warn",
+            LogLevel::Error => "error",
+        }
+    }
+}
+
+/// Append one line to a job's log inside a write transaction.
+async fn log_tx(
+    tx: &mut sqlx::Transaction<'static, sqlx::Sqlite>,
+    id: &str,
+    now_ms: i64,
+    level: LogLevel,
+    message: &str,
+) -> Result<(), StoreError> {
+    sqlx::query("INSERT INTO job_log (job_id, at_ms, level, message) VALUES (?1, ?2, ?3, ?4)")
+        .bind(id)
+        .bind(now_ms)
+        .bind(level.as_str())
+        .bind(message)
+        .execute(&mut **tx)
+        .await?;
+    Ok(())
+}
+
 fn fenced(fence: &Fence) -> StoreError {
     StoreError::Fenced {
         id: fence.id.clone(),
@@ -954,6 +1095,8 @@ mod tests {
                 idempotency_key: None,
                 resolved: &v,
                 planned_iterations: 5,
+                name: None,
+                tags: &[],
                 axes: vec![],
                 now_ms: 0,
             })
@@ -1022,6 +1165,25 @@ mod tests {
             .unwrap();
         let its = store.iterations("job-1", 1, 100).await.unwrap();
         assert_eq!(its.iter().map(|i| i.index).collect::<Vec<_>>(), vec![1, 2]);
+        // Only the last stored iteration keeps its resume state.
+        let formats: Vec<String> =
+            sqlx::query_scalar("SELECT state_format FROM iterations WHERE run_id = 'job-1' ORDER BY idx")
+                .fetch_all(&store.read)
+                .await
+                .unwrap();
+        assert_eq!(formats, vec![codec::STATE_NONE, codec::JSON_F64HEX_V1]);
+        // Running time counts the two attempts' claimed spans: A from 0 until its last
+        // write (10, its lease expired unseen), B from 210 to 240.
+        assert_eq!(store.get_job("job-1").await.unwrap().unwrap().running_ms, 10 + 30);
+        let log: Vec<String> = store
+            .job_log("job-1", 100)
+            .await
+            .unwrap()
+            .into_iter()
+            .map(|l| l.message)
+            .collect();
+        assert!(log.iter().any(|m| m.contains("expired")), "{log:?}");
+        assert!(log.iter().any(|m| m.contains("resuming after stored iteration 1")), "{log:?}");
         let job = store.get_job("job-1").await.unwrap().unwrap();
         assert_eq!(job.status, JobStatus::Succeeded);
         assert_eq!(job.iterations_done, 2);

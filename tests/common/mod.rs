@@ -161,6 +161,19 @@ impl TestApp {
         }
     }
 
+    /// Send the shutdown signal without waiting (the drain runs; `shutdown` then waits).
+    pub fn begin_shutdown(&mut self) {
+        if let Some(tx) = self.stop.take() {
+            let _ = tx.send(());
+        }
+    }
+
+    /// DELETE a path.
+    pub async fn delete(&self, path: &str) -> Reply {
+        self.send(self.client.delete(format!("{}{path}", self.base)))
+            .await
+    }
+
     /// Graceful shutdown; returns the database directory for a restart.
     pub async fn shutdown(mut self) -> TempDir {
         if let Some(tx) = self.stop.take() {
