@@ -201,7 +201,11 @@ impl Metrics {
         if let Ok(m) = self.job_duration.lock() {
             for ((kind, outcome), h) in m.iter() {
                 let labels = format!("kind=\"{}\",outcome=\"{}\"", escape(kind), escape(outcome));
-                h.render(&mut out, "corrugation_job_attempt_duration_seconds", &labels);
+                h.render(
+                    &mut out,
+                    "corrugation_job_attempt_duration_seconds",
+                    &labels,
+                );
             }
         }
         let _ = writeln!(

@@ -21,11 +21,40 @@ use serde_json::{Map, Value, json};
 
 /// Keys the bodies use (so random objects hit real fields), plus some that no body has.
 const KEYS: &[&str] = &[
-    "preset", "overrides", "outputs", "name", "tags", "radius_m", "max_wear_steps", "seed",
-    "speed_km_h", "numerics", "dx_m", "vehicle", "primary", "radii_m", "speed", "kind",
-    "speed_km_h", "frictions", "suspensions", "passages_per_day", "intervention",
-    "thresholds", "calibration_id", "campaign", "options", "measurements", "band_centres_m",
-    "scenario", "engine", "scope", "evals", "rails", "colour", "",
+    "preset",
+    "overrides",
+    "outputs",
+    "name",
+    "tags",
+    "radius_m",
+    "max_wear_steps",
+    "seed",
+    "speed_km_h",
+    "numerics",
+    "dx_m",
+    "vehicle",
+    "primary",
+    "radii_m",
+    "speed",
+    "kind",
+    "speed_km_h",
+    "frictions",
+    "suspensions",
+    "passages_per_day",
+    "intervention",
+    "thresholds",
+    "calibration_id",
+    "campaign",
+    "options",
+    "measurements",
+    "band_centres_m",
+    "scenario",
+    "engine",
+    "scope",
+    "evals",
+    "rails",
+    "colour",
+    "",
 ];
 
 fn leaf() -> impl Strategy<Value = Value> {
@@ -128,11 +157,17 @@ async fn judge(app: &TestApp, path: &str, body: &Value) -> Result<u16, String> {
         )
         .await;
     if r.status >= 500 {
-        return Err(format!("{path} answered {}: {}\nbody: {body}", r.status, r.text));
+        return Err(format!(
+            "{path} answered {}: {}\nbody: {body}",
+            r.status, r.text
+        ));
     }
     if r.status >= 400 {
         if r.content_type != "application/problem+json" {
-            return Err(format!("{path} {} is {}: {}", r.status, r.content_type, r.text));
+            return Err(format!(
+                "{path} {} is {}: {}",
+                r.status, r.content_type, r.text
+            ));
         }
         let p: Value = serde_json::from_str(&r.text).map_err(|e| format!("{e}: {}", r.text))?;
         let errors = p["errors"].as_array().cloned().unwrap_or_default();
@@ -141,11 +176,17 @@ async fn judge(app: &TestApp, path: &str, body: &Value) -> Result<u16, String> {
                 && e["message"].as_str().is_some_and(|m| !m.is_empty())
         });
         if errors.is_empty() || !named {
-            return Err(format!("{path} {} names no field: {}\nbody: {body}", r.status, r.text));
+            return Err(format!(
+                "{path} {} names no field: {}\nbody: {body}",
+                r.status, r.text
+            ));
         }
         let in_body = errors.iter().all(|e| e["pointer"].is_string());
         if !in_body && p["code"] != "idempotency_conflict" {
-            return Err(format!("{path} {}: a body error without pointer: {}", r.status, r.text));
+            return Err(format!(
+                "{path} {}: a body error without pointer: {}",
+                r.status, r.text
+            ));
         }
     }
     Ok(r.status)

@@ -108,7 +108,8 @@ async fn a_running_run_is_stopped_by_delete_and_sweeps_cancel_and_page() {
     // The worker is busy: sweeps stay queued.
     let mut sweeps = Vec::new();
     for i in 0..3 {
-        let body = json!({"preset": "ci-small", "radii_m": [100.0, 150.0], "name": format!("s{i}")});
+        let body =
+            json!({"preset": "ci-small", "radii_m": [100.0, 150.0], "name": format!("s{i}")});
         let r = app.post("/v1/guidance", &body).await;
         api.check("post", "/v1/guidance", &r);
         assert_eq!(r.status, 202, "{}", r.text);
@@ -120,11 +121,19 @@ async fn a_running_run_is_stopped_by_delete_and_sweeps_cancel_and_page() {
     let page = page.json();
     assert_eq!(page["items"].as_array().unwrap().len(), 2);
     assert_eq!(page["items"][0]["id"], sweeps[2], "newest first");
-    let cursor = page["next_cursor"].as_str().expect("a next page").to_owned();
-    let rest = app.get(&format!("/v1/guidance?limit=2&cursor={cursor}")).await.json();
+    let cursor = page["next_cursor"]
+        .as_str()
+        .expect("a next page")
+        .to_owned();
+    let rest = app
+        .get(&format!("/v1/guidance?limit=2&cursor={cursor}"))
+        .await
+        .json();
     assert_eq!(rest["items"][0]["id"], sweeps[0]);
     assert!(rest["next_cursor"].is_null());
-    let r = app.post(&format!("/v1/guidance/{}/cancel", sweeps[1]), &json!({})).await;
+    let r = app
+        .post(&format!("/v1/guidance/{}/cancel", sweeps[1]), &json!({}))
+        .await;
     api.check("post", "/v1/guidance/{id}/cancel", &r);
     assert_eq!(r.status, 200, "{}", r.text);
     assert_eq!(r.json()["status"], "cancelled");
@@ -133,7 +142,11 @@ async fn a_running_run_is_stopped_by_delete_and_sweeps_cancel_and_page() {
     assert_eq!(filtered["items"][0]["id"], sweeps[1]);
     let r = app.get(&format!("/v1/guidance/{}/log", sweeps[1])).await;
     api.check("get", "/v1/guidance/{id}/log", &r);
-    assert!(messages(&r.json()).iter().any(|m| m == "cancelled while queued"));
+    assert!(
+        messages(&r.json())
+            .iter()
+            .any(|m| m == "cancelled while queued")
+    );
     let r = app.post("/v1/guidance/nope/cancel", &json!({})).await;
     assert_eq!(r.status, 404);
     // A queued sweep deletes without cascade (nothing answers from it yet).
@@ -152,7 +165,10 @@ async fn a_running_run_is_stopped_by_delete_and_sweeps_cancel_and_page() {
         if s["status"] == "running" || run["status"] == "running" {
             break;
         }
-        assert!(tokio::time::Instant::now() < deadline, "the worker did not move on: {s}");
+        assert!(
+            tokio::time::Instant::now() < deadline,
+            "the worker did not move on: {s}"
+        );
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     // Metrics cover every kind.

@@ -36,7 +36,10 @@ async fn a_database_from_before_is_migrated_and_serves_its_runs() {
         assert_eq!(run["status"], "succeeded");
         assert_eq!(run["tags"], serde_json::json!([]));
         assert!(run["name"].is_null());
-        assert!(run["duration_s"].as_f64().is_some_and(|d| d >= 0.0), "{run}");
+        assert!(
+            run["duration_s"].as_f64().is_some_and(|d| d >= 0.0),
+            "{run}"
+        );
     }
     let r = app.get(&format!("/v1/runs/{RUN}/roughness")).await;
     api.check("get", "/v1/runs/{id}/roughness", &r);
@@ -45,7 +48,11 @@ async fn a_database_from_before_is_migrated_and_serves_its_runs() {
     assert_eq!(r.json(), expected, "the stored history is served as before");
     let log = app.get(&format!("/v1/runs/{RUN}/log")).await;
     api.check("get", "/v1/runs/{id}/log", &log);
-    assert_eq!(log.json(), serde_json::json!([]), "no log lines from before");
+    assert_eq!(
+        log.json(),
+        serde_json::json!([]),
+        "no log lines from before"
+    );
     // Two of the three resume states are dropped by the migration.
     let (n, bytes) = app.jobs.store.iteration_bytes(RUN).await.unwrap();
     assert_eq!(n, 3);

@@ -20,7 +20,8 @@ use serde_json::{Value, json};
 const JSON: (&str, &str) = ("content-type", "application/json");
 
 async fn post_json(app: &TestApp, path: &str, body: &Value) -> Reply {
-    app.post_raw(path, body.to_string().into_bytes(), &[JSON]).await
+    app.post_raw(path, body.to_string().into_bytes(), &[JSON])
+        .await
 }
 
 /// The first named error of a problem: (field, pointer, message, allowed).
@@ -38,7 +39,9 @@ fn first_error(r: &Reply) -> (String, Option<String>, String, String) {
 
 /// Words that must never reach a client: Rust type names.
 fn no_rust_types(text: &str) {
-    for t in ["f64", "u32", "u64", "usize", "i64", "struct ", "Option<", "Vec<"] {
+    for t in [
+        "f64", "u32", "u64", "usize", "i64", "struct ", "Option<", "Vec<",
+    ] {
         assert!(!text.contains(t), "`{t}` in an error: {text}");
     }
 }
@@ -141,7 +144,11 @@ async fn type_errors_inside_overrides_name_the_field_in_plain_words() {
             "a number",
         ),
         (json!({"preset": 42}), "preset", "a string"),
-        (json!({"preset": "ci-small", "colour": 1}), "colour", "preset"),
+        (
+            json!({"preset": "ci-small", "colour": 1}),
+            "colour",
+            "preset",
+        ),
     ];
     for (body, field, words) in cases {
         let r = post_json(&app, "/v1/runs", &body).await;
@@ -309,7 +316,8 @@ async fn the_listener_stays_open_while_draining() {
     )
     .await;
     let id = app.submit(&small_run(1)).await;
-    app.wait_for(&id, &["running"], Duration::from_secs(10)).await;
+    app.wait_for(&id, &["running"], Duration::from_secs(10))
+        .await;
     app.begin_shutdown();
     // The drain lasts the grace period (the runner only stops at the hard stop).
     tokio::time::sleep(Duration::from_millis(300)).await;

@@ -105,7 +105,9 @@ async fn mixed_traffic_with_restarts_loses_nothing_and_keeps_the_size_limit() {
                 } else {
                     "guidance"
                 };
-                let r = app.post(&format!("/v1/{kind}/{id}/cancel"), &json!({})).await;
+                let r = app
+                    .post(&format!("/v1/{kind}/{id}/cancel"), &json!({}))
+                    .await;
                 assert!([200, 202, 404, 409].contains(&r.status), "{}", r.text);
                 cancels += 1;
             }
@@ -139,7 +141,10 @@ async fn mixed_traffic_with_restarts_loses_nothing_and_keeps_the_size_limit() {
     let deadline = Instant::now() + Duration::from_secs(300);
     let jobs = loop {
         let jobs = stored(&app).await;
-        if jobs.values().all(|s| !["queued", "running"].contains(&s.as_str())) {
+        if jobs
+            .values()
+            .all(|s| !["queued", "running"].contains(&s.as_str()))
+        {
             break jobs;
         }
         assert!(Instant::now() < deadline, "jobs stuck: {jobs:?}");
@@ -154,10 +159,12 @@ async fn mixed_traffic_with_restarts_loses_nothing_and_keeps_the_size_limit() {
         .collect();
     let integrity = app.jobs.store.integrity_check().await.unwrap();
     let size = app.jobs.store.size().await.unwrap();
-    let by_status = jobs.values().fold(BTreeMap::<&str, u32>::new(), |mut m, s| {
-        *m.entry(s.as_str()).or_default() += 1;
-        m
-    });
+    let by_status = jobs
+        .values()
+        .fold(BTreeMap::<&str, u32>::new(), |mut m, s| {
+            *m.entry(s.as_str()).or_default() += 1;
+            m
+        });
     println!(
         "soak: {secs} s, {} submitted, {} deleted by the test, {pruned} pruned by retention, \
          {} stored {by_status:?}, {cancels} cancels, {reads} read rounds, {refused} sweeps \

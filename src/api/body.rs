@@ -20,7 +20,11 @@ pub(super) fn json_object(headers: &HeaderMap, body: &[u8]) -> Result<Value, Api
         ApiError::with_fields(
             Code::InvalidJson,
             format!("body is not JSON: {e}"),
-            vec![field_error("body", format!("not JSON: {e}"), "a JSON object")],
+            vec![field_error(
+                "body",
+                format!("not JSON: {e}"),
+                "a JSON object",
+            )],
         )
     })?;
     if !value.is_object() {
@@ -80,10 +84,16 @@ pub(super) fn take_labels(body: &mut Value) -> Result<Labels, ApiError> {
         Some(other) => {
             return Err(ApiError::with_fields(
                 Code::ValidationFailed,
-                format!("name: must be a string of 1..=200 characters, got {}", describe_value(&other)),
+                format!(
+                    "name: must be a string of 1..=200 characters, got {}",
+                    describe_value(&other)
+                ),
                 vec![field_error(
                     "name",
-                    format!("must be a string of 1..=200 characters, got {}", describe_value(&other)),
+                    format!(
+                        "must be a string of 1..=200 characters, got {}",
+                        describe_value(&other)
+                    ),
                     "a string of 1..=200 characters without control characters",
                 )],
             ));
@@ -277,9 +287,7 @@ fn type_words(t: &str) -> String {
             "an object".into()
         }
         _ if t.starts_with("enum ") => "one of the listed values".into(),
-        _ if t.starts_with("tuple struct") || t.starts_with("a tuple of size") => {
-            "an array".into()
-        }
+        _ if t.starts_with("tuple struct") || t.starts_with("a tuple of size") => "an array".into(),
         _ => t.trim_matches('`').to_owned(),
     }
 }
@@ -336,7 +344,10 @@ pub(super) fn plain_words(message: &str) -> (String, Option<String>) {
         let name = rest.split('`').next().unwrap_or("");
         return (format!("`{name}` is required"), None);
     }
-    for (lead, verb) in [("invalid type: ", "got"), ("invalid value: ", "out of range:")] {
+    for (lead, verb) in [
+        ("invalid type: ", "got"),
+        ("invalid value: ", "out of range:"),
+    ] {
         if let Some(rest) = message.strip_prefix(lead)
             && let Some((found, expected)) = rest.rsplit_once(", expected ")
         {

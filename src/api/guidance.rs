@@ -22,9 +22,7 @@ use serde_json::{Value, json};
 use super::AppState;
 use super::error::{ApiError, Code};
 use super::params::{Format, RawQuery, format_param, number_param, query_params};
-use super::runs::{
-    accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256,
-};
+use super::runs::{accept_body, idempotency_key, load_kind, progress_and_timings, request_sha256};
 use crate::engine::scenario::FieldError;
 use crate::guidance::{
     self, GuidanceError, InterventionLevel, RiskThresholds, SpeedPlan, SweepResult, Variant,
@@ -678,6 +676,26 @@ pub(super) async fn plot(
     ))
 }
 
+/// 422 `unknown_preset` naming the `preset` query parameter unless it names a preset.
+fn known_preset_param(preset: &str) -> Result<(), ApiError> {
+    if crate::engine::presets::resolve_preset(preset).is_some() {
+        return Ok(());
+    }
+    let known: Vec<String> = crate::engine::presets::list()
+        .into_iter()
+        .map(|p| p.name)
+        .collect();
+    Err(ApiError::with_parameter_fields(
+        Code::UnknownPreset,
+        format!("unknown preset `{preset}`"),
+        vec![FieldError {
+            field: "preset".into(),
+            message: format!("`{preset}` is not a known preset"),
+            allowed: Some(format!("one of: {}", known.join(", "))),
+        }],
+    ))
+}
+
 /// Relative tolerance of the `archard_k` filter of `curve-radius`.
 const K_MATCH_REL: f64 = 1e-6;
 
@@ -707,21 +725,7 @@ pub(super) async fn curve_radius(
         .get("preset")
         .cloned()
         .unwrap_or_else(|| DEFAULT_PRESET.to_owned());
-    if crate::engine::presets::resolve_preset(&preset).is_none() {
-        let known: Vec<String> = crate::engine::presets::list()
-            .into_iter()
-            .map(|p| p.name)
-            .collect();
-        return Err(ApiError::with_parameter_fields(
-            Code::UnknownPreset,
-            format!("unknown preset `{preset}`"),
-            vec![FieldError {
-                field: "preset".into(),
-                message: format!("`{preset}` is not a known preset"),
-                allowed: Some(format!("one of: {}", known.join(", "))),
-            }],
-        ));
-    }
+    known_preset_param(&preset)?;
     // The radii a sweep may cover (SweepSpec::validate): anything else is never answered.
     let radius_m = number_param(&params, "radius_m", 50.0, 5000.0, "m")?.ok_or_else(|| {
         ApiError::parameter(

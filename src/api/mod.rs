@@ -233,11 +233,9 @@ fn cross_site(headers: &axum::http::HeaderMap) -> Option<String> {
         .get(header::HOST)
         .and_then(|v| v.to_str().ok())
         .unwrap_or("");
-    let same = origin
-        .split_once("://")
-        .is_some_and(|(scheme, authority)| {
-            matches!(scheme, "http" | "https") && authority.eq_ignore_ascii_case(host)
-        });
+    let same = origin.split_once("://").is_some_and(|(scheme, authority)| {
+        matches!(scheme, "http" | "https") && authority.eq_ignore_ascii_case(host)
+    });
     (!same).then(|| {
         format!(
             "cross-origin request refused: Origin `{origin}` is not this server (`{host}`); \
@@ -288,7 +286,12 @@ async fn metrics(State(state): State<AppState>) -> Result<Response, ApiError> {
         .collect();
     let queue = JobKind::ALL
         .iter()
-        .map(|k| (format!("kind=\"{}\"", k.as_str()), of(*k, JobStatus::Queued)))
+        .map(|k| {
+            (
+                format!("kind=\"{}\"", k.as_str()),
+                of(*k, JobStatus::Queued),
+            )
+        })
         .collect();
     let runs = JobStatus::ALL
         .iter()

@@ -200,11 +200,7 @@ fn body_field(request: &ScenarioRequest, resolved: &str) -> String {
         return resolved.to_owned();
     }
     if let Some(outputs) = &request.outputs {
-        let in_outputs = |name: &str| {
-            outputs
-                .pointer(&super::error::json_pointer(name))
-                .is_some()
-        };
+        let in_outputs = |name: &str| outputs.pointer(&super::error::json_pointer(name)).is_some();
         if let Some(rest) = resolved.strip_prefix("evaluate.rails")
             && in_outputs("rails")
         {

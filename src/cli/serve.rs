@@ -119,8 +119,8 @@ impl ServeArgs {
         }
         c.retention_max_age = (self.retention_days > 0.0)
             .then(|| Duration::from_secs_f64(self.retention_days * 86_400.0));
-        c.retention_max_bytes = (self.retention_max_mb > 0)
-            .then(|| self.retention_max_mb.saturating_mul(1 << 20));
+        c.retention_max_bytes =
+            (self.retention_max_mb > 0).then(|| self.retention_max_mb.saturating_mul(1 << 20));
         c.validate()?;
         Ok(c)
     }

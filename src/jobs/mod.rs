@@ -236,11 +236,7 @@ impl Jobs {
         }
         let pruned = self
             .store
-            .prune(
-                now_ms(),
-                c.retention_max_age.map(ms),
-                c.retention_max_bytes,
-            )
+            .prune(now_ms(), c.retention_max_age.map(ms), c.retention_max_bytes)
             .await?;
         if !(pruned.by_age.is_empty() && pruned.by_size.is_empty()) {
             tracing::info!(

@@ -184,9 +184,11 @@ impl Store {
         }
         if let Some(limit) = max_bytes {
             while self.size().await?.used_bytes > limit {
-                let next = sqlx::query(sqlx::AssertSqlSafe(format!("{UNPROTECTED_FINISHED} LIMIT 1")))
-                    .fetch_optional(&self.read)
-                    .await?;
+                let next = sqlx::query(sqlx::AssertSqlSafe(format!(
+                    "{UNPROTECTED_FINISHED} LIMIT 1"
+                )))
+                .fetch_optional(&self.read)
+                .await?;
                 let Some(r) = next else { break };
                 let id: String = r.try_get("id")?;
                 if !self.delete_unprotected(&id).await? {
@@ -246,9 +248,10 @@ impl Store {
 
     /// Job counts per kind and status (metrics); every pair present, zero when none.
     pub async fn counts(&self) -> Result<Vec<(JobKind, JobStatus, i64)>, StoreError> {
-        let rows = sqlx::query("SELECT kind, status, COUNT(*) AS n FROM jobs GROUP BY kind, status")
-            .fetch_all(&self.read)
-            .await?;
+        let rows =
+            sqlx::query("SELECT kind, status, COUNT(*) AS n FROM jobs GROUP BY kind, status")
+                .fetch_all(&self.read)
+                .await?;
         let mut out = Vec::new();
         for k in JobKind::ALL {
             for s in JobStatus::ALL {
@@ -332,7 +335,10 @@ mod tests {
             content_type: "application/json".into(),
             data: b"{}".to_vec(),
         };
-        store.finish_with_results(&c.fence, &[doc], now).await.unwrap();
+        store
+            .finish_with_results(&c.fence, &[doc], now)
+            .await
+            .unwrap();
         c.fence.id
     }
 
@@ -359,7 +365,10 @@ mod tests {
         assert!(why[0].contains("sweep"), "{why:?}");
         // Retention keeps both, even when everything is old and the size limit is tiny.
         let pruned = store.prune(1_000_000, Some(1), Some(1)).await.unwrap();
-        assert!(pruned.by_age.is_empty() && pruned.by_size.is_empty(), "{pruned:?}");
+        assert!(
+            pruned.by_age.is_empty() && pruned.by_size.is_empty(),
+            "{pruned:?}"
+        );
         assert_eq!(
             store
                 .delete_job("cal", JobKind::Calibration, true)
@@ -371,14 +380,27 @@ mod tests {
         assert!(store.result("cal", "x.json").await.unwrap().is_none());
         assert!(store.job_log("cal", 10).await.unwrap().is_empty());
         // A succeeded sweep answers curve-radius queries.
-        insert(&store, "s2", JobKind::Guidance, json!({"spec": {"preset": "p"}}), 40).await;
+        insert(
+            &store,
+            "s2",
+            JobKind::Guidance,
+            json!({"spec": {"preset": "p"}}),
+            40,
+        )
+        .await;
         succeed(&store, JobKind::Guidance, 50).await;
         assert!(matches!(
-            store.delete_job("s2", JobKind::Guidance, false).await.unwrap(),
+            store
+                .delete_job("s2", JobKind::Guidance, false)
+                .await
+                .unwrap(),
             DeleteOutcome::Blocked(_)
         ));
         assert_eq!(
-            store.delete_job("s2", JobKind::Guidance, true).await.unwrap(),
+            store
+                .delete_job("s2", JobKind::Guidance, true)
+                .await
+                .unwrap(),
             DeleteOutcome::Deleted(vec!["s2".into()])
         );
         // The queued run is not touched by retention; deleting it works.

@@ -887,11 +887,15 @@ impl Store {
                 ),
                 "failed" => (
                     LogLevel::Error,
-                    format!("lease of attempt {attempt} expired; failed after {max_attempts} attempts"),
+                    format!(
+                        "lease of attempt {attempt} expired; failed after {max_attempts} attempts"
+                    ),
                 ),
                 _ => (
                     LogLevel::Info,
-                    format!("lease of attempt {attempt} expired with cancellation requested; cancelled"),
+                    format!(
+                        "lease of attempt {attempt} expired with cancellation requested; cancelled"
+                    ),
                 ),
             };
             log_tx(&mut tx, &id, now_ms, level, &message).await?;
@@ -1166,15 +1170,19 @@ mod tests {
         let its = store.iterations("job-1", 1, 100).await.unwrap();
         assert_eq!(its.iter().map(|i| i.index).collect::<Vec<_>>(), vec![1, 2]);
         // Only the last stored iteration keeps its resume state.
-        let formats: Vec<String> =
-            sqlx::query_scalar("SELECT state_format FROM iterations WHERE run_id = 'job-1' ORDER BY idx")
-                .fetch_all(&store.read)
-                .await
-                .unwrap();
+        let formats: Vec<String> = sqlx::query_scalar(
+            "SELECT state_format FROM iterations WHERE run_id = 'job-1' ORDER BY idx",
+        )
+        .fetch_all(&store.read)
+        .await
+        .unwrap();
         assert_eq!(formats, vec![codec::STATE_NONE, codec::JSON_F64HEX_V1]);
         // Running time counts the two attempts' claimed spans: A from 0 until its last
         // write (10, its lease expired unseen), B from 210 to 240.
-        assert_eq!(store.get_job("job-1").await.unwrap().unwrap().running_ms, 10 + 30);
+        assert_eq!(
+            store.get_job("job-1").await.unwrap().unwrap().running_ms,
+            10 + 30
+        );
         let log: Vec<String> = store
             .job_log("job-1", 100)
             .await
@@ -1183,7 +1191,11 @@ mod tests {
             .map(|l| l.message)
             .collect();
         assert!(log.iter().any(|m| m.contains("expired")), "{log:?}");
-        assert!(log.iter().any(|m| m.contains("resuming after stored iteration 1")), "{log:?}");
+        assert!(
+            log.iter()
+                .any(|m| m.contains("resuming after stored iteration 1")),
+            "{log:?}"
+        );
         let job = store.get_job("job-1").await.unwrap().unwrap();
         assert_eq!(job.status, JobStatus::Succeeded);
         assert_eq!(job.iterations_done, 2);
