@@ -6,13 +6,13 @@
 
 mod common;
 
-use common::{dft_bin, multisine};
 use corrugation::engine::growth::{self, GrowthState, IterationRecord, Rail};
 use corrugation::engine::observer::CollectingObserver;
 use corrugation::engine::passage::LinearPassage;
 use corrugation::engine::passage::{CreepLaw, NonHertzian, PostOptions, TimeDomainPassage};
 use corrugation::engine::scenario::{self, Scenario, ScenarioError, ScenarioRequest};
 use corrugation::engine::spectrum::SpectrumPlan;
+use corrugation::engine::spectrum::{dft_bin, multisine};
 use rustfft::num_complex::Complex64;
 use serde_json::{Value, json};
 

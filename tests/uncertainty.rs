@@ -2,7 +2,7 @@
 //! estimators on the Ishigami function (closed-form reference), and a reduced ensemble of
 //! the reference-curve study through the real engine.
 
-use corrugation::engine::presets::{self, Distribution, InputTarget};
+use corrugation::engine::presets;
 use corrugation::engine::scenario::{ScenarioRequest, resolve};
 use corrugation::uncertainty::ensemble::{self, Quiet};
 use corrugation::uncertainty::sensitivity::{self, MorrisDesign, SaltelliDesign};
@@ -14,20 +14,7 @@ use serde_json::json;
 /// 0.442 / 0.000, ST 0.558 / 0.442 / 0.244. Tolerance ±0.02 at N = 4096 (the issue's).
 #[test]
 fn ishigami_indices_within_two_hundredths_at_4096() {
-    let table: Vec<presets::UncertainInput> = (0..3)
-        .map(|_| presets::UncertainInput {
-            name: "x",
-            target: InputTarget::EngineConstant { location: "test" },
-            unit: "rad",
-            nominal: 0.0,
-            distribution: Distribution::Uniform {
-                low: -std::f64::consts::PI,
-                high: std::f64::consts::PI,
-            },
-            tag: "-",
-            reasoning: "-",
-        })
-        .collect();
+    let table = sensitivity::ishigami_inputs();
     let design = SaltelliDesign::new(4096, 3, &[0, 1, 2], 42).unwrap();
     let ms = members(&table, &design.points());
     // The function of the physical values, so the unit-cube → value transform is tested too.

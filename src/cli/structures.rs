@@ -1,5 +1,5 @@
-//! `corrugation receptance`, `corrugation modes` and `corrugation bench structures`
-//! (issue 4). Prints tables, and a hand-written SVG plot when asked (`--svg`); all physics is in
+//! `corrugation receptance`, `corrugation modes` and `corrugation bench structures`.
+//! Prints tables, and a hand-written SVG plot when asked (`--svg`); all physics is in
 //! `engine::{fem, track, wheelset}`.
 use std::fmt::Write as _;
 use std::path::PathBuf;

@@ -190,29 +190,10 @@ impl Model {
     }
 }
 
-fn ishigami_inputs() -> Vec<UncertainInput> {
-    ["x1", "x2", "x3"]
-        .map(|name| UncertainInput {
-            name,
-            target: InputTarget::EngineConstant {
-                location: "Ishigami test function",
-            },
-            unit: "rad",
-            nominal: 0.0,
-            distribution: Distribution::Uniform {
-                low: -std::f64::consts::PI,
-                high: std::f64::consts::PI,
-            },
-            tag: "-",
-            reasoning: "test function input, uniform on [-pi, pi]",
-        })
-        .to_vec()
-}
-
 fn model(args: &SensitivityArgs) -> anyhow::Result<Model> {
     if args.ishigami {
         return Ok(Model {
-            inputs: ishigami_inputs(),
+            inputs: sensitivity::ishigami_inputs(),
             quantities: vec!["ishigami".into()],
             units: vec!["-".into()],
             study: None,

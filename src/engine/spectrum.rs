@@ -214,6 +214,31 @@ pub fn dominant_wavelengths(centres_m: &[f64], rate: &[f64], max: usize) -> Vec<
     peaks.into_iter().take(max).map(|(_, l)| l).collect()
 }
 
+/// A multi-sine record of `n` samples with components of `amplitude_m` on the DFT bins `bins`
+/// and deterministic phases 0.7 j²: an irregularity whose per-bin response is read exactly.
+pub fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            bins.iter()
+                .map(|&j| {
+                    let ph = 0.7 * j as f64 * j as f64;
+                    amplitude_m
+                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
+                })
+                .sum()
+        })
+        .collect()
+}
+
+/// DFT bin `j` of a real record (no normalisation).
+pub fn dft_bin(z: &[f64], j: usize) -> Complex64 {
+    let n = z.len() as f64;
+    z.iter()
+        .enumerate()
+        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

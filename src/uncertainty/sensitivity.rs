@@ -22,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use super::sobol::{MAX_DIMENSIONS, SamplingError, Sobol};
+use crate::engine::presets::{Distribution, InputTarget, UncertainInput};
 
 /// A Morris trajectory: k + 1 unit-cube points, the input moved at each step and the signed
 /// step.
@@ -348,6 +349,26 @@ pub fn ishigami(u: &[f64], a: f64, b: f64) -> f64 {
         .map(|v| std::f64::consts::PI * (2.0 * v - 1.0))
         .collect();
     x[0].sin() + a * x[1].sin().powi(2) + b * x[2].powi(4) * x[0].sin()
+}
+
+/// The input table of [`ishigami`]: x1, x2, x3 uniform on [−π, π].
+pub fn ishigami_inputs() -> Vec<UncertainInput> {
+    ["x1", "x2", "x3"]
+        .map(|name| UncertainInput {
+            name,
+            target: InputTarget::EngineConstant {
+                location: "Ishigami test function",
+            },
+            unit: "rad",
+            nominal: 0.0,
+            distribution: Distribution::Uniform {
+                low: -std::f64::consts::PI,
+                high: std::f64::consts::PI,
+            },
+            tag: "-",
+            reasoning: "test function input, uniform on [-pi, pi]",
+        })
+        .to_vec()
 }
 
 /// The exact first-order and total indices of [`ishigami`] (Sobol' & Levitan 1999; Saltelli

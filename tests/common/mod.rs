@@ -333,33 +333,3 @@ pub fn ci_small_misset_campaign(name: &str) -> corrugation::calibration::Campaig
     )
     .expect("engine campaign")
 }
-
-/// A multi-sine of `amplitude_m` per component on DFT bins `bins` of an `n`-sample record,
-/// with deterministic phases (the time-domain passage tests' irregularity).
-pub fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
-    (0..n)
-        .map(|i| {
-            bins.iter()
-                .map(|&j| {
-                    let ph = 0.7 * j as f64 * j as f64;
-                    amplitude_m
-                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
-                })
-                .sum()
-        })
-        .collect()
-}
-
-/// DFT bin `j` of a real record (no normalisation).
-pub fn dft_bin(z: &[f64], j: usize) -> rustfft::num_complex::Complex64 {
-    let n = z.len() as f64;
-    z.iter()
-        .enumerate()
-        .map(|(i, x)| {
-            rustfft::num_complex::Complex64::from_polar(
-                *x,
-                -std::f64::consts::TAU * j as f64 * i as f64 / n,
-            )
-        })
-        .sum()
-}

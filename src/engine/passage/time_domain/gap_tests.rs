@@ -13,31 +13,7 @@ use super::{CreepLaw, GapSwitches, NonHertzian, TimeDomainPassage};
 use crate::engine::passage::LinearPassage;
 use crate::engine::rail::Rail;
 use crate::engine::scenario::{self, Scenario, ScenarioRequest};
-
-/// A multi-sine record of `n` samples: the DFT bins `bins`, amplitude `amplitude_m` each,
-/// phases 0.7 j² (the helper of tests/common).
-fn multisine(n: usize, bins: &[usize], amplitude_m: f64) -> Vec<f64> {
-    (0..n)
-        .map(|i| {
-            bins.iter()
-                .map(|&j| {
-                    let ph = 0.7 * j as f64 * j as f64;
-                    amplitude_m
-                        * (std::f64::consts::TAU * j as f64 * i as f64 / n as f64 + ph).cos()
-                })
-                .sum()
-        })
-        .collect()
-}
-
-/// DFT bin `j` of a real record (no normalisation).
-fn dft_bin(z: &[f64], j: usize) -> Complex64 {
-    let n = z.len() as f64;
-    z.iter()
-        .enumerate()
-        .map(|(i, x)| Complex64::from_polar(*x, -std::f64::consts::TAU * j as f64 * i as f64 / n))
-        .sum()
-}
+use crate::engine::spectrum::{dft_bin, multisine};
 
 /// The reduced time-domain scenario of tests/growth_time_domain.rs (0.8 m of rail holds
 /// whole periods of 40, 50, 61.5 and 80 mm; 30 sleeper bays), 16 × 16 grid.
